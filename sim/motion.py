@@ -1,0 +1,228 @@
+"""`Motion`: the canonical motion type, and its project file format (``.npz`` + JSON header).
+
+A motion is a trace of the 22 NAOqi joint angles (rad) at a fixed frame rate (50 Hz for
+everything that is simulated), optionally with the captured human torso orientation
+(roll, pitch; rad) per frame and the source skeleton (frames x 15 OpenNI joints x 3, m,
+z up) resampled to the same frames, plus metadata.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import tempfile
+import zipfile
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from sim.errors import MotionError
+from sim.joints import JOINT_NAMES, NUM_JOINTS, lower_limits, upper_limits
+
+__all__ = ["Motion", "SKELETON_JOINTS", "MOTION_FILE_VERSION", "CONTROL_FPS", "atomic_write_bytes"]
+
+CONTROL_FPS = 50.0
+"""Agent cycle rate of SimSpark (Hz); every simulated motion is at this rate."""
+
+MOTION_FILE_VERSION = 1
+"""Version of the ``.npz`` motion file; bumped on any incompatible change."""
+
+SKELETON_JOINTS: tuple[str, ...] = (
+    "head", "neck", "torso",
+    "l_shoulder", "l_elbow", "l_hand",
+    "r_shoulder", "r_elbow", "r_hand",
+    "l_hip", "l_knee", "l_foot",
+    "r_hip", "r_knee", "r_foot",
+)
+"""The 15 OpenNI/NiTE joints in the order used by every skeleton array of the project."""
+
+_FORMAT_TAG = "nao-motion-workbench/motion"
+
+
+def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> None:
+    """Write ``data`` to ``path`` atomically (temporary file in the same folder, fsync, rename)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+
+
+@dataclass(frozen=True, eq=False)
+class Motion:
+    """A joint-angle motion.
+
+    Attributes:
+        angles: (T, 22) joint angles, rad, NAOqi names (:data:`sim.joints.JOINT_NAMES`) and signs.
+        fps: frame rate, Hz (50 for simulated motions).
+        name: short human-readable name.
+        source: where it came from (capture path, run id, ...).
+        torso: (T, 2) captured human torso (roll, pitch), rad, or None.
+        skeleton: (T, 15, 3) source skeleton, m, z up, joints in :data:`SKELETON_JOINTS` order, or None.
+        meta: JSON-serialisable metadata (segment, mapping options, clamping report, ...).
+    """
+
+    angles: np.ndarray
+    fps: float = CONTROL_FPS
+    name: str = "motion"
+    source: str = ""
+    torso: np.ndarray | None = None
+    skeleton: np.ndarray | None = None
+    meta: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        a = np.array(self.angles, dtype=float, copy=True)
+        if a.ndim != 2 or a.shape[1] != NUM_JOINTS:
+            raise MotionError(f"motion {self.name!r}: angles must have shape (frames, {NUM_JOINTS}), got {a.shape}")
+        if a.shape[0] < 1:
+            raise MotionError(f"motion {self.name!r}: angles has no frames")
+        if not np.all(np.isfinite(a)):
+            bad = sorted({JOINT_NAMES[j] for j in np.argwhere(~np.isfinite(a))[:, 1]})
+            raise MotionError(f"motion {self.name!r}: angles contain NaN or inf in joints {', '.join(bad)}")
+        if not (np.isfinite(self.fps) and self.fps > 0):
+            raise MotionError(f"motion {self.name!r}: fps must be a positive number, got {self.fps}")
+        a.setflags(write=False)
+        object.__setattr__(self, "angles", a)
+        object.__setattr__(self, "fps", float(self.fps))
+        if self.torso is not None:
+            t = np.array(self.torso, dtype=float, copy=True)
+            if t.shape != (a.shape[0], 2):
+                raise MotionError(f"motion {self.name!r}: torso must have shape ({a.shape[0]}, 2), got {t.shape}")
+            if not np.all(np.isfinite(t)):
+                raise MotionError(f"motion {self.name!r}: torso orientation contains NaN or inf")
+            t.setflags(write=False)
+            object.__setattr__(self, "torso", t)
+        if self.skeleton is not None:
+            s = np.array(self.skeleton, dtype=float, copy=True)
+            if s.shape != (a.shape[0], len(SKELETON_JOINTS), 3):
+                raise MotionError(
+                    f"motion {self.name!r}: skeleton must have shape ({a.shape[0]}, {len(SKELETON_JOINTS)}, 3), got {s.shape}"
+                )
+            s.setflags(write=False)
+            object.__setattr__(self, "skeleton", s)
+        try:
+            json.dumps(self.meta)
+        except (TypeError, ValueError) as e:
+            raise MotionError(f"motion {self.name!r}: meta is not JSON-serialisable: {e}") from None
+
+    # ------------------------------------------------------------------ views
+    @property
+    def num_frames(self) -> int:
+        """Number of frames T."""
+        return int(self.angles.shape[0])
+
+    @property
+    def duration(self) -> float:
+        """Duration, s: (T - 1) / fps."""
+        return (self.num_frames - 1) / self.fps
+
+    @property
+    def times(self) -> np.ndarray:
+        """(T,) frame times, s, starting at 0."""
+        return np.arange(self.num_frames) / self.fps
+
+    def joint(self, name: str) -> np.ndarray:
+        """(T,) trace of one joint, rad."""
+        from sim.joints import joint_index
+
+        return self.angles[:, joint_index(name)]
+
+    def with_angles(self, angles: np.ndarray, **changes: Any) -> "Motion":
+        """A copy with new angles (same frame count), other fields kept unless changed."""
+        return replace(self, angles=angles, **changes)
+
+    def out_of_range(self) -> dict[str, float]:
+        """Per joint, the largest excursion beyond its range, rad (only joints that exceed)."""
+        lo, hi = lower_limits(), upper_limits()
+        over = np.maximum(self.angles - hi, lo - self.angles).max(axis=0)
+        return {JOINT_NAMES[j]: float(over[j]) for j in range(NUM_JOINTS) if over[j] > 1e-12}
+
+    # ------------------------------------------------------------------ files
+    def to_bytes(self) -> bytes:
+        """Serialise to the project ``.npz`` format."""
+        header = {
+            "format": _FORMAT_TAG,
+            "version": MOTION_FILE_VERSION,
+            "name": self.name,
+            "source": self.source,
+            "fps": self.fps,
+            "joints": list(JOINT_NAMES),
+            "skeleton_joints": list(SKELETON_JOINTS),
+            "units": {"angles": "rad", "torso": "rad (roll, pitch)", "skeleton": "m, z up"},
+            "meta": self.meta,
+        }
+        arrays: dict[str, np.ndarray] = {
+            "header": np.frombuffer(json.dumps(header).encode(), dtype=np.uint8),
+            "angles": self.angles,
+        }
+        if self.torso is not None:
+            arrays["torso"] = self.torso
+        if self.skeleton is not None:
+            arrays["skeleton"] = self.skeleton
+        buf = io.BytesIO()
+        np.savez_compressed(buf, **arrays)
+        return buf.getvalue()
+
+    def save(self, path: str | os.PathLike[str]) -> Path:
+        """Write the motion atomically to ``path`` (``.npz``); returns the path."""
+        path = Path(path)
+        atomic_write_bytes(path, self.to_bytes())
+        return path
+
+    @classmethod
+    def from_bytes(cls, data: bytes, *, origin: str = "<bytes>") -> "Motion":
+        """Parse the project ``.npz`` format; ``origin`` names the file in errors."""
+        try:
+            npz = np.load(io.BytesIO(data), allow_pickle=False)
+            files = set(npz.files)
+        except (OSError, ValueError, zipfile.BadZipFile, EOFError) as e:
+            raise MotionError(f"{origin}: not a motion file (npz could not be read: {e})") from None
+        if "header" not in files or "angles" not in files:
+            raise MotionError(f"{origin}: not a motion file (missing 'header' or 'angles')")
+        try:
+            header = json.loads(bytes(npz["header"]).decode())
+        except (ValueError, UnicodeDecodeError) as e:
+            raise MotionError(f"{origin}: motion header is not valid JSON: {e}") from None
+        if header.get("format") != _FORMAT_TAG:
+            raise MotionError(f"{origin}: not a motion file (format tag {header.get('format')!r})")
+        version = header.get("version")
+        if version != MOTION_FILE_VERSION:
+            raise MotionError(f"{origin}: motion file version {version!r} is not supported (this build reads {MOTION_FILE_VERSION})")
+        joints = header.get("joints")
+        if joints != list(JOINT_NAMES):
+            raise MotionError(f"{origin}: joint list in the header differs from the 22 NAOqi joints of this build")
+        try:
+            return cls(
+                angles=npz["angles"],
+                fps=header.get("fps", CONTROL_FPS),
+                name=header.get("name", "motion"),
+                source=header.get("source", ""),
+                torso=npz["torso"] if "torso" in files else None,
+                skeleton=npz["skeleton"] if "skeleton" in files else None,
+                meta=header.get("meta", {}),
+            )
+        except MotionError as e:
+            raise MotionError(f"{origin}: {e}") from None
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> "Motion":
+        """Read a project motion file; errors name the file."""
+        path = Path(path)
+        try:
+            data = path.read_bytes()
+        except OSError as e:
+            raise MotionError(f"{path}: cannot read motion file: {e.strerror or e}") from None
+        return cls.from_bytes(data, origin=str(path))

@@ -1,0 +1,309 @@
+"""Batched physics replay of joint-angle motions with SimSpark's agent loop and the paper's protocol.
+
+One call replays ``B`` candidate motions at once on :class:`mujoco.batch.Batch` (all cores, the
+controller vectorised over the batch: Python runs once per 20 ms agent cycle, never per candidate
+or per physics step). Episode protocol (paper §4):
+
+1. *settle*: every candidate starts from the same state (zero pose, torso upright, soles on the
+   ground) and commands the angles of its frame 0 for ``settle_time``;
+2. *motion*: frame ``t`` is commanded in cycle ``t`` (50 Hz);
+3. *hold*: the last frame is commanded for ``hold_time``.
+
+Agent loop per cycle (SimSpark, nao-model.md §1.4-1.5): the agent reads the joint angles ``q``,
+sends ``v = clip(K (q_target - q), +-6.1395 rad/s)``, and the server applies ``v`` in the *next*
+cycle (one cycle of delay). Hinge velocity servos are the model's actuators (10 N m cap). Body
+drag ``F = -c v, tau = -c w`` (c = 0.01) is applied per cycle, as SimSpark's one 20 ms ODE step does.
+
+Recorded per frame of motion + hold (after the cycle's physics): joint angles, torso position and
+orientation, foot contact forces. Targets outside the joint ranges are clipped and the largest
+excursion is reported per candidate (``Replay.target_clip``).
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+from mujoco import batch as mjbatch
+
+from sim.errors import MotionError
+from sim.joints import NUM_JOINTS, lower_limits, upper_limits
+from sim.model import AGENT_CYCLE, QPOS_JOINT0, QVEL_JOINT0, load_model, standing_qpos
+from sim.orientation import rpy_from_quat, tilt_from_quat
+
+__all__ = ["ControllerConfig", "EpisodeConfig", "FallCriteria", "Replay", "ReplayEngine", "replay"]
+
+MAX_SPEED = 6.1395
+"""SimSpark hinge speed clamp, rad/s."""
+
+
+@dataclass(frozen=True)
+class ControllerConfig:
+    """The agent's joint controller.
+
+    Attributes:
+        gain: K of ``v = K (q_target - q)``, 1/s. With one cycle of delay the discrete loop
+            ``z^2 - z + K h = 0`` (h = 0.02 s) has real poles for ``K h <= 0.25``; 10 /s (K h = 0.2)
+            tracks without overshoot.
+        max_speed: speed clamp, rad/s.
+        delay_cycles: cycles between reading q and the command taking effect (SimSpark: 1).
+    """
+
+    gain: float = 10.0
+    max_speed: float = MAX_SPEED
+    delay_cycles: int = 1
+
+    def __post_init__(self) -> None:
+        if not (self.gain > 0 and math.isfinite(self.gain)):
+            raise ValueError(f"controller gain must be > 0, got {self.gain}")
+        if not self.max_speed > 0:
+            raise ValueError(f"controller max_speed must be > 0 rad/s, got {self.max_speed}")
+        if self.delay_cycles not in (0, 1, 2, 3):
+            raise ValueError(f"controller delay_cycles must be 0..3, got {self.delay_cycles}")
+
+
+@dataclass(frozen=True)
+class FallCriteria:
+    """When a replay counts as a fall (checked on every recorded frame, settle included).
+
+    Attributes:
+        max_tilt: largest angle between the torso's up axis and the vertical, rad (default 60 deg:
+            beyond the deepest lean of the paper's motions, and a Nao past it does not recover).
+        min_height: lowest torso-centre height, m (default 0.20: the torso centre stands at 0.385,
+            a deep squat keeps it above 0.25, a sitting or lying Nao is below 0.2).
+    """
+
+    max_tilt: float = math.radians(60.0)
+    min_height: float = 0.20
+
+
+@dataclass(frozen=True)
+class EpisodeConfig:
+    """The replay protocol (paper §4)."""
+
+    settle_time: float = 0.5
+    """Time commanding frame 0 before the motion starts, s."""
+    hold_time: float = 0.5
+    """Time the last frame is held after the motion, s (errors still accumulate)."""
+    drag: float = 0.01
+    """SimSpark body drag coefficient (N s/m and N m s/rad)."""
+    controller: ControllerConfig = field(default_factory=ControllerConfig)
+    fall: FallCriteria = field(default_factory=FallCriteria)
+
+    def __post_init__(self) -> None:
+        for name in ("settle_time", "hold_time"):
+            v = getattr(self, name)
+            if not (0 <= v <= 10 and math.isfinite(v)):
+                raise ValueError(f"episode {name} must be within 0..10 s, got {v}")
+        if not self.drag >= 0:
+            raise ValueError(f"episode drag must be >= 0, got {self.drag}")
+
+    @property
+    def settle_cycles(self) -> int:
+        """Number of 20 ms settle cycles."""
+        return int(round(self.settle_time / AGENT_CYCLE))
+
+    @property
+    def hold_cycles(self) -> int:
+        """Number of 20 ms hold cycles."""
+        return int(round(self.hold_time / AGENT_CYCLE))
+
+
+@dataclass(frozen=True, eq=False)
+class Replay:
+    """Measured result of a batched replay. F = motion frames + hold frames, recorded at 50 Hz.
+
+    Attributes:
+        qpos: (B, F, nq) full state positions per frame (torso pose + joint angles), for display.
+        joint_angles: (B, F, 22) measured joint angles, rad.
+        torso_rpy: (B, F, 3) torso (roll, pitch, yaw), rad (:mod:`sim.orientation`).
+        torso_height: (B, F) torso-centre height above the ground, m.
+        foot_forces: (B, F, 2) summed normal contact force on the left and right sole, N.
+        fallen: (B,) fall flag (:class:`FallCriteria`, over settle + motion + hold).
+        fall_time: (B,) time of the first fall frame from the motion start, s (NaN if none; negative: during settle).
+        diverged: (B,) the simulation went unstable (NaN / runaway); its records after that repeat the last good frame.
+        target_clip: (B,) largest target excursion beyond a joint range that was clipped, rad.
+        num_motion_frames: frames of the motion (the rest of F is the hold).
+    """
+
+    qpos: np.ndarray
+    joint_angles: np.ndarray
+    torso_rpy: np.ndarray
+    torso_height: np.ndarray
+    foot_forces: np.ndarray
+    fallen: np.ndarray
+    fall_time: np.ndarray
+    diverged: np.ndarray
+    target_clip: np.ndarray
+    num_motion_frames: int
+
+    @property
+    def batch_size(self) -> int:
+        return int(self.qpos.shape[0])
+
+    @property
+    def num_frames(self) -> int:
+        return int(self.qpos.shape[1])
+
+    def candidate(self, i: int) -> "Replay":
+        """The replay of candidate ``i`` alone (batch size 1)."""
+        s = slice(i, i + 1)
+        return Replay(
+            self.qpos[s], self.joint_angles[s], self.torso_rpy[s], self.torso_height[s], self.foot_forces[s],
+            self.fallen[s], self.fall_time[s], self.diverged[s], self.target_clip[s], self.num_motion_frames,
+        )
+
+
+def _check_targets(targets: np.ndarray) -> np.ndarray:
+    t = np.asarray(targets, dtype=float)
+    if t.ndim == 2:
+        t = t[None]
+    if t.ndim != 3 or t.shape[2] != NUM_JOINTS:
+        raise MotionError(f"replay targets must have shape (batch, frames, {NUM_JOINTS}) or (frames, {NUM_JOINTS}), got {t.shape}")
+    if t.shape[0] < 1 or t.shape[1] < 1:
+        raise MotionError(f"replay targets need at least one candidate and one frame, got shape {t.shape}")
+    if not np.all(np.isfinite(t)):
+        bad = np.argwhere(~np.isfinite(t))[0]
+        raise MotionError(f"replay targets contain NaN or inf (candidate {bad[0]}, frame {bad[1]}, joint {bad[2]})")
+    return t
+
+
+class ReplayEngine:
+    """Reusable batched replayer: one :class:`mujoco.batch.Batch` per batch size, kept between calls.
+
+    Not shared between Python threads: each thread (the optimiser, the GUI) owns its engine; a lock
+    serialises accidental concurrent use.
+    """
+
+    def __init__(self, config: EpisodeConfig | None = None, *, nthread: int = 0, model: mujoco.MjModel | None = None):
+        self.config = config or EpisodeConfig()
+        self.model = model or load_model()
+        self.nthread = int(nthread)
+        steps = AGENT_CYCLE / self.model.opt.timestep
+        if abs(steps - round(steps)) > 1e-9:
+            raise ValueError(f"the physics timestep {self.model.opt.timestep} s does not divide the 20 ms agent cycle")
+        self.substeps = int(round(steps))
+        self._batches: dict[int, mjbatch.Batch] = {}
+        self._lock = threading.Lock()
+        self._q0 = standing_qpos(self.model)
+        self._lo, self._hi = lower_limits(), upper_limits()
+        m = self.model
+        self._sensor = {
+            name: slice(m.sensor(name).adr[0], m.sensor(name).adr[0] + m.sensor(name).dim[0])
+            for name in ("l_foot_force", "r_foot_force")
+        }
+        self._robot_bodies = np.arange(1, m.nbody)
+
+    def _batch(self, n: int) -> mjbatch.Batch:
+        b = self._batches.get(n)
+        if b is None:
+            b = mjbatch.Batch(self.model, nsim=n, nthread=self.nthread, persistent=True)
+            self._batches[n] = b
+        return b
+
+    @property
+    def physics_steps_per_frame(self) -> int:
+        """Physics steps per 20 ms agent cycle."""
+        return self.substeps
+
+    def episode_cycles(self, num_frames: int) -> int:
+        """Agent cycles of one episode for a motion of ``num_frames`` frames (settle + motion + hold)."""
+        return self.config.settle_cycles + num_frames + self.config.hold_cycles
+
+    def replay(self, targets: np.ndarray) -> Replay:
+        """Replay (B, T, 22) or (T, 22) target angles (rad, NAOqi); see the module docstring."""
+        t = _check_targets(targets)
+        with self._lock:
+            return self._replay(t)
+
+    def _replay(self, targets: np.ndarray) -> Replay:
+        cfg, m = self.config, self.model
+        B, T, _ = targets.shape
+        clipped = np.clip(targets, self._lo, self._hi)
+        target_clip = np.abs(clipped - targets).reshape(B, -1).max(axis=1)
+        S, H = cfg.settle_cycles, cfg.hold_cycles
+        F = T + H
+        b = self._batch(B)
+        b.reset(keyframe=0, stage=mujoco.mjtStage.mjSTAGE_NONE)
+        qpos, qvel, ctrl, xfrc = b.bind("qpos"), b.bind("qvel"), b.bind("ctrl"), b.bind("xfrc_applied")
+        qpos[:] = self._q0
+        qvel[:] = 0.0
+        ctrl[:] = 0.0
+        xfrc[:] = 0.0
+        b.forward(stage=mujoco.mjtStage.mjSTAGE_VEL)
+        cvel, xipos, subtree_com, sensordata = b.bind("cvel"), b.bind("xipos"), b.bind("subtree_com"), b.bind("sensordata")
+
+        out_qpos = np.empty((B, F, m.nq))
+        out_force = np.empty((B, F, 2))
+        fallen = np.zeros(B, dtype=bool)
+        fall_cycle = np.full(B, -1, dtype=int)
+        diverged = np.zeros(B, dtype=bool)
+        last_good = qpos.copy()
+        delay = cfg.controller.delay_cycles
+        pending = [np.zeros((B, NUM_JOINTS)) for _ in range(delay)]
+        K, vmax, drag = cfg.controller.gain, cfg.controller.max_speed, cfg.drag
+        max_tilt, min_h = cfg.fall.max_tilt, cfg.fall.min_height
+        lf, rf = self._sensor["l_foot_force"], self._sensor["r_foot_force"]
+        alive = np.ones(B, dtype=bool)
+        n_cycles = S + T + H
+        for k in range(n_cycles):
+            frame = min(max(k - S, 0), T - 1)
+            command = np.clip(K * (clipped[:, frame] - qpos[:, QPOS_JOINT0:]), -vmax, vmax)
+            if delay:
+                pending.append(command)
+                ctrl[:] = pending.pop(0)
+            else:
+                ctrl[:] = command
+            if drag > 0:
+                # cvel rows are [angular, linear at subtree_com of the root]; linear velocity at each body CoM:
+                w = cvel[:, 1:, :3]
+                v = cvel[:, 1:, 3:] + np.cross(w, xipos[:, 1:] - subtree_com[:, 1:2])
+                xfrc[:, 1:, :3] = -drag * v
+                xfrc[:, 1:, 3:] = -drag * w
+            ids = None if alive.all() else np.flatnonzero(alive)
+            if ids is not None and ids.size == 0:
+                pass
+            else:
+                b.step(ids=ids, nstep=self.substeps, stage=mujoco.mjtStage.mjSTAGE_VEL)
+            # divergence: non-finite or runaway state; freeze the last good state for the rest
+            bad = alive & ~(np.isfinite(qpos).all(axis=1) & np.isfinite(qvel).all(axis=1) & (np.abs(qvel).max(axis=1) < 1e3))
+            if bad.any():
+                diverged |= bad
+                alive &= ~bad
+                qpos[bad] = last_good[bad]
+                qvel[bad] = 0.0
+            last_good[alive] = qpos[alive]
+            tilt = tilt_from_quat(qpos[:, 3:7])
+            down = alive & ~fallen & ((tilt > max_tilt) | (qpos[:, 2] < min_h))
+            if down.any():
+                fallen |= down
+                fall_cycle[down] = k
+            if k >= S:
+                f = k - S
+                out_qpos[:, f] = qpos
+                out_force[:, f, 0] = sensordata[:, lf].sum(axis=1)
+                out_force[:, f, 1] = sensordata[:, rf].sum(axis=1)
+                out_force[diverged, f] = 0.0
+        fallen |= diverged
+        fall_time = np.where(fall_cycle >= 0, (fall_cycle - S + 1) * AGENT_CYCLE, np.nan)
+        fall_time = np.where(diverged & np.isnan(fall_time), 0.0, fall_time)
+        return Replay(
+            qpos=out_qpos,
+            joint_angles=out_qpos[:, :, QPOS_JOINT0:],
+            torso_rpy=rpy_from_quat(out_qpos[:, :, 3:7]),
+            torso_height=out_qpos[:, :, 2].copy(),
+            foot_forces=out_force,
+            fallen=fallen,
+            fall_time=fall_time,
+            diverged=diverged,
+            target_clip=target_clip,
+            num_motion_frames=T,
+        )
+
+
+def replay(targets: np.ndarray, config: EpisodeConfig | None = None, *, nthread: int = 0) -> Replay:
+    """One-shot batched replay (builds a :class:`ReplayEngine`; reuse one for repeated calls)."""
+    return ReplayEngine(config, nthread=nthread).replay(targets)

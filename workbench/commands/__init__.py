@@ -1,0 +1,1 @@
+"""Subcommands of the ``nao-workbench`` command line (one module each)."""
