@@ -127,6 +127,9 @@ class Replay:
         diverged: (B,) the simulation went unstable (NaN / runaway); its records after that repeat the last good frame.
         target_clip: (B,) largest target excursion beyond a joint range that was clipped, rad.
         num_motion_frames: frames of the motion (the rest of F is the hold).
+        max_joint_speed: (B, F, 22) largest |joint velocity| over each cycle's physics steps, rad/s
+            (only with ``diagnostics=True``, else None).
+        max_torque: (B, F, 22) largest |actuator torque| over each cycle's physics steps, N m (idem).
     """
 
     qpos: np.ndarray
@@ -139,6 +142,8 @@ class Replay:
     diverged: np.ndarray
     target_clip: np.ndarray
     num_motion_frames: int
+    max_joint_speed: np.ndarray | None = None
+    max_torque: np.ndarray | None = None
 
     @property
     def batch_size(self) -> int:
@@ -213,13 +218,17 @@ class ReplayEngine:
         """Agent cycles of one episode for a motion of ``num_frames`` frames (settle + motion + hold)."""
         return self.config.settle_cycles + num_frames + self.config.hold_cycles
 
-    def replay(self, targets: np.ndarray) -> Replay:
-        """Replay (B, T, 22) or (T, 22) target angles (rad, NAOqi); see the module docstring."""
+    def replay(self, targets: np.ndarray, *, diagnostics: bool = False) -> Replay:
+        """Replay (B, T, 22) or (T, 22) target angles (rad, NAOqi); see the module docstring.
+
+        With ``diagnostics`` the physics steps one substep at a time to record the largest joint
+        speed and actuator torque within each cycle (slower; for tests of the motor model).
+        """
         t = _check_targets(targets)
         with self._lock:
-            return self._replay(t)
+            return self._replay(t, diagnostics)
 
-    def _replay(self, targets: np.ndarray) -> Replay:
+    def _replay(self, targets: np.ndarray, diagnostics: bool) -> Replay:
         cfg, m = self.config, self.model
         B, T, _ = targets.shape
         clipped = np.clip(targets, self._lo, self._hi)
@@ -249,6 +258,10 @@ class ReplayEngine:
         lf, rf = self._sensor["l_foot_force"], self._sensor["r_foot_force"]
         alive = np.ones(B, dtype=bool)
         n_cycles = S + T + H
+        if diagnostics:
+            act_force = b.bind("actuator_force")
+            out_speed = np.zeros((B, F, NUM_JOINTS))
+            out_torque = np.zeros((B, F, NUM_JOINTS))
         for k in range(n_cycles):
             frame = min(max(k - S, 0), T - 1)
             command = np.clip(K * (clipped[:, frame] - qpos[:, QPOS_JOINT0:]), -vmax, vmax)
@@ -264,10 +277,16 @@ class ReplayEngine:
                 xfrc[:, 1:, :3] = -drag * v
                 xfrc[:, 1:, 3:] = -drag * w
             ids = None if alive.all() else np.flatnonzero(alive)
-            if ids is not None and ids.size == 0:
-                pass
-            else:
-                b.step(ids=ids, nstep=self.substeps, stage=mujoco.mjtStage.mjSTAGE_VEL)
+            if ids is None or ids.size:
+                if diagnostics:
+                    f = max(k - S, 0)
+                    for _ in range(self.substeps):
+                        b.step(ids=ids, nstep=1, stage=mujoco.mjtStage.mjSTAGE_VEL)
+                        if k >= S:
+                            np.maximum(out_speed[:, f], np.abs(qvel[:, QVEL_JOINT0:]), out=out_speed[:, f])
+                            np.maximum(out_torque[:, f], np.abs(act_force), out=out_torque[:, f])
+                else:
+                    b.step(ids=ids, nstep=self.substeps, stage=mujoco.mjtStage.mjSTAGE_VEL)
             # divergence: non-finite or runaway state; freeze the last good state for the rest
             bad = alive & ~(np.isfinite(qpos).all(axis=1) & np.isfinite(qvel).all(axis=1) & (np.abs(qvel).max(axis=1) < 1e3))
             if bad.any():
@@ -301,6 +320,8 @@ class ReplayEngine:
             diverged=diverged,
             target_clip=target_clip,
             num_motion_frames=T,
+            max_joint_speed=out_speed if diagnostics else None,
+            max_torque=out_torque if diagnostics else None,
         )
 
 

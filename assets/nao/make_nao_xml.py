@@ -17,7 +17,7 @@ HERE = Path(__file__).resolve().parent
 # Simulation settings (chosen and measured: see README.md, "Timestep and gain").
 TIMESTEP = 0.005  # s; 4 physics steps per 20 ms agent cycle
 MOTOR_KV = 4.0  # N m s/rad, velocity-servo gain of each hinge motor (force cap 10 N m)
-ARMATURE = 0.01  # kg m^2, rotor inertia per hinge that keeps the torque-capped servo stable (README)
+ARMATURE = 0.02  # kg m^2, rotor inertia per hinge that keeps the torque-capped servo stable (README)
 MAX_TORQUE = 10.0  # N m, SimSpark FMax
 MAX_SPEED = 6.1395  # rad/s, SimSpark speed clamp
 
@@ -234,7 +234,7 @@ def build_xml(stand: str = "") -> str:
     <global offwidth="1280" offheight="800"/>
   </visual>
   <default>
-    <joint limited="true" damping="0" armature="{ARMATURE:g}"/>
+    <joint limited="true" damping="0" armature="{ARMATURE:g}" solreflimit="0.01 1" solimplimit="0.95 0.99 0.001"/>
     <geom friction="1 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001"/>
     <velocity ctrllimited="true" forcelimited="true"/>
   </default>

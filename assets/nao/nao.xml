@@ -9,7 +9,7 @@
     <global offwidth="1280" offheight="800"/>
   </visual>
   <default>
-    <joint limited="true" damping="0" armature="0.01"/>
+    <joint limited="true" damping="0" armature="0.02" solreflimit="0.01 1" solimplimit="0.95 0.99 0.001"/>
     <geom friction="1 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001"/>
     <velocity ctrllimited="true" forcelimited="true"/>
   </default>

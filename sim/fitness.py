@@ -1,0 +1,81 @@
+"""Fitness terms of the paper (§3.2): torso orientation error + joint angle error, over motion + hold.
+
+* Joint error: mean over frames and the chosen joints of ``(q_captured - q_measured)^2``, rad^2.
+* Torso error: mean over frames and the two angles of ``(captured - robot)^2`` for roll and pitch,
+  rad^2. Yaw is ignored: the human's heading relative to the sensor is arbitrary, and a Nao that
+  turns on the spot while keeping its balance has not failed the motion.
+* Both run over the motion frames and the hold (the last captured frame repeated).
+* A diverged simulation gets :data:`DIVERGED_PENALTY` for the total (and both terms), never an
+  exception; :func:`fitness` also returns the flag.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from sim.errors import MotionError
+from sim.joints import LEG_JOINTS, NUM_JOINTS, joint_indices
+from sim.rollout import Replay
+
+__all__ = ["DIVERGED_PENALTY", "FitnessTerms", "fitness", "joint_error_per_frame", "torso_error_per_frame", "hold_extend"]
+
+DIVERGED_PENALTY = 100.0
+"""Total error given to a diverged replay, rad^2 (no real replay exceeds ~20: (pi)^2 per term at worst)."""
+
+
+def hold_extend(x: np.ndarray, num_frames: int) -> np.ndarray:
+    """Extend (T, ...) to (num_frames, ...) by repeating the last frame (the hold)."""
+    x = np.asarray(x, dtype=float)
+    if num_frames < x.shape[0]:
+        return x[:num_frames]
+    pad = np.repeat(x[-1:], num_frames - x.shape[0], axis=0)
+    return np.concatenate([x, pad], axis=0)
+
+
+def joint_error_per_frame(replay: Replay, captured: np.ndarray, joints: tuple[str, ...] = LEG_JOINTS) -> np.ndarray:
+    """(B, F) mean squared joint error over ``joints`` per recorded frame, rad^2."""
+    captured = np.asarray(captured, dtype=float)
+    if captured.ndim != 2 or captured.shape[1] != NUM_JOINTS:
+        raise MotionError(f"captured angles must have shape (frames, {NUM_JOINTS}), got {captured.shape}")
+    idx = joint_indices(joints)
+    ref = hold_extend(captured, replay.num_frames)[:, idx]
+    return np.mean((replay.joint_angles[:, :, idx] - ref[None]) ** 2, axis=2)
+
+
+def torso_error_per_frame(replay: Replay, captured_torso: np.ndarray | None) -> np.ndarray:
+    """(B, F) mean squared (roll, pitch) error per frame, rad^2; against upright (0, 0) when no capture."""
+    if captured_torso is None:
+        ref = np.zeros((replay.num_frames, 2))
+    else:
+        ref = hold_extend(captured_torso, replay.num_frames)
+        if ref.shape[1] != 2:
+            raise MotionError(f"captured torso orientation must have shape (frames, 2), got {np.shape(captured_torso)}")
+    return np.mean((replay.torso_rpy[:, :, :2] - ref[None]) ** 2, axis=2)
+
+
+@dataclass(frozen=True, eq=False)
+class FitnessTerms:
+    """Per-candidate fitness, all (B,) arrays: ``total = torso + joint`` (rad^2)."""
+
+    total: np.ndarray
+    torso: np.ndarray
+    joint: np.ndarray
+    fallen: np.ndarray
+    diverged: np.ndarray
+
+
+def fitness(
+    replay: Replay,
+    captured_angles: np.ndarray,
+    captured_torso: np.ndarray | None,
+    joints: tuple[str, ...] = LEG_JOINTS,
+) -> FitnessTerms:
+    """The paper's fitness of each replayed candidate (lower is better)."""
+    je = joint_error_per_frame(replay, captured_angles, joints).mean(axis=1)
+    te = torso_error_per_frame(replay, captured_torso).mean(axis=1)
+    bad = replay.diverged | ~np.isfinite(je) | ~np.isfinite(te)
+    je = np.where(bad, DIVERGED_PENALTY / 2, je)
+    te = np.where(bad, DIVERGED_PENALTY / 2, te)
+    return FitnessTerms(total=je + te, torso=te, joint=je, fallen=replay.fallen.copy(), diverged=bad)
