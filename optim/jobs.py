@@ -1,0 +1,69 @@
+"""Running an optimisation *with* the store: every generation recorded as it finishes, the result
+(or the failure) recorded at the end. Used by the command line and the web app alike."""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from optim.run import GenerationReport, OptimizationRun, RunConfig, RunResult
+from optim.store import RunStore
+from sim.motion import Motion
+from sim.rollout import ReplayEngine
+
+__all__ = ["StoredRun", "start_stored_run"]
+
+
+@dataclass
+class StoredRun:
+    """A run registered in a store; :meth:`execute` runs it to the end (blocking)."""
+
+    store: RunStore
+    run_id: str
+    run: OptimizationRun
+
+    def execute(self, on_generation: Callable[[GenerationReport], None] | None = None) -> RunResult:
+        """Optimise, writing each generation to the store; write the result (also when stopped)."""
+
+        def record(g: GenerationReport) -> None:
+            self.store.add_generation(self.run_id, g)
+            if on_generation is not None:
+                on_generation(g)
+
+        try:
+            result = self.run.run(record)
+        except BaseException as e:
+            self.store.fail_run(self.run_id, f"{type(e).__name__}: {e}")
+            raise
+        self.store.finish_run(self.run_id, result)
+        return result
+
+    def execute_in_thread(
+        self, on_generation: Callable[[GenerationReport], None] | None = None,
+        on_done: Callable[[RunResult | None, BaseException | None], None] | None = None,
+    ) -> threading.Thread:
+        """Run :meth:`execute` on a daemon thread; ``on_done(result, error)`` is called at the end."""
+
+        def target() -> None:
+            try:
+                res = self.execute(on_generation)
+            except BaseException as e:  # reported to the caller, never lost
+                if on_done is not None:
+                    on_done(None, e)
+                return
+            if on_done is not None:
+                on_done(res, None)
+
+        t = threading.Thread(target=target, name=f"run-{self.run_id}", daemon=True)
+        t.start()
+        return t
+
+
+def start_stored_run(
+    store: RunStore, motion: Motion, config: RunConfig, *, engine: ReplayEngine | None = None
+) -> StoredRun:
+    """Validate the settings (building the problem fits the basis), then register the run."""
+    run = OptimizationRun(motion, config, engine=engine)
+    run_id = store.create_run(motion, config)
+    return StoredRun(store=store, run_id=run_id, run=run)

@@ -1,0 +1,96 @@
+"""The stabilisation problem (paper §3.2): optimise basis parameters of some joint traces so the
+replayed motion stays close to the capture, both in torso orientation and in joint angles.
+
+``StabilisationProblem.evaluate`` turns a population of parameter vectors into target traces in
+one matrix product, replays them in one batched physics call and returns the fitness terms.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from optim.basis import BasisSpec, TraceModel
+from sim.fitness import FitnessTerms, fitness
+from sim.joints import LEG_JOINTS
+from sim.motion import CONTROL_FPS, Motion
+from sim.rollout import AGENT_CYCLE, Replay, ReplayEngine
+from sim.errors import WorkbenchError
+
+__all__ = ["Evaluation", "StabilisationProblem"]
+
+
+@dataclass(frozen=True, eq=False)
+class Evaluation:
+    """Fitness terms and the replay of one evaluated population."""
+
+    terms: FitnessTerms
+    replay: Replay
+    targets: np.ndarray  # (P, T, 22), rad
+
+
+class StabilisationProblem:
+    """A motion, its basis model and the physics that judges candidates.
+
+    Args:
+        motion: the captured motion (50 Hz); its angles and torso orientation are the references.
+        spec: basis kind and parameters per trace.
+        joints: joints whose basis parameters are optimised (default: the 12 leg joints).
+        error_joints: joints over which the joint error is measured (default: the optimised ones).
+        engine: the replay engine (a new one on all cores if None).
+    """
+
+    def __init__(
+        self,
+        motion: Motion,
+        spec: BasisSpec,
+        *,
+        joints: tuple[str, ...] = LEG_JOINTS,
+        error_joints: tuple[str, ...] | None = None,
+        engine: ReplayEngine | None = None,
+    ) -> None:
+        if abs(motion.fps - CONTROL_FPS) > 1e-9:
+            raise WorkbenchError(f"motion {motion.name!r} is at {motion.fps} Hz; optimisation needs {CONTROL_FPS:g} Hz frames")
+        if motion.num_frames < max(2, spec.num_params):
+            raise WorkbenchError(
+                f"motion {motion.name!r} has {motion.num_frames} frames; a {spec.kind} basis with N = {spec.num_params} "
+                f"needs at least {max(2, spec.num_params)} (use fewer parameters or a longer segment)"
+            )
+        self.motion = motion
+        self.spec = spec
+        self.model = TraceModel.fit(spec, motion.angles, joints)
+        self.joints = tuple(joints)
+        self.error_joints = tuple(error_joints) if error_joints else self.joints
+        self.engine = engine or ReplayEngine()
+
+    @property
+    def dim(self) -> int:
+        """Number of optimised parameters, N x len(joints)."""
+        return self.model.dim
+
+    @property
+    def episode_time(self) -> float:
+        """Simulated time of one evaluation (settle + motion + hold), s."""
+        return self.engine.episode_cycles(self.motion.num_frames) * AGENT_CYCLE
+
+    def x0(self) -> np.ndarray:
+        """The least-squares parameters of the optimised joints (the start of every optimiser)."""
+        return self.model.initial_vector()
+
+    def evaluate(self, population: np.ndarray) -> Evaluation:
+        """Replay (P, dim) parameter vectors in one batched call; return their fitness."""
+        targets = self.model.population_traces(np.atleast_2d(population))
+        return self.evaluate_targets(targets)
+
+    def evaluate_targets(self, targets: np.ndarray) -> Evaluation:
+        """Replay (P, T, 22) explicit target traces (e.g. the captured motion itself)."""
+        r = self.engine.replay(targets)
+        terms = fitness(r, self.motion.angles, self.motion.torso, self.error_joints)
+        return Evaluation(terms=terms, replay=r, targets=np.asarray(targets))
+
+    def motion_for(self, vector: np.ndarray, *, name: str | None = None, meta: dict | None = None) -> Motion:
+        """The Motion commanded by one parameter vector (keeps the capture's torso and skeleton)."""
+        return self.motion.with_angles(
+            self.model.traces(vector), name=name or self.motion.name, meta={**self.motion.meta, **(meta or {})}
+        )

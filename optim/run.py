@@ -1,0 +1,296 @@
+"""An optimisation run: (motion, basis, N, algorithm, options, seed, budget) -> a stabilised motion.
+
+A run reports every generation (:class:`GenerationReport`) to a callback, can be stopped from
+any thread at any moment (it finishes the generation in flight, then returns its best so far),
+and returns a :class:`RunResult` with the best parameters, the best motion, its replay metrics
+and its fall flag.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+from optim.basis import BASIS_KINDS, BasisSpec
+from optim.optimizer import OPTIMIZER_NAMES, make_optimizer, options_class
+from optim.problem import StabilisationProblem
+from sim.errors import WorkbenchError
+from sim.joints import JOINT_NAMES, LEG_JOINTS
+from sim.motion import Motion
+from sim.rollout import Replay, ReplayEngine
+
+__all__ = ["RunConfig", "GenerationReport", "RunResult", "OptimizationRun", "RunConfigError", "MAX_BUDGET"]
+
+MAX_BUDGET = 10_000_000
+"""Upper bound on a run's evaluation budget (a sanity limit, ~months of CPU)."""
+
+
+class RunConfigError(WorkbenchError):
+    """A run setting is out of range; the message names the field and the valid values."""
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """Everything that defines a run besides the motion.
+
+    Attributes:
+        basis: ``"sigmoid"`` or ``"polynomial"``.
+        num_params: N, basis parameters per trace.
+        algorithm: ``"cmaes"``, ``"xnes"`` or ``"pso"``.
+        popsize: candidates per generation (paper: 50).
+        sigma0: initial standard deviation of the parameters (paper: 0.06).
+        budget_evals: evaluation budget (None: use ``budget_sim_time``).
+        budget_sim_time: budget in simulated seconds (the paper's "5 hours simulated time"), or None.
+        seed: random seed of the optimiser.
+        joints: joints whose traces are optimised (default: the 12 leg joints).
+        options: algorithm options (fields of its options dataclass, e.g. ``{"adaptation_sampling": True}`` for xNES).
+    """
+
+    basis: str = "sigmoid"
+    num_params: int = 8
+    algorithm: str = "cmaes"
+    popsize: int = 50
+    sigma0: float = 0.06
+    budget_evals: int | None = 3000
+    budget_sim_time: float | None = None
+    seed: int = 1
+    joints: tuple[str, ...] = LEG_JOINTS
+    options: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.basis not in BASIS_KINDS:
+            raise RunConfigError(f"basis {self.basis!r} is unknown; valid bases: {', '.join(BASIS_KINDS)}")
+        if self.algorithm not in OPTIMIZER_NAMES:
+            raise RunConfigError(f"algorithm {self.algorithm!r} is unknown; valid algorithms: {', '.join(OPTIMIZER_NAMES)}")
+        BasisSpec(self.basis, self.num_params)  # validates N
+        if isinstance(self.popsize, bool) or not isinstance(self.popsize, int) or not 2 <= self.popsize <= 1000:
+            raise RunConfigError(f"popsize must be an integer within 2..1000, got {self.popsize!r}")
+        if not (isinstance(self.sigma0, (int, float)) and math.isfinite(self.sigma0) and 0 < self.sigma0 <= 2):
+            raise RunConfigError(f"sigma0 must be within (0, 2], got {self.sigma0!r}")
+        if self.budget_evals is None and self.budget_sim_time is None:
+            raise RunConfigError("give a budget: budget_evals (evaluations) or budget_sim_time (simulated seconds)")
+        if self.budget_evals is not None and (
+            isinstance(self.budget_evals, bool) or not isinstance(self.budget_evals, int) or not 1 <= self.budget_evals <= MAX_BUDGET
+        ):
+            raise RunConfigError(f"budget_evals must be an integer within 1..{MAX_BUDGET}, got {self.budget_evals!r}")
+        if self.budget_sim_time is not None and not (math.isfinite(self.budget_sim_time) and self.budget_sim_time > 0):
+            raise RunConfigError(f"budget_sim_time must be > 0 simulated seconds, got {self.budget_sim_time!r}")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise RunConfigError(f"seed must be a non-negative integer, got {self.seed!r}")
+        joints = tuple(self.joints)
+        bad = [j for j in joints if j not in JOINT_NAMES]
+        if bad or not joints:
+            raise RunConfigError(f"joints {bad or '(none)'} invalid; choose among: {', '.join(JOINT_NAMES)}")
+        object.__setattr__(self, "joints", joints)
+        cfg_cls = options_class(self.algorithm)
+        valid = {f for f in cfg_cls.__dataclass_fields__}
+        unknown = sorted(set(self.options) - valid)
+        if unknown:
+            raise RunConfigError(f"unknown {self.algorithm} option(s) {unknown}; valid options: {', '.join(sorted(valid))}")
+        try:
+            cfg_cls(**self.options)
+        except (TypeError, ValueError) as e:
+            raise RunConfigError(f"{self.algorithm} options: {e}") from None
+
+    @property
+    def spec(self) -> BasisSpec:
+        return BasisSpec(self.basis, self.num_params)
+
+    def variant(self) -> str:
+        """A short text naming the algorithm variant (e.g. ``xnes+as``)."""
+        if self.algorithm == "xnes" and self.options.get("adaptation_sampling", _default_option("xnes", "adaptation_sampling")):
+            return "xnes+as"
+        return self.algorithm
+
+    def to_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["joints"] = list(self.joints)
+        return d
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> "RunConfig":
+        d = dict(d)
+        d["joints"] = tuple(d.get("joints", LEG_JOINTS))
+        return cls(**d)
+
+
+def _default_option(algorithm: str, name: str) -> Any:
+    cfg = options_class(algorithm)()
+    return getattr(cfg, name, None)
+
+
+@dataclass(frozen=True)
+class GenerationReport:
+    """One generation's progress (errors in rad^2, times in s)."""
+
+    generation: int
+    evaluations: int
+    best: float
+    mean: float
+    median: float
+    best_torso: float
+    best_joint: float
+    best_fallen: bool
+    wall_time: float
+    sim_time: float
+    generation_best: float
+
+
+@dataclass(frozen=True, eq=False)
+class RunResult:
+    """What a run found.
+
+    Attributes:
+        config: the run's settings.
+        best_params: (N * L,) best parameter vector.
+        best_motion: the motion commanded by the best parameters.
+        best_replay: its replay (batch size 1).
+        best_error, torso_error, joint_error: the best candidate's fitness terms, rad^2.
+        fallen: whether the best candidate falls.
+        initial_error, initial_fallen: the least-squares fit's fitness and fall flag.
+        captured_error, captured_fallen: the captured motion replayed directly.
+        evaluations: evaluations spent.
+        wall_s: wall time, s; sim_time: simulated time, s.
+        stopped: True when stopped before the budget.
+        history: every generation's report.
+        basis: the basis description (for export).
+    """
+
+    config: RunConfig
+    best_params: np.ndarray
+    best_motion: Motion
+    best_replay: Replay
+    best_error: float
+    torso_error: float
+    joint_error: float
+    fallen: bool
+    initial_error: float
+    initial_fallen: bool
+    captured_error: float
+    captured_fallen: bool
+    evaluations: int
+    wall_s: float
+    sim_time: float
+    stopped: bool
+    history: tuple[GenerationReport, ...]
+    basis: dict[str, Any]
+    params_table: np.ndarray
+
+
+class OptimizationRun:
+    """A run of one optimiser on one motion. Call :meth:`run` (blocking) from a worker thread;
+    :meth:`stop` from any thread."""
+
+    def __init__(self, motion: Motion, config: RunConfig, *, engine: ReplayEngine | None = None) -> None:
+        self.motion = motion
+        self.config = config
+        self.problem = StabilisationProblem(motion, config.spec, joints=config.joints, engine=engine)
+        ep = self.problem.episode_time
+        if config.budget_evals is not None:
+            self.budget = int(config.budget_evals)
+        else:
+            self.budget = max(1, int(config.budget_sim_time // ep))
+        self._stop = threading.Event()
+        self._lock = threading.Lock()
+        self._best: tuple[float, np.ndarray, int] | None = None  # (f, x, generation)
+        self._history: list[GenerationReport] = []
+
+    def stop(self) -> None:
+        """Ask the run to stop after the generation in flight (thread-safe)."""
+        self._stop.set()
+
+    @property
+    def stopping(self) -> bool:
+        return self._stop.is_set()
+
+    def best_so_far(self) -> tuple[np.ndarray, Motion] | None:
+        """The best parameters and motion found so far (thread-safe), or None before the first generation."""
+        with self._lock:
+            if self._best is None:
+                return None
+            x = self._best[1].copy()
+        return x, self.problem.motion_for(x, name=f"{self.motion.name} (best so far)")
+
+    def history(self) -> list[GenerationReport]:
+        with self._lock:
+            return list(self._history)
+
+    def run(self, on_generation: Callable[[GenerationReport], None] | None = None) -> RunResult:
+        """Optimise until the budget is spent or :meth:`stop` is called; return the result."""
+        cfg, prob = self.config, self.problem
+        t0 = time.perf_counter()
+        x0 = prob.x0()
+        # references: the captured motion itself, and the least-squares fit
+        ref = prob.evaluate_targets(np.stack([self.motion.angles, prob.model.traces()]))
+        captured_error, captured_fallen = float(ref.terms.total[0]), bool(ref.terms.fallen[0])
+        initial_error, initial_fallen = float(ref.terms.total[1]), bool(ref.terms.fallen[1])
+        opt = make_optimizer(cfg.algorithm, x0, cfg.sigma0, popsize=cfg.popsize, seed=cfg.seed, **cfg.options)
+        best_f, best_x = initial_error, x0.copy()
+        best_terms = (float(ref.terms.torso[1]), float(ref.terms.joint[1]), initial_fallen)
+        best_replay = ref.replay.candidate(1)
+        evals, gen = 0, 0
+        ep = prob.episode_time
+        with self._lock:
+            self._best = (best_f, best_x.copy(), 0)
+        while evals < self.budget and not self._stop.is_set():
+            X = opt.ask()
+            ev = prob.evaluate(X)
+            f = ev.terms.total
+            opt.tell(X, f)
+            evals += len(X)
+            gen += 1
+            i = int(np.argmin(f))
+            if f[i] < best_f:
+                best_f, best_x = float(f[i]), np.array(X[i])
+                best_terms = (float(ev.terms.torso[i]), float(ev.terms.joint[i]), bool(ev.terms.fallen[i]))
+                best_replay = ev.replay.candidate(i)
+            report = GenerationReport(
+                generation=gen,
+                evaluations=evals,
+                best=best_f,
+                mean=float(np.mean(f)),
+                median=float(np.median(f)),
+                best_torso=best_terms[0],
+                best_joint=best_terms[1],
+                best_fallen=best_terms[2],
+                wall_time=time.perf_counter() - t0,
+                sim_time=evals * ep,
+                generation_best=float(f[i]),
+            )
+            with self._lock:
+                self._best = (best_f, best_x.copy(), gen)
+                self._history.append(report)
+            if on_generation is not None:
+                on_generation(report)
+        best_motion = prob.motion_for(
+            best_x,
+            name=self.motion.name,
+            meta={"run": {"basis": cfg.basis, "num_params": cfg.num_params, "algorithm": cfg.variant(), "seed": cfg.seed}},
+        )
+        return RunResult(
+            config=cfg,
+            best_params=best_x,
+            best_motion=best_motion,
+            best_replay=best_replay,
+            best_error=best_f,
+            torso_error=best_terms[0],
+            joint_error=best_terms[1],
+            fallen=best_terms[2],
+            initial_error=initial_error,
+            initial_fallen=initial_fallen,
+            captured_error=captured_error,
+            captured_fallen=captured_fallen,
+            evaluations=evals,
+            wall_s=time.perf_counter() - t0,
+            sim_time=evals * ep,
+            stopped=evals < self.budget,
+            history=tuple(self.history()),
+            basis=prob.model.description().as_dict(),
+            params_table=prob.model.params_table(best_x),
+        )

@@ -1,0 +1,119 @@
+"""``nao-workbench optimize``: stabilise a motion in physics and store the run."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import threading
+import time
+from pathlib import Path
+
+from optim.basis import BASIS_KINDS
+from optim.jobs import start_stored_run
+from optim.optimizer import OPTIMIZER_NAMES
+from optim.run import GenerationReport, RunConfig
+from optim.store import RunStore
+from sim.errors import WorkbenchError
+from workbench.commands._source import load_motion_source
+
+
+def add_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> argparse.ArgumentParser:
+    p = sub.add_parser("optimize", help="optimise the leg traces of a capture or motion until it stands")
+    p.add_argument("source", metavar="CAPTURE_OR_MOTION", help="a capture (.bvh, .csv, .npz positions, CAD-60 .txt) or a project motion (.npz)")
+    p.add_argument("--start", type=float, default=None, help="segment start, s")
+    p.add_argument("--end", type=float, default=None, help="segment end, s")
+    p.add_argument("--basis", default="sigmoid", choices=BASIS_KINDS)
+    p.add_argument("--params", type=int, default=8, help="basis parameters per trace, N (default 8)")
+    p.add_argument("--algo", default="cmaes", choices=OPTIMIZER_NAMES)
+    p.add_argument("--budget", type=int, default=3000, help="evaluations (default 3000)")
+    p.add_argument("--sim-hours", type=float, default=None, help="budget in simulated hours instead of evaluations")
+    p.add_argument("--popsize", type=int, default=50)
+    p.add_argument("--sigma0", type=float, default=0.06)
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--arms", action="store_true", help="optimise the arm traces too")
+    p.add_argument("--adaptation-sampling", choices=("on", "off"), default=None, help="xNES variant (default: the xNES default)")
+    p.add_argument("--store", type=Path, default=None, help="run store folder (default ~/.local/share/nao-workbench/store)")
+    p.add_argument("--json", action="store_true", help="print one JSON object instead of the summary")
+    return p
+
+
+def _progress(g: GenerationReport, budget: int, t0: float) -> None:
+    frac = min(1.0, g.evaluations / budget)
+    bar = "#" * int(30 * frac) + "." * (30 - int(30 * frac))
+    sys.stderr.write(
+        f"\r[{bar}] gen {g.generation:4d}  evals {g.evaluations:6d}/{budget}  best {g.best:.4f}"
+        f"  {'FALLS' if g.best_fallen else 'stands'}  {time.perf_counter() - t0:6.1f} s"
+    )
+    sys.stderr.flush()
+
+
+def run(args: argparse.Namespace) -> int:
+    from sim.joints import ARM_JOINTS, LEG_JOINTS
+
+    motion = load_motion_source(args.source, start=args.start, end=args.end)
+    options = {}
+    if args.adaptation_sampling is not None:
+        if args.algo != "xnes":
+            raise WorkbenchError("--adaptation-sampling applies to --algo xnes only")
+        options["adaptation_sampling"] = args.adaptation_sampling == "on"
+    config = RunConfig(
+        basis=args.basis, num_params=args.params, algorithm=args.algo, popsize=args.popsize, sigma0=args.sigma0,
+        budget_evals=None if args.sim_hours else args.budget,
+        budget_sim_time=args.sim_hours * 3600 if args.sim_hours else None,
+        seed=args.seed, joints=LEG_JOINTS + (ARM_JOINTS if args.arms else ()), options=options,
+    )
+    store = RunStore(args.store)
+    job = start_stored_run(store, motion, config)
+    t0 = time.perf_counter()
+    budget = job.run.budget
+    done = threading.Event()
+    box: dict = {}
+
+    def on_done(res, err) -> None:
+        box["res"], box["err"] = res, err
+        done.set()
+
+    show = None if args.json else (lambda g: _progress(g, budget, t0))
+    job.execute_in_thread(show, on_done)
+    try:
+        while not done.wait(0.2):
+            pass
+    except KeyboardInterrupt:
+        sys.stderr.write("\nstopping after this generation (the best so far is kept)...\n")
+        job.run.stop()
+        done.wait()
+    if not args.json:
+        sys.stderr.write("\n")
+    if box.get("err") is not None:
+        err = box["err"]
+        if isinstance(err, WorkbenchError):
+            raise err
+        raise WorkbenchError(f"run {job.run_id} failed: {type(err).__name__}: {err}")
+    res = box["res"]
+    out = {
+        "run_id": job.run_id,
+        "evals": res.evaluations,
+        "best_error": res.best_error,
+        "torso_error": res.torso_error,
+        "joint_error": res.joint_error,
+        "fallen": res.fallen,
+        "initial_error": res.initial_error,
+        "initial_fallen": res.initial_fallen,
+        "captured_error": res.captured_error,
+        "captured_fallen": res.captured_fallen,
+        "wall_s": res.wall_s,
+        "sim_time_s": res.sim_time,
+        "stopped": res.stopped,
+        "store": str(store.root),
+    }
+    if args.json:
+        print(json.dumps(out))
+    else:
+        print(f"run {job.run_id}: {motion.name}, {config.basis} N={config.num_params}, {config.variant()}, seed {config.seed}")
+        print(f"  captured motion replayed:  error {res.captured_error:.4f}  {'FALLS' if res.captured_fallen else 'stands'}")
+        print(f"  least-squares model:       error {res.initial_error:.4f}  {'FALLS' if res.initial_fallen else 'stands'}")
+        print(f"  best after {res.evaluations} evals: error {res.best_error:.4f} (torso {res.torso_error:.4f}, joint {res.joint_error:.4f})"
+              f"  {'FALLS' if res.fallen else 'stands'}")
+        print(f"  {res.wall_s:.1f} s wall, {res.sim_time / 3600:.2f} h simulated; stored in {store.root}")
+    return 0
