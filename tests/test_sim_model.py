@@ -100,3 +100,25 @@ def test_sign_conversion_round_trip():
     s = naoqi_to_simspark(a)
     for i, spec in enumerate(JOINTS):
         assert s[i] == pytest.approx(spec.sign * a[i])
+
+
+def test_forward_kinematics_matches_reference_numbers():
+    """Hands, feet and head of random poses: MuJoCo model vs an independent FK from nao-model.md."""
+    from simspark_fk import END_BODIES, simspark_fk
+    from sim.joints import lower_limits, upper_limits
+
+    m = load_model()
+    d = mujoco.MjData(m)
+    rng = np.random.default_rng(0)
+    poses = [np.zeros(22)] + [rng.uniform(lower_limits(), upper_limits()) for _ in range(25)]
+    for q in poses:
+        d.qpos[:] = 0
+        d.qpos[3] = 1
+        d.qpos[7:] = q
+        mujoco.mj_kinematics(m, d)
+        sim_deg = np.degrees(naoqi_to_simspark(q))
+        ref = simspark_fk({j.perceptor: sim_deg[i] for i, j in enumerate(JOINTS)}, END_BODIES)
+        for body in END_BODIES:
+            x, y, z = ref[body]
+            expected = np.array([y, -x, z])  # SimSpark frame -> model frame
+            assert np.allclose(d.xpos[m.body(body).id], expected, atol=1e-4), (body, q)
