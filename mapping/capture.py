@@ -1,0 +1,132 @@
+"""`load_capture`: any supported capture file to a 50 Hz :class:`Skeleton` (m, z up, no NaN).
+
+Formats (:data:`CAPTURE_FORMATS`), told apart by content first and extension second:
+
+* BVH (``.bvh``, or any file starting with ``HIERARCHY``): :func:`mapping.bvh.read_bvh`;
+* Cornell CAD-60 skeleton text (``.txt`` whose lines hold 171 comma-separated values):
+  :func:`mapping.cad60.read_cad60`;
+* CSV of 15 joint positions (``.csv``, or a ``time,...`` header): :func:`mapping.tabular.read_csv`;
+* NPZ of 15 joint positions (``.npz``, a zip archive): :func:`mapping.tabular.read_npz`.
+
+Then :func:`mapping.preprocess.preprocess`: trim to [start, end], fill short dropouts, optional
+low-pass, PCHIP resampling to ``fps``.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping
+from pathlib import Path
+
+from mapping.bvh import JointSource, read_bvh
+from mapping.cad60 import CAD60_FPS, CAD60_VALUES_PER_LINE, read_cad60
+from mapping.errors import CaptureError
+from mapping.preprocess import MAX_GAP_S, PreprocessConfig, preprocess
+from mapping.skeleton import Skeleton, Units
+from mapping.tabular import read_csv, read_npz
+from sim.motion import CONTROL_FPS
+
+__all__ = ["CAPTURE_FORMATS", "detect_format", "read_capture", "load_capture"]
+
+CAPTURE_FORMATS: dict[str, str] = {
+    "bvh": "BVH motion capture (.bvh)",
+    "cad60": "Cornell CAD-60 skeleton text (.txt)",
+    "csv": "CSV of 15 joint positions (.csv)",
+    "npz": "NPZ of 15 joint positions (.npz)",
+}
+"""Supported capture formats: name -> description."""
+
+_SUPPORTED = "; ".join(CAPTURE_FORMATS.values())
+
+
+def detect_format(path: str | os.PathLike[str]) -> str:
+    """The format name (a key of :data:`CAPTURE_FORMATS`) of a capture file, from its first bytes and extension."""
+    origin = os.fspath(path)
+    try:
+        with open(path, "rb") as f:
+            head = f.read(8192)
+    except OSError as e:
+        raise CaptureError(f"{origin}: cannot read file: {e.strerror or e}") from None
+    ext = Path(path).suffix.lower()
+    if head.startswith(b"PK"):
+        return "npz"
+    text = head.decode("utf-8", errors="replace").lstrip("\ufeff")
+    first = next((line.strip() for line in text.splitlines() if line.strip() and not line.startswith("#")), "")
+    if first.upper().startswith("HIERARCHY"):
+        return "bvh"
+    if first.lower().startswith("time,"):
+        return "csv"
+    fields = first.split(",")
+    if fields and not fields[-1].strip():
+        fields.pop()
+    if len(fields) == CAD60_VALUES_PER_LINE or (ext == ".txt" and first.upper() == "END"):
+        return "cad60"
+    by_extension = {".bvh": "bvh", ".csv": "csv", ".npz": "npz", ".txt": "cad60"}
+    if ext in by_extension:
+        return by_extension[ext]
+    raise CaptureError(
+        f"{origin}: not a capture file this reader knows (extension {ext or 'none'!r}); supported: {_SUPPORTED}"
+    )
+
+
+def read_capture(
+    path: str | os.PathLike[str],
+    *,
+    units: Units = None,
+    joint_map: Mapping[str, JointSource] | None = None,
+    source_fps: float | None = None,
+) -> Skeleton:
+    """Read a capture file at its own frame rate, unprocessed (NaN where it has dropouts).
+
+    Args:
+        path: the capture file.
+        units: its length unit (name or metres per unit); None: detected (BVH) or the format's
+            default (CAD-60: mm; CSV, NPZ: m or the NPZ's ``units``).
+        joint_map: OpenNI joint -> BVH joint (or pair) for BVH files (see :func:`mapping.bvh.read_bvh`).
+        source_fps: frame rate for formats that store none (CAD-60; default 30 Hz).
+    """
+    fmt = detect_format(path)
+    origin = os.fspath(path)
+    if joint_map is not None and fmt != "bvh":
+        raise CaptureError(f"{origin}: joint_map applies to BVH files only; this is {CAPTURE_FORMATS[fmt]}")
+    if source_fps is not None and fmt != "cad60":
+        raise CaptureError(f"{origin}: source_fps applies to CAD-60 files only (the others store their frame rate)")
+    if fmt == "bvh":
+        return read_bvh(path, units=units, joint_map=joint_map)
+    if fmt == "cad60":
+        return read_cad60(path, units=units, fps=CAD60_FPS if source_fps is None else source_fps)
+    if fmt == "csv":
+        return read_csv(path, units=units)
+    return read_npz(path, units=units)
+
+
+def load_capture(
+    path: str | os.PathLike[str],
+    *,
+    units: Units = None,
+    joint_map: Mapping[str, JointSource] | None = None,
+    start: float | None = None,
+    end: float | None = None,
+    smooth_hz: float | None = None,
+    fps: float = CONTROL_FPS,
+    max_gap_s: float = MAX_GAP_S,
+    source_fps: float | None = None,
+) -> Skeleton:
+    """Read a capture file and return it as a ``fps`` (50 Hz) skeleton: m, z up, no NaN.
+
+    Args:
+        path: BVH, CAD-60 text, CSV or NPZ file (:data:`CAPTURE_FORMATS`).
+        units, joint_map, source_fps: as :func:`read_capture`.
+        start, end: time window to keep, s in the file's clock (frame k at k frame periods).
+        smooth_hz: low-pass cut-off, Hz (6 is the usual choice for Kinect data), or None.
+        fps: output frame rate, Hz.
+        max_gap_s: longest dropout filled by interpolation, s; longer ones are errors.
+
+    Raises :class:`CaptureError` naming the file for anything it cannot read or use.
+    """
+    try:
+        config = PreprocessConfig(start=start, end=end, smooth_hz=smooth_hz, fps=fps, max_gap_s=max_gap_s)
+    except CaptureError as e:
+        raise CaptureError(f"{os.fspath(path)}: {e}") from None
+    raw = read_capture(path, units=units, joint_map=joint_map, source_fps=source_fps)
+    return preprocess(raw, config)
