@@ -1,0 +1,163 @@
+"""Exporters: a `Motion` plus its run metadata to the files other people load.
+
+Formats (registry :data:`EXPORT_FORMATS`):
+
+* ``csv``: dense 50 Hz CSV, NAOqi names and signs, rad, plus a JSON sidecar ``OUT.json``;
+* ``naoqi`` / ``naoqi-py``: keyframes for the real NAO's ``ALMotion`` (JSON / runnable script);
+* ``skl``: UT Austin Villa skill file; ``fcp``: FC Portugal slot behaviour (SimSpark teams);
+* ``basis``: the basis functions and parameters, with a self-check.
+
+Renderers are pure (motion, info, cfg) -> text; :func:`export_motion` checks the output
+paths, writes atomically and refuses to overwrite without ``force``. Anything the user should
+know (clamping, unlabelled or failed runs, ...) is an :class:`ExportWarning`.
+"""
+
+from __future__ import annotations
+
+import os
+import warnings
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from sim.export.basis import read_basis, render_basis
+from sim.export.config import ExportCfg, KeyframeCfg, SimSparkCfg
+from sim.export.dense_csv import read_dense_csv, render_dense_csv
+from sim.export.errors import ExportError, ExportWarning
+from sim.export.fcp import read_fcp, render_fcp
+from sim.export.info import ExportInfo
+from sim.export.naoqi import read_naoqi, render_naoqi_json, render_naoqi_script
+from sim.export.skl import read_skl, render_skl
+from sim.motion import Motion, atomic_write_bytes
+
+__all__ = [
+    "EXPORT_FORMATS",
+    "ExportFormat",
+    "ExportCfg",
+    "KeyframeCfg",
+    "SimSparkCfg",
+    "ExportInfo",
+    "ExportError",
+    "ExportWarning",
+    "export_motion",
+    "output_paths",
+    "get_format",
+    "read_dense_csv",
+    "read_naoqi",
+    "read_skl",
+    "read_fcp",
+    "read_basis",
+]
+
+Renderer = Callable[[Motion, "ExportInfo | None", ExportCfg], dict[str, str]]
+
+
+@dataclass(frozen=True)
+class ExportFormat:
+    """One export format.
+
+    Attributes:
+        name: format name used on the command line.
+        description: one line for help texts.
+        render: pure function (motion, info, cfg) -> {suffix added to the output path: file text}.
+        suffixes: the keys ``render`` returns ("" = the output path itself), known before rendering.
+        read: reader of the main file back to a `Motion`, or None.
+    """
+
+    name: str
+    description: str
+    render: Renderer
+    suffixes: tuple[str, ...]
+    read: Callable[[Path], Motion] | None
+
+
+EXPORT_FORMATS: dict[str, ExportFormat] = {
+    f.name: f
+    for f in (
+        ExportFormat(
+            "csv",
+            "dense 50 Hz CSV (NAOqi names, rad) + JSON sidecar OUT.json",
+            render_dense_csv,
+            ("", ".json"),
+            read_dense_csv,
+        ),
+        ExportFormat(
+            "naoqi", "NAOqi keyframes (names/times/keys) as JSON, real H25 ranges", render_naoqi_json, ("",), read_naoqi
+        ),
+        ExportFormat(
+            "naoqi-py",
+            "runnable Python script for ALMotion.angleInterpolationBezier",
+            render_naoqi_script,
+            ("",),
+            read_naoqi,
+        ),
+        ExportFormat("skl", "UT Austin Villa skill file (SimSpark effectors, deg)", render_skl, ("",), read_skl),
+        ExportFormat("fcp", "FC Portugal slot behaviour XML (FCP indices and signs, deg)", render_fcp, ("",), read_fcp),
+        ExportFormat(
+            "basis", "basis functions + parameters per joint (JSON) with a self-check", render_basis, ("",), read_basis
+        ),
+    )
+}
+"""Every export format by name."""
+
+
+def get_format(fmt: str) -> ExportFormat:
+    """The format named ``fmt``; raises :class:`ExportError` listing the valid formats."""
+    try:
+        return EXPORT_FORMATS[fmt]
+    except KeyError:
+        raise ExportError(f"unknown export format {fmt!r}; valid formats: {', '.join(EXPORT_FORMATS)}") from None
+
+
+def output_paths(fmt: str, out_path: str | os.PathLike[str]) -> list[Path]:
+    """The files an export to ``out_path`` writes (the output path first, then sidecars)."""
+    out = Path(out_path)
+    return [out.with_name(out.name + s) if s else out for s in get_format(fmt).suffixes]
+
+
+def _warn_label(info: ExportInfo | None) -> None:
+    if info is None or info.label is None:
+        run = f"run {info.run_id}" if info is not None and info.run_id else "this motion"
+        warnings.warn(ExportWarning(f"{run} has no human label (success/failure): check it before use"), stacklevel=3)
+    elif info.label == "failure":
+        run = f"run {info.run_id}" if info.run_id else "this motion"
+        note = f" (note: {info.note})" if info.note else ""
+        warnings.warn(
+            ExportWarning(f"{run} is labelled 'failure'{note}: the exported motion may not work"), stacklevel=3
+        )
+
+
+def export_motion(
+    motion: Motion,
+    fmt: str,
+    out_path: str | os.PathLike[str],
+    *,
+    info: ExportInfo | None,
+    force: bool = False,
+    cfg: ExportCfg | None = None,
+) -> list[Path]:
+    """Export ``motion`` as ``fmt`` to ``out_path`` (and sidecars); returns the written paths.
+
+    Raises:
+        ExportError: unknown format, an output file exists and ``force`` is False, the output
+            path is a folder or cannot be written, or the format needs data the motion or
+            ``info`` lacks.
+
+    Warns (:class:`ExportWarning`): unlabelled or failed run, clamped angles, speeds above a cap.
+    """
+    spec = get_format(fmt)
+    paths = output_paths(fmt, out_path)
+    for p in paths:
+        if p.is_dir():
+            raise ExportError(f"output path {p} is a folder; give a file name")
+    existing = [str(p) for p in paths if p.exists()]
+    if existing and not force:
+        raise ExportError(f"output file(s) exist: {', '.join(existing)}; use --force (force=True) to overwrite")
+    _warn_label(info)
+    texts = spec.render(motion, info, cfg or ExportCfg())
+    for p, suffix in zip(paths, spec.suffixes):
+        try:
+            atomic_write_bytes(p, texts[suffix].encode("utf-8"))
+        except OSError as e:
+            raise ExportError(f"cannot write {p}: {e.strerror or e}") from None
+    return paths

@@ -1,0 +1,186 @@
+"""Basis-form export (``basis``, JSON): the motion as basis functions and their parameters, and its reader.
+
+The paper's linear basis model (§3.1): per joint ``angle(x) = sum_i p[i] * phi_i(x)`` with
+``phi_0 = 1`` and either polynomials ``phi_i(x) = x**i`` or sigmoids
+``phi_i(x) = sigma((x - mu_i) / s)``, ``sigma(a) = 1 / (1 + exp(-a))``. For frame k of T,
+``x = 2 k / (T - 1) - 1`` (``basis_input = "normalised"``, as :mod:`optim.basis` fits it) or
+``x = k`` (``"frame"``, the paper's raw frame number). Joints without
+parameters (not optimised) carry their dense 50 Hz trace instead. The file holds the formula as
+text and as a Python expression, and a self-check: a few (joint, frame, x, angle) samples
+computed from the formula, so whoever re-implements it can test their code.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import warnings
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from scipy.special import expit
+
+from sim.export._common import EXPORT_FPS, json_text, motion_summary, resample, rounded
+from sim.export.config import ExportCfg
+from sim.export.errors import ExportError, ExportWarning
+from sim.export.info import BASIS_INPUTS, BASIS_KINDS, ExportInfo
+from sim.joints import JOINT_NAMES, lower_limits, upper_limits
+from sim.motion import Motion
+
+__all__ = ["render_basis", "read_basis", "basis_matrix", "basis_input", "BASIS_TAG", "FORMULAS"]
+
+BASIS_TAG = "nao-motion-workbench/basis"
+
+FORMULAS: dict[str, dict[str, str]] = {
+    "polynomial": {
+        "text": "angle(x) = sum_{i=0}^{N-1} p[i] * x^i",
+        "python": "sum(p[i] * x ** i for i in range(N))",
+    },
+    "sigmoid": {
+        "text": "angle(x) = p[0] + sum_{i=1}^{N-1} p[i] * sigma((x - mu[i-1]) / s),  sigma(a) = 1 / (1 + exp(-a))",
+        "python": "p[0] + sum(p[i] / (1 + math.exp(-(x - mu[i - 1]) / s)) for i in range(1, N))",
+    },
+}
+"""Formula per basis kind as text and as a Python expression in ``p``, ``x``, ``N``, ``mu``, ``s``."""
+
+_INPUT_TEXT = {
+    "normalised": (
+        "x = 2 k / (frames - 1) - 1 in [-1, 1], k the frame index 0 .. frames-1 at rate_hz (x = 0 if frames = 1)"
+    ),
+    "frame": "x = k, the frame index 0 .. frames-1 at rate_hz (time t = k / rate_hz s)",
+}
+_AGREEMENT_TOLERANCE = 1e-6  # rad: above this the parameters do not reproduce the exported motion
+
+
+def basis_input(num_frames: int, kind: str) -> np.ndarray:
+    """(T,) basis input x for frames 0..T-1; ``kind`` one of :data:`BASIS_INPUTS`."""
+    k = np.arange(num_frames, dtype=float)
+    if kind == "frame":
+        return k
+    if kind == "normalised":
+        return 2.0 * k / (num_frames - 1) - 1.0 if num_frames > 1 else np.zeros(num_frames)
+    raise ExportError(f"unknown basis input {kind!r}; valid: {', '.join(BASIS_INPUTS)}")
+
+
+def basis_matrix(
+    kind: str, n: int, x: np.ndarray, *, mu: tuple[float, ...] | None = None, s: float | None = None
+) -> np.ndarray:
+    """(len(x), N) basis functions phi_0..phi_{N-1} at x (``mu``: N - 1 sigmoid centres, ``s``: scale)."""
+    x = np.asarray(x, dtype=float)
+    if kind == "polynomial":
+        return np.stack([x**i for i in range(n)], axis=1)
+    if kind == "sigmoid":
+        if mu is None or s is None or len(mu) != n - 1 or not s > 0:
+            raise ExportError(f"sigmoid basis needs N - 1 = {n - 1} centres mu and a scale s > 0")
+        cols = [np.ones_like(x)] + [expit((x - mu[i - 1]) / s) for i in range(1, n)]
+        return np.stack(cols, axis=1)
+    raise ExportError(f"unknown basis kind {kind!r}; valid: {', '.join(BASIS_KINDS)}")
+
+
+def _require_basis(info: ExportInfo | None) -> ExportInfo:
+    if info is None or info.basis is None or info.n_basis is None or not info.parameters:
+        raise ExportError(
+            "the basis export needs run metadata with the basis: ExportInfo.basis (one of "
+            f"{', '.join(BASIS_KINDS)}), n_basis and parameters (and basis_mu, basis_s for sigmoid)"
+        )
+    if info.basis == "sigmoid" and (info.basis_mu is None or info.basis_s is None):
+        raise ExportError("the sigmoid basis export needs ExportInfo.basis_mu (N - 1 centres) and basis_s")
+    return info
+
+
+def _sig(v: float) -> float:
+    return float(f"{v:.12g}")
+
+
+def render_basis(motion: Motion, info: ExportInfo | None, cfg: ExportCfg) -> dict[str, str]:
+    """The basis JSON text (key "" = the output path); warns if the parameters do not reproduce the motion."""
+    del cfg  # no settings
+    info = _require_basis(info)
+    m = resample(motion, EXPORT_FPS)
+    n, kind = info.n_basis, info.basis
+    assert n is not None and kind is not None
+    x = basis_input(m.num_frames, info.basis_input)
+    phi = basis_matrix(kind, n, x, mu=info.basis_mu, s=info.basis_s)
+    agreement: dict[str, float] = {}
+    self_check: list[dict[str, Any]] = []
+    sample_frames = sorted({0, m.num_frames // 2, m.num_frames - 1})
+    for name, p in info.parameters.items():
+        values = phi @ np.asarray(p)
+        agreement[name] = _sig(float(np.max(np.abs(values - m.joint(name)))))
+        for k in sample_frames:
+            self_check.append({"joint": name, "frame": k, "x": _sig(x[k]), "angle_rad": _sig(values[k])})
+    off = {n_: v for n_, v in agreement.items() if v > _AGREEMENT_TOLERANCE}
+    if off:
+        parts = ", ".join(f"{n_} {math.degrees(v):.4f} deg" for n_, v in off.items())
+        warnings.warn(
+            ExportWarning(f"the basis parameters do not reproduce the exported motion (largest difference): {parts}"),
+            stacklevel=3,
+        )
+    traces = {name: [rounded(v, 9) for v in m.joint(name)] for name in JOINT_NAMES if name not in info.parameters}
+    lo, hi = lower_limits(), upper_limits()
+    doc = {
+        "format": BASIS_TAG,
+        "version": 1,
+        "convention": "NAOqi joint names and signs",
+        "units": {"angles": "rad", "x": "see 'x'", "mu, s": "unit of x"},
+        "motion": motion_summary(m),
+        "rate_hz": m.fps,
+        "frames": m.num_frames,
+        "basis": {
+            "kind": kind,
+            "N": n,
+            "mu": list(info.basis_mu) if kind == "sigmoid" and info.basis_mu is not None else None,
+            "s": info.basis_s if kind == "sigmoid" else None,
+            "input": info.basis_input,
+        },
+        "formula": FORMULAS[kind]["text"],
+        "python": FORMULAS[kind]["python"],
+        "x": _INPUT_TEXT[info.basis_input],
+        "parameters": {name: list(p) for name, p in info.parameters.items()},
+        "traces": traces,
+        "traces_note": "joints without parameters: dense trace at rate_hz, rad",
+        "self_check": self_check,
+        "self_check_tolerance_rad": 1e-9,
+        "max_abs_difference_to_motion_rad": agreement,
+        "joint_ranges_rad": {name: [rounded(lo[j], 9), rounded(hi[j], 9)] for j, name in enumerate(JOINT_NAMES)},
+        "joint_ranges_note": "ranges of the simulated robot (SimSpark, NAOqi signs); the basis itself is unbounded",
+        "run": info.to_dict(),
+    }
+    return {"": json_text(doc)}
+
+
+def read_basis(path: str | os.PathLike[str]) -> Motion:
+    """Regenerate the motion of a basis JSON file (formula for parameterised joints, traces for the rest)."""
+    path = Path(path)
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except OSError as e:
+        raise ExportError(f"{path}: cannot read basis file: {e.strerror or e}") from None
+    except ValueError as e:
+        raise ExportError(f"{path}: not JSON: {e}") from None
+    if not isinstance(doc, dict) or doc.get("format") != BASIS_TAG:
+        raise ExportError(f"{path}: not a basis export (format tag must be {BASIS_TAG!r})")
+    try:
+        b, frames, fps = doc["basis"], int(doc["frames"]), float(doc["rate_hz"])
+        params, traces = doc["parameters"], doc["traces"]
+        x = basis_input(frames, b["input"])
+        mu = tuple(b["mu"]) if b.get("mu") is not None else None
+        phi = basis_matrix(b["kind"], int(b["N"]), x, mu=mu, s=b.get("s"))
+    except (KeyError, TypeError, ValueError) as e:
+        raise ExportError(f"{path}: basis file is missing or has a bad field: {e}") from None
+    missing = [n for n in JOINT_NAMES if n not in params and n not in traces]
+    if missing:
+        raise ExportError(f"{path}: joints with neither parameters nor a trace: {', '.join(missing)}")
+    angles = np.empty((frames, len(JOINT_NAMES)))
+    for j, name in enumerate(JOINT_NAMES):
+        if name in params:
+            angles[:, j] = phi @ np.asarray(params[name], dtype=float)
+        else:
+            trace = np.asarray(traces[name], dtype=float)
+            if trace.shape != (frames,):
+                raise ExportError(f"{path}: trace of {name} has {trace.size} values, expected {frames}")
+            angles[:, j] = trace
+    name = (doc.get("motion") or {}).get("name", path.stem)
+    return Motion(angles=angles, fps=fps, name=name, source=str(path))

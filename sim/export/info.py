@@ -1,0 +1,186 @@
+"""`ExportInfo`: the run metadata that travels with an exported motion."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, fields
+from types import MappingProxyType
+from typing import Any
+
+import numpy as np
+
+from sim.export.errors import ExportError
+from sim.joints import JOINT_NAMES, NUM_JOINTS
+
+__all__ = ["ExportInfo", "LABELS", "BASIS_KINDS", "BASIS_INPUTS"]
+
+LABELS: tuple[str, ...] = ("success", "failure")
+"""Human labels of a run; ``None`` means unlabelled."""
+
+BASIS_KINDS: tuple[str, ...] = ("polynomial", "sigmoid")
+"""Basis function families of the paper (§3.1): ``x**j`` and ``sigma((x - mu_j) / s)``."""
+
+BASIS_INPUTS: tuple[str, ...] = ("normalised", "frame")
+"""What the basis input ``x`` is for frame k of T: ``"normalised"`` = 2 k / (T - 1) - 1 in [-1, 1]
+(the project's :mod:`optim.basis`), ``"frame"`` = k (the paper's raw frame number)."""
+
+
+def _opt_float(name: str, value: Any) -> float | None:
+    if value is None:
+        return None
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ExportError(f"ExportInfo.{name} must be a number or None, got {value!r}") from None
+    if not math.isfinite(v):
+        raise ExportError(f"ExportInfo.{name} must be finite, got {v}")
+    return v
+
+
+def _choice(name: str, value: Any, valid: tuple[str, ...]) -> str | None:
+    if value is None:
+        return None
+    if value not in valid:
+        raise ExportError(f"ExportInfo.{name} {value!r} is not valid; valid values: {', '.join(valid)} (or None)")
+    return str(value)
+
+
+@dataclass(frozen=True)
+class ExportInfo:
+    """Run metadata written beside (or into) an export. Every field is optional.
+
+    Attributes:
+        run_id: id of the optimisation run in the run store.
+        source_capture: capture file (or id) the motion was mapped from.
+        segment: (start, end) of the used part of the capture, s.
+        basis: basis family, one of :data:`BASIS_KINDS`.
+        n_basis: N, parameters per joint (including the constant term ``phi_0 = 1``).
+        basis_mu: sigmoid centres ``mu_1 .. mu_{N-1}`` (N - 1 values, unit of ``x``).
+        basis_s: sigmoid scale s (unit of ``x``).
+        basis_input: what ``x`` is, one of :data:`BASIS_INPUTS`.
+        parameters: per joint (NAOqi name) the N basis parameters, rad; all 22 joints or the
+            optimised subset. A (22, N) array is accepted and keyed by :data:`sim.joints.JOINT_NAMES`.
+        algorithm: optimiser ("cma-es", "xnes", "pso", ...).
+        variant: optimiser variant (e.g. "adaptation-sampling").
+        seed: random seed of the run.
+        total_error, torso_error, joint_error: fitness components as the optimiser reports them.
+        fell: whether the robot fell in the final evaluation.
+        label: human label, one of :data:`LABELS`, or None (unlabelled).
+        note: free-text human note.
+        model_id: id or hash of the robot model the run was simulated with.
+    """
+
+    run_id: str | None = None
+    source_capture: str | None = None
+    segment: tuple[float, float] | None = None
+    basis: str | None = None
+    n_basis: int | None = None
+    basis_mu: tuple[float, ...] | None = None
+    basis_s: float | None = None
+    basis_input: str = "normalised"
+    parameters: Mapping[str, tuple[float, ...]] = field(default_factory=dict)
+    algorithm: str | None = None
+    variant: str | None = None
+    seed: int | None = None
+    total_error: float | None = None
+    torso_error: float | None = None
+    joint_error: float | None = None
+    fell: bool | None = None
+    label: str | None = None
+    note: str = ""
+    model_id: str | None = None
+
+    def __post_init__(self) -> None:
+        _choice("label", self.label, LABELS)
+        _choice("basis", self.basis, BASIS_KINDS)
+        if self.basis_input not in BASIS_INPUTS:
+            raise ExportError(
+                f"ExportInfo.basis_input {self.basis_input!r} is not valid; valid values: {', '.join(BASIS_INPUTS)}"
+            )
+        if self.segment is not None:
+            seg = tuple(_opt_float("segment", v) for v in self.segment)
+            if len(seg) != 2:
+                raise ExportError(f"ExportInfo.segment must be (start_s, end_s), got {self.segment!r}")
+            self._set("segment", seg)
+        for name in ("basis_s", "total_error", "torso_error", "joint_error"):
+            self._set(name, _opt_float(name, getattr(self, name)))
+        if self.basis_s is not None and self.basis_s <= 0:
+            raise ExportError(f"ExportInfo.basis_s must be > 0, got {self.basis_s}")
+        if self.n_basis is not None:
+            if int(self.n_basis) != self.n_basis or self.n_basis < 1:
+                raise ExportError(f"ExportInfo.n_basis must be a positive integer, got {self.n_basis!r}")
+            self._set("n_basis", int(self.n_basis))
+        if self.seed is not None:
+            self._set("seed", int(self.seed))
+        if self.fell is not None:
+            self._set("fell", bool(self.fell))
+        if self.basis_mu is not None:
+            self._set("basis_mu", tuple(float(v) for v in self.basis_mu))
+            if not all(math.isfinite(v) for v in self.basis_mu):
+                raise ExportError("ExportInfo.basis_mu must be finite")
+        self._set("parameters", MappingProxyType(self._normalised_parameters()))
+        mu, n = self.basis_mu, self.n_basis
+        if self.basis == "sigmoid" and n is not None and mu is not None and len(mu) != n - 1:
+            raise ExportError(
+                f"ExportInfo.basis_mu must hold N - 1 = {n - 1} sigmoid centres (mu_1 .. mu_N-1; "
+                f"phi_0 = 1 has none), got {len(mu)}"
+            )
+
+    def _set(self, name: str, value: Any) -> None:
+        """Normalise a field of the frozen instance during ``__post_init__``."""
+        object.__setattr__(self, name, value)
+
+    def _normalised_parameters(self) -> dict[str, tuple[float, ...]]:
+        p = self.parameters
+        if isinstance(p, np.ndarray) or (isinstance(p, Sequence) and not isinstance(p, str)):
+            arr = np.asarray(p, dtype=float)
+            if arr.ndim != 2 or arr.shape[0] != NUM_JOINTS:
+                raise ExportError(
+                    f"ExportInfo.parameters as an array must have shape ({NUM_JOINTS}, N), got {arr.shape}"
+                )
+            p = {name: arr[i] for i, name in enumerate(JOINT_NAMES)}
+        out: dict[str, tuple[float, ...]] = {}
+        for name, values in dict(p).items():
+            if name not in JOINT_NAMES:
+                raise ExportError(
+                    f"ExportInfo.parameters: unknown joint {name!r}; valid joints: {', '.join(JOINT_NAMES)}"
+                )
+            vals = tuple(float(v) for v in np.atleast_1d(np.asarray(values, dtype=float)))
+            if not all(math.isfinite(v) for v in vals):
+                raise ExportError(f"ExportInfo.parameters[{name!r}] contains NaN or inf")
+            if self.n_basis is not None and len(vals) != self.n_basis:
+                raise ExportError(
+                    f"ExportInfo.parameters[{name!r}] has {len(vals)} values, expected N = {self.n_basis}"
+                )
+            out[name] = vals
+        # Keep the project joint order whatever order the caller used.
+        return {n: out[n] for n in JOINT_NAMES if n in out}
+
+    # ------------------------------------------------------------------ dict form
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-serialisable dict of every field (parameters as lists, joint order of the project)."""
+        d: dict[str, Any] = {}
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if f.name == "parameters":
+                v = {k: list(vals) for k, vals in v.items()}
+            elif isinstance(v, tuple):
+                v = list(v)
+            d[f.name] = v
+        return d
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any], *, strict: bool = True) -> ExportInfo:
+        """Build from :meth:`to_dict` output; unknown keys are an error unless ``strict=False`` (then ignored)."""
+        names = {f.name for f in fields(cls)}
+        unknown = sorted(set(data) - names)
+        if unknown and strict:
+            raise ExportError(
+                f"unknown ExportInfo field(s) {', '.join(unknown)}; valid fields: {', '.join(sorted(names))}"
+            )
+        kwargs = {k: v for k, v in data.items() if k in names}
+        for k in ("segment", "basis_mu"):
+            if kwargs.get(k) is not None:
+                kwargs[k] = tuple(kwargs[k])
+        return cls(**kwargs)

@@ -1,0 +1,100 @@
+"""SimSpark side of the team exports: NAOqi rad -> SimSpark signs and degrees, ranges, speed cap, sampling.
+
+Shared by :mod:`sim.export.skl` (UT Austin Villa) and :mod:`sim.export.fcp` (FC Portugal).
+Signs and names come from :mod:`sim.joints` (``naoqi = sign * simspark``); angles are clamped
+to the SimSpark ranges of rcssserver3d 0.7 (the project ranges), and joints whose 50 Hz
+velocity exceeds SimSpark's hinge speed cap are reported.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from sim.export._common import EXPORT_FPS, clamp_to_ranges, resample, rounded, warn_clamped
+from sim.export.errors import ExportWarning
+from sim.joints import JOINT_NAMES, JOINTS, lower_limits, naoqi_to_simspark, simspark_to_naoqi, upper_limits
+from sim.motion import Motion
+
+__all__ = [
+    "SIMSPARK_SPEED_CAP",
+    "SimSparkTrace",
+    "simspark_trace",
+    "state_frames",
+    "targets_to_motion",
+    "DEGREE_DECIMALS",
+]
+
+SIMSPARK_SPEED_CAP = math.pi * 351.77 / 180
+"""Speed cap of every SimSpark hinge (type 0), rad/s (6.1395 = 7.035 deg per 20 ms cycle)."""
+
+DEGREE_DECIMALS = 4
+"""Decimal places of the angles written to .skl / FCP files, deg."""
+
+
+@dataclass(frozen=True, eq=False)
+class SimSparkTrace:
+    """A motion in SimSpark terms.
+
+    Attributes:
+        degrees: (T, 22) angles, deg, SimSpark signs, columns in :data:`sim.joints.JOINTS` order, clamped.
+        fps: rate, Hz (50).
+        report: ``clamped`` (per joint largest excursion) and ``over_speed`` (per joint largest speed, rad/s).
+    """
+
+    degrees: np.ndarray
+    fps: float
+    report: dict[str, Any]
+
+
+def simspark_trace(motion: Motion) -> SimSparkTrace:
+    """Resample to 50 Hz, clamp to the SimSpark ranges and convert to SimSpark degrees; warns on clamping and speed."""
+    m = resample(motion, EXPORT_FPS)
+    clamped, clamp_report = clamp_to_ranges(m.angles, lower_limits(), upper_limits())
+    warn_clamped(clamp_report, "the SimSpark joint ranges")
+    speed = np.abs(np.diff(clamped, axis=0)) * m.fps if m.num_frames > 1 else np.zeros((1, len(JOINTS)))
+    over: dict[str, float] = {}
+    for j, name in enumerate(JOINT_NAMES):
+        top = float(speed[:, j].max())
+        if top > SIMSPARK_SPEED_CAP + 1e-9:
+            over[name] = rounded(top, 4)
+    if over:
+        parts = ", ".join(f"{n} {v} rad/s" for n, v in over.items())
+        warnings.warn(
+            ExportWarning(
+                f"joints faster than the SimSpark cap {SIMSPARK_SPEED_CAP:.4f} rad/s (the server will lag): {parts}"
+            ),
+            stacklevel=3,
+        )
+    degrees = np.degrees(naoqi_to_simspark(clamped))
+    return SimSparkTrace(degrees, m.fps, {"clamped_to_simspark": clamp_report, "over_speed_rad_s": over})
+
+
+def state_frames(num_frames: int, frames_per_state: int) -> list[int]:
+    """Frames that become states / slots: every ``frames_per_state``-th frame, and always the last one."""
+    frames = list(range(0, num_frames, frames_per_state))
+    if frames[-1] != num_frames - 1:
+        frames.append(num_frames - 1)
+    return frames
+
+
+def targets_to_motion(
+    end_times: np.ndarray, poses_deg: np.ndarray, *, fps: float = EXPORT_FPS, name: str = "motion", source: str = ""
+) -> Motion:
+    """Motion from SimSpark targets: pose i is reached at ``end_times[i]`` (s).
+
+    ``poses_deg`` are (S, 22) angles, deg, SimSpark signs, :data:`sim.joints.JOINTS` order.
+
+    Sampled at ``fps`` from the first end time (the end of the lead-in) to the last, linearly
+    interpolated between targets; the result is in NAOqi signs and rad.
+    """
+    e = np.asarray(end_times, dtype=float)
+    p = np.asarray(poses_deg, dtype=float)
+    frames = round((e[-1] - e[0]) * fps) + 1
+    t = e[0] + np.arange(frames) / fps
+    sim = np.stack([np.interp(t, e, p[:, j]) for j in range(p.shape[1])], axis=1)
+    return Motion(angles=simspark_to_naoqi(np.radians(sim)), fps=fps, name=name, source=source)
