@@ -1,0 +1,192 @@
+"""Skeleton to Nao motion: the paper's mapping (§2) end to end, with clamping to the joint ranges.
+
+:func:`map_skeleton` takes a :class:`mapping.skeleton.Skeleton` (resampled to 50 Hz if needed) and
+returns a :class:`sim.motion.Motion`:
+
+* arms from the upper-body frame (:mod:`mapping.arms`), legs from the lower-body frame and the
+  lookup table (:mod:`mapping.legs`); head 0; ankles 0 or sole-parallel (:class:`MappingOptions`);
+* every angle clamped to its joint range (:mod:`sim.joints`); the clamp report gives per joint the
+  largest excursion beyond the range (rad) and the share of frames that were clamped;
+* ``Motion.torso``: the human torso (roll, pitch) from the lower-body frame
+  (:func:`mapping.frames.torso_orientation`); ``Motion.skeleton``: the 50 Hz positions;
+* ``Motion.meta``: ``mapping`` (options, clamp report, leg-plane misfit, table step), ``source``,
+  ``segment`` (requested start/end and the times covered, s in the file's clock) and ``capture``
+  (the reader's facts).
+
+:func:`map_capture` reads a file with :func:`mapping.capture.load_capture` first.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from mapping.arms import map_arms
+from mapping.capture import load_capture
+from mapping.frames import robot_torso_rotation, torso_orientation
+from mapping.legs import TABLE_STEP_DEG, map_legs
+from mapping.preprocess import resample
+from mapping.skeleton import Skeleton, Units
+from sim.errors import WorkbenchError
+from sim.joints import JOINT_NAMES, NUM_JOINTS, lower_limits, upper_limits
+from sim.motion import CONTROL_FPS, Motion
+
+__all__ = ["ClampReport", "MappingOptions", "clamp_to_ranges", "format_clamp_report", "map_capture", "map_positions", "map_skeleton"]
+
+ClampReport = dict[str, dict[str, float]]
+"""Per NAOqi joint: ``max_rad`` (largest excursion beyond the range, rad) and ``share`` (of frames clamped, 0..1)."""
+
+_CLAMP_TOL = 1e-9  # rad: excursions below this are rounding, not clamping
+
+
+@dataclass(frozen=True)
+class MappingOptions:
+    """How a skeleton becomes joint angles.
+
+    Attributes:
+        sole_parallel: ankles that keep the soles parallel to the ground (the paper: ankles 0).
+        shared_hip_yaw_pitch: one HipYawPitch for both legs (the mean of both), as the real Nao's
+            single motor; HipRoll and HipPitch are re-solved for it.
+        straight_knee_deg: knee bend, deg, below which the leg plane (undefined for a straight leg)
+            fades to the plane closest to the sagittal one.
+        straight_elbow_deg: elbow bend, deg, below which ElbowYaw (undefined for a straight arm)
+            fades to 0.
+    """
+
+    sole_parallel: bool = False
+    shared_hip_yaw_pitch: bool = False
+    straight_knee_deg: float = 15.0
+    straight_elbow_deg: float = 15.0
+
+    def __post_init__(self) -> None:
+        for name in ("sole_parallel", "shared_hip_yaw_pitch"):
+            if not isinstance(getattr(self, name), (bool, np.bool_)):
+                raise WorkbenchError(f"MappingOptions.{name} must be True or False, got {getattr(self, name)!r}")
+        for name in ("straight_knee_deg", "straight_elbow_deg"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and 0.0 <= value <= 90.0):
+                raise WorkbenchError(f"MappingOptions.{name} must be a number of degrees in 0..90, got {value!r}")
+
+
+def clamp_to_ranges(angles: np.ndarray) -> tuple[np.ndarray, ClampReport]:
+    """Clip (T, 22) angles (rad) to the joint ranges; report per joint how much was clipped."""
+    a = np.asarray(angles, dtype=float)
+    lo, hi = lower_limits(), upper_limits()
+    excursion = np.maximum(np.maximum(lo - a, a - hi), 0.0)
+    clamped = excursion > _CLAMP_TOL
+    report = {
+        name: {"max_rad": float(excursion[:, j].max(initial=0.0)) if clamped[:, j].any() else 0.0, "share": float(clamped[:, j].mean())}
+        for j, name in enumerate(JOINT_NAMES)
+    }
+    return np.clip(a, lo, hi), report
+
+
+def format_clamp_report(report: ClampReport, misfit: dict[str, dict[str, float]] | None = None) -> str:
+    """Human-readable lines: the clamped joints (deg, % of frames), or a line saying none was."""
+    rows = [(n, r) for n, r in report.items() if r["share"] > 0]
+    lines = ["clamped to the joint ranges:" if rows else "clamped to the joint ranges: none"]
+    for name, r in rows:
+        lines.append(f"  {name:16s} max {math.degrees(r['max_rad']):7.2f} deg beyond range, {100 * r['share']:5.1f} % of frames")
+    for side, m in (misfit or {}).items():
+        lines.append(
+            f"  {side} leg plane: max {math.degrees(m['max_rad']):6.2f} deg from the nearest reachable plane,"
+            f" {100 * m['share']:5.1f} % of frames over {m['threshold_deg']:.1f} deg"
+        )
+    return "\n".join(lines)
+
+
+def raw_joint_angles(positions: np.ndarray, options: MappingOptions, origin: str) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """(T, 22) unclamped angles and the leg-plane misfit per side (T,), rad."""
+    arm_torso = robot_torso_rotation(positions, "upper", origin=origin)
+    leg_torso = robot_torso_rotation(positions, "lower", origin=origin)
+    arms = map_arms(positions, arm_torso, straight_elbow_deg=options.straight_elbow_deg)
+    legs = map_legs(
+        positions,
+        leg_torso,
+        sole_parallel=options.sole_parallel,
+        shared_hip_yaw_pitch=options.shared_hip_yaw_pitch,
+        straight_knee_deg=options.straight_knee_deg,
+    )
+    angles = np.zeros((positions.shape[0], NUM_JOINTS))
+    for j, name in enumerate(JOINT_NAMES):
+        if name in arms:
+            angles[:, j] = arms[name]
+        elif name in legs.angles:
+            angles[:, j] = legs.angles[name]
+    return angles, legs.plane_misfit
+
+
+def _map(skeleton: Skeleton, options: MappingOptions, requested: dict[str, Any]) -> Motion:
+    if not isinstance(options, MappingOptions):
+        raise WorkbenchError(f"options must be a MappingOptions, got {type(options).__name__}")
+    if abs(skeleton.fps - CONTROL_FPS) > 1e-9:
+        skeleton = resample(skeleton, CONTROL_FPS)
+    positions = skeleton.positions
+    raw, misfit = raw_joint_angles(positions, options, skeleton.source)
+    angles, report = clamp_to_ranges(raw)
+    threshold = 2.0 * TABLE_STEP_DEG
+    misfit_report = {
+        side: {
+            "max_rad": float(m.max()),
+            "share": float((m > math.radians(threshold)).mean()),
+            "threshold_deg": threshold,
+        }
+        for side, m in misfit.items()
+    }
+    rpy = torso_orientation(positions, "lower", origin=skeleton.source)
+    times = skeleton.times
+    meta = {
+        "mapping": {
+            "options": asdict(options),
+            "torso_frame": "lower",
+            "table_step_deg": TABLE_STEP_DEG,
+            "clamp": report,
+            "leg_plane_misfit": misfit_report,
+        },
+        "source": skeleton.source,
+        "segment": {**requested, "first_frame_s": float(times[0]), "last_frame_s": float(times[-1])},
+        "capture": skeleton.meta,
+    }
+    name = Path(skeleton.source).stem if skeleton.source and not skeleton.source.startswith("<") else "mapped"
+    return Motion(angles=angles, fps=CONTROL_FPS, name=name, source=skeleton.source, torso=rpy[:, :2], skeleton=positions, meta=meta)
+
+
+def map_skeleton(skeleton: Skeleton, options: MappingOptions = MappingOptions()) -> Motion:
+    """Map a skeleton to a 50 Hz Nao motion (clamped; see the module docstring for what it holds)."""
+    if not isinstance(skeleton, Skeleton):
+        raise WorkbenchError(f"map_skeleton needs a mapping.skeleton.Skeleton, got {type(skeleton).__name__}; use map_positions for arrays")
+    return _map(skeleton, options, {"start": None, "end": None})
+
+
+def map_positions(
+    positions: np.ndarray, fps: float = CONTROL_FPS, options: MappingOptions = MappingOptions(), *, source: str = "<array>"
+) -> Motion:
+    """Map a plain (T, 15, 3) array (m, z up, :data:`sim.motion.SKELETON_JOINTS` order) at ``fps`` Hz."""
+    return map_skeleton(Skeleton(positions=positions, fps=fps, source=source), options)
+
+
+def map_capture(
+    path: str | os.PathLike[str],
+    *,
+    start: float | None = None,
+    end: float | None = None,
+    options: MappingOptions = MappingOptions(),
+    units: Units = None,
+    smooth_hz: float | None = None,
+) -> Motion:
+    """Read a capture file (:func:`mapping.capture.load_capture`, 50 Hz) and map it.
+
+    Args:
+        path: BVH, CAD-60 text, CSV or NPZ capture.
+        start, end: time window, s in the file's clock (None: from the start / to the end).
+        options: :class:`MappingOptions`.
+        units: length unit of the file (None: detected or the format's default).
+        smooth_hz: low-pass cut-off before mapping, Hz (None: none).
+    """
+    skeleton = load_capture(path, units=units, start=start, end=end, smooth_hz=smooth_hz, fps=CONTROL_FPS)
+    return _map(skeleton, options, {"start": start, "end": end})

@@ -1,0 +1,84 @@
+"""``nao-workbench map``: a capture file to Nao joint angles (the paper's mapping), as a motion file or CSV.
+
+``nao-workbench map CAPTURE [--start S] [--end S] [--units U] [--smooth HZ] [--sole-parallel]
+[--shared-hip-yaw-pitch] -o OUT``
+
+``OUT.npz`` (or any other suffix): the project motion file (:meth:`sim.motion.Motion.save`).
+``OUT.csv``: a dense CSV, header ``time`` + the 22 NAOqi joint names, radians, 50 Hz, one line per
+frame. The clamp report (joints clipped to their ranges, leg-plane misfit) is printed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import io
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from mapping.retarget import MappingOptions, format_clamp_report, map_capture
+from mapping.skeleton import UNITS
+from sim.joints import JOINT_NAMES
+from sim.motion import Motion, atomic_write_bytes
+
+__all__ = ["CSV_DECIMALS", "add_parser", "motion_csv_text", "run"]
+
+CSV_DECIMALS = 6
+"""Decimal places of the CSV angles (rad) and times (s)."""
+
+
+def add_parser(sub: Any) -> argparse.ArgumentParser:
+    """Register the ``map`` subcommand."""
+    p = sub.add_parser(
+        "map",
+        help="map a capture (BVH, CAD-60, CSV, NPZ) to Nao joint angles at 50 Hz",
+        description="Map a human motion capture to the Nao's 22 joint angles (paper section 2) and write a motion file or CSV.",
+    )
+    p.add_argument("capture", type=Path, metavar="CAPTURE", help="capture file: .bvh, CAD-60 .txt, .csv or .npz")
+    p.add_argument("--start", type=float, default=None, metavar="S", help="first time to keep, s in the file's clock")
+    p.add_argument("--end", type=float, default=None, metavar="S", help="last time to keep, s in the file's clock")
+    p.add_argument(
+        "--units", default=None, metavar="U",
+        help=f"length unit of the file: {', '.join(UNITS)} or metres per unit (default: detected / the format's)",
+    )
+    p.add_argument("--smooth", type=float, default=None, metavar="HZ", help="low-pass cut-off before mapping, Hz (Kinect: 6)")
+    p.add_argument("--sole-parallel", action="store_true", help="ankles that keep the soles parallel to the ground (default: ankles 0)")
+    p.add_argument("--shared-hip-yaw-pitch", action="store_true", help="one HipYawPitch for both legs (the mean), as the real Nao")
+    p.add_argument("-o", "--output", required=True, type=Path, metavar="OUT", help="OUT.npz (motion file) or OUT.csv (dense CSV)")
+    return p
+
+
+def motion_csv_text(motion: Motion) -> str:
+    """Dense CSV text of a motion: header ``time`` + :data:`sim.joints.JOINT_NAMES`, rad, one line per frame."""
+    buf = io.StringIO()
+    table = np.column_stack([motion.times, motion.angles])
+    buf.write(",".join(("time",) + JOINT_NAMES) + "\n")
+    np.savetxt(buf, table, delimiter=",", fmt=f"%.{CSV_DECIMALS}f")
+    return buf.getvalue()
+
+
+def _units(text: str | None) -> str | float | None:
+    if text is None:
+        return None
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+def run(args: argparse.Namespace) -> int:
+    """Map the capture, write OUT, print the clamp report."""
+    options = MappingOptions(sole_parallel=args.sole_parallel, shared_hip_yaw_pitch=args.shared_hip_yaw_pitch)
+    motion = map_capture(
+        args.capture, start=args.start, end=args.end, options=options, units=_units(args.units), smooth_hz=args.smooth
+    )
+    out: Path = args.output
+    if out.suffix.lower() == ".csv":
+        atomic_write_bytes(out, motion_csv_text(motion).encode())
+    else:
+        motion.save(out)
+    mapping = motion.meta["mapping"]
+    print(f"mapped {args.capture}: {motion.num_frames} frames at {motion.fps:g} Hz ({motion.duration:.2f} s) -> {out}")
+    print(format_clamp_report(mapping["clamp"], mapping["leg_plane_misfit"]))
+    return 0
