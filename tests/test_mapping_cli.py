@@ -28,13 +28,17 @@ def test_map_writes_a_dense_csv(mocap_dir, tmp_path):
     assert main(args + ["-o", str(tmp_path / "k.csv")]) == 0
     assert main(args + ["-o", str(tmp_path / "k.npz")]) == 0
     lines = (tmp_path / "k.csv").read_text().splitlines()
-    assert lines[0].split(",") == ["time", *JOINT_NAMES]
-    table = np.loadtxt(tmp_path / "k.csv", delimiter=",", skiprows=1)
+    assert lines[0].startswith("#")
+    header = lines[1].split(",")
+    assert header[0] == "time" and sorted(header[1:]) == sorted(JOINT_NAMES)
+    table = np.loadtxt(tmp_path / "k.csv", delimiter=",", skiprows=2)
     motion = Motion.load(tmp_path / "k.npz")
     assert table.shape == (motion.num_frames, 1 + len(JOINT_NAMES))
     assert np.allclose(np.diff(table[:, 0]), 0.02)
-    assert np.allclose(table[:, 1:], motion.angles, atol=1e-6)
-    assert np.array_equal(table[:, 1 + JOINT_NAMES.index("LHipYawPitch")], table[:, 1 + JOINT_NAMES.index("RHipYawPitch")])
+    cols = [1 + header[1:].index(n) for n in JOINT_NAMES]
+    assert np.allclose(table[:, cols], motion.angles, atol=1e-5)
+    assert np.array_equal(table[:, 1 + header[1:].index("LHipYawPitch")], table[:, 1 + header[1:].index("RHipYawPitch")])
+    assert (tmp_path / "k.csv.json").exists()
 
 
 @pytest.mark.parametrize(

@@ -4,28 +4,22 @@
 [--shared-hip-yaw-pitch] -o OUT``
 
 ``OUT.npz`` (or any other suffix): the project motion file (:meth:`sim.motion.Motion.save`).
-``OUT.csv``: a dense CSV, header ``time`` + the 22 NAOqi joint names, radians, 50 Hz, one line per
-frame. The clamp report (joints clipped to their ranges, leg-plane misfit) is printed.
+``OUT.csv``: the dense CSV of :mod:`sim.export.dense_csv` (a ``#`` comment line, then the header
+``time`` + the 22 NAOqi joint names, radians, 50 Hz, one line per frame) with its JSON sidecar
+``OUT.csv.json`` (mapping options, clamp report). The clamp report is also printed.
 """
 
 from __future__ import annotations
 
 import argparse
-import io
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from mapping.retarget import MappingOptions, format_clamp_report, map_capture
 from mapping.skeleton import UNITS
-from sim.joints import JOINT_NAMES
-from sim.motion import Motion, atomic_write_bytes
+from sim.export import export_motion
 
-__all__ = ["CSV_DECIMALS", "add_parser", "motion_csv_text", "run"]
-
-CSV_DECIMALS = 6
-"""Decimal places of the CSV angles (rad) and times (s)."""
+__all__ = ["add_parser", "run"]
 
 
 def add_parser(sub: Any) -> argparse.ArgumentParser:
@@ -49,15 +43,6 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
     return p
 
 
-def motion_csv_text(motion: Motion) -> str:
-    """Dense CSV text of a motion: header ``time`` + :data:`sim.joints.JOINT_NAMES`, rad, one line per frame."""
-    buf = io.StringIO()
-    table = np.column_stack([motion.times, motion.angles])
-    buf.write(",".join(("time",) + JOINT_NAMES) + "\n")
-    np.savetxt(buf, table, delimiter=",", fmt=f"%.{CSV_DECIMALS}f")
-    return buf.getvalue()
-
-
 def _units(text: str | None) -> str | float | None:
     if text is None:
         return None
@@ -75,7 +60,11 @@ def run(args: argparse.Namespace) -> int:
     )
     out: Path = args.output
     if out.suffix.lower() == ".csv":
-        atomic_write_bytes(out, motion_csv_text(motion).encode())
+        import warnings
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # a mapped capture is no run: the "unlabelled" warning does not apply
+            export_motion(motion, "csv", out, info=None, force=True)
     else:
         motion.save(out)
     mapping = motion.meta["mapping"]
