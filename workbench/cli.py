@@ -14,7 +14,7 @@ from collections.abc import Sequence
 
 from sim.errors import WorkbenchError
 
-COMMANDS: tuple[str, ...] = ("demo",)
+COMMANDS: tuple[str, ...] = ("demo", "map", "export", "optimize", "runs", "grid", "report", "robustness")
 """Subcommand modules under :mod:`workbench.commands`, in help order."""
 
 

@@ -1,0 +1,74 @@
+"""Grid throughput: the same small grid run locally (process pool) and on a local Ray, same cores.
+
+The grid: 2 synthetic 1 s motions x 3 algorithms x 3 seeds, sigmoid N = 4, popsize 6, 60
+evaluations per run (18 runs), into fresh stores. Prints evaluations per second of each (the
+runs' wall time, from the first submission to the last result; Ray's start-up is printed
+apart) and the ratio ray / local (goal: >= 0.9).
+
+    python bench/grid.py [--cores N] [--evals E]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import numpy as np  # noqa: E402
+
+from optim.grid import load_grid  # noqa: E402
+from optim.grid_runner import run_grid  # noqa: E402
+from optim.store import RunStore  # noqa: E402
+from sim.joints import JOINT_NAMES  # noqa: E402
+from sim.model import load_model  # noqa: E402
+from sim.motion import Motion  # noqa: E402
+
+
+def write_grid(folder: Path, evals: int) -> Path:
+    """Two synthetic motions and the grid spec over them; returns the spec path."""
+    stand = load_model().key_qpos[1][7:]
+    s = np.clip(np.arange(50) / 25 - 0.3, 0, 1)
+    for name, joint, amount in (("lean", "LHipPitch", -0.4), ("squat", "RKneePitch", 0.5)):
+        a = np.tile(stand, (50, 1))
+        a[:, JOINT_NAMES.index(joint)] += amount * s
+        Motion(a, name=name, source="bench", torso=np.zeros((50, 2))).save(folder / f"{name}.npz")
+    p = folder / "grid.toml"
+    p.write_text(f'name = "bench"\nbases = ["sigmoid"]\nnum_params = [4]\nalgorithms = ["cmaes", "xnes", "pso"]\n'
+                 f'seeds = [1, 2, 3]\npopsize = 6\n[budget]\nevals = {evals}\n'
+                 '[[motions]]\npath = "lean.npz"\n[[motions]]\npath = "squat.npz"\n')
+    return p
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--cores", type=int, default=os.cpu_count())
+    ap.add_argument("--evals", type=int, default=60)
+    args = ap.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        spec = load_grid(write_grid(tmp, args.evals))
+        local = run_grid(spec, RunStore(tmp / "local"), workers=args.cores)
+        import ray
+
+        t0 = time.perf_counter()
+        ray.init(num_cpus=args.cores, include_dashboard=False, log_to_driver=False,
+                 runtime_env={"env_vars": {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}})
+        start = time.perf_counter() - t0
+        try:
+            on_ray = run_grid(spec, RunStore(tmp / "ray"), ray="local", workers=args.cores)
+        finally:
+            ray.shutdown()
+    print(f"grid: {local.total} runs x {args.evals} evals on {args.cores} cores")
+    print(f"local pool: {local.evals_per_s:8.1f} evals/s  ({local.evaluations} evals in {local.wall_s:.2f} s)")
+    print(f"local Ray : {on_ray.evals_per_s:8.1f} evals/s  ({on_ray.evaluations} evals in {on_ray.wall_s:.2f} s;"
+          f" ray.init {start:.1f} s apart)")
+    print(f"ratio ray/local: {on_ray.evals_per_s / local.evals_per_s:.3f}  (goal >= 0.90)")
+
+
+if __name__ == "__main__":
+    main()

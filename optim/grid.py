@@ -1,0 +1,367 @@
+"""Experiment grids: a TOML spec of motions x bases x N x algorithms x seeds, validated before
+anything runs and expanded into one :class:`GridTask` per run.
+
+Spec (every key is checked; see ``examples/grid-small.toml``)::
+
+    name = "small"                  # optional, default: the file's stem
+    bases = ["sigmoid", "polynomial"]
+    num_params = [5, 8]             # N values
+    algorithms = ["cmaes", "xnes", "pso"]
+    seeds = [1, 2, 3]
+    popsize = 50                    # optional (default 50)
+    sigma0 = 0.06                   # optional (default 0.06)
+
+    [budget]                        # exactly one of:
+    evals = 3000                    #   evaluations per run
+    # sim_time = 18000.0            #   simulated seconds per run (paper: 5 h)
+
+    [options.xnes]                  # optional algorithm options
+    adaptation_sampling = true
+
+    [robust]                        # optional: optimise the mean over K perturbed replays
+    replays = 8
+    seed = 0
+    resample = false                # true: K fresh perturbations every generation (noisy)
+    [robust.perturbation]           # optional ranges (sim.perturb.PerturbationConfig)
+    push_force = 4.0
+
+    [[motions]]                     # one table per motion
+    path = "captures/kick.bvh"      # relative to the spec file
+    name = "kick"                   # optional, default: the file's stem
+    start = 1.0                     # optional segment, s
+    end = 3.0
+
+Errors name the file and the field: ``grid.toml: motions[1].path: no such file 'x.bvh'``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from optim.basis import BASIS_KINDS, BasisSpec
+from optim.optimizer import OPTIMIZER_NAMES, options_class
+from optim.robust_problem import RobustSpec
+from optim.run import MAX_BUDGET, RunConfig
+from sim.errors import WorkbenchError
+from sim.motion import Motion
+from sim.perturb import PerturbationConfig
+
+__all__ = ["GridSpecError", "MotionEntry", "GridSpec", "GridTask", "load_grid", "parse_grid", "expand_grid", "load_motions"]
+
+
+class GridSpecError(WorkbenchError):
+    """A grid spec is invalid; the message names the file and the field."""
+
+
+@dataclass(frozen=True)
+class MotionEntry:
+    """One motion of the grid: a capture or project motion, an optional segment (s), a name."""
+
+    path: Path
+    name: str
+    start: float | None = None
+    end: float | None = None
+
+
+@dataclass(frozen=True)
+class GridSpec:
+    """A validated grid (see the module docstring for the TOML keys)."""
+
+    name: str
+    source: str
+    motions: tuple[MotionEntry, ...]
+    bases: tuple[str, ...]
+    num_params: tuple[int, ...]
+    algorithms: tuple[str, ...]
+    seeds: tuple[int, ...]
+    popsize: int
+    sigma0: float
+    budget_evals: int | None
+    budget_sim_time: float | None
+    options: dict[str, dict[str, Any]]
+    robust: RobustSpec | None
+
+    @property
+    def size(self) -> int:
+        """Number of runs."""
+        return len(self.motions) * len(self.bases) * len(self.num_params) * len(self.algorithms) * len(self.seeds)
+
+
+@dataclass(frozen=True, eq=False)
+class GridTask:
+    """One run of a grid: its key, the loaded motion, the run settings and the robust settings."""
+
+    key: str
+    grid: str
+    motion_label: str
+    motion: Motion
+    config: RunConfig
+    robust: RobustSpec | None
+
+
+_TOP = {"name", "motions", "bases", "num_params", "algorithms", "seeds", "popsize", "sigma0", "budget", "options", "robust"}
+_MOTION = {"path", "name", "start", "end"}
+_BUDGET = {"evals", "sim_time"}
+_ROBUST = {"replays", "seed", "perturbation", "resample"}
+_PERTURB = set(PerturbationConfig.__dataclass_fields__)
+
+
+class _Errors:
+    def __init__(self, file: str) -> None:
+        self.file, self.items = file, []
+
+    def add(self, field: str, message: str) -> None:
+        self.items.append(f"{self.file}: {field}: {message}")
+
+    def raise_any(self) -> None:
+        if self.items:
+            raise GridSpecError("\n".join(self.items) if len(self.items) == 1 else
+                                f"{len(self.items)} errors in the grid spec:\n  " + "\n  ".join(self.items))
+
+
+def _is_int(v: Any) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+def _is_num(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _unknown(err: _Errors, where: str, table: dict, valid: set[str]) -> None:
+    for k in sorted(set(table) - valid):
+        err.add(f"{where}{k}" if where else k, f"unknown key; valid keys: {', '.join(sorted(valid))}")
+
+
+def _list(err: _Errors, doc: dict, key: str, kind: str, choices: tuple[str, ...] | None = None) -> list:
+    if key not in doc:
+        err.add(key, "missing (give a non-empty list)")
+        return []
+    v = doc[key]
+    if not isinstance(v, list):
+        err.add(key, f"must be a list, got {type(v).__name__}")
+        return []
+    if not v:
+        err.add(key, "is empty; give at least one value")
+        return []
+    out = []
+    for i, x in enumerate(v):
+        f = f"{key}[{i}]"
+        if kind == "str":
+            if not isinstance(x, str):
+                err.add(f, f"must be text, got {x!r}")
+            elif choices and x not in choices:
+                err.add(f, f"{x!r} is unknown; valid: {', '.join(choices)}")
+            else:
+                out.append(x)
+        elif not _is_int(x) or x < (1 if key == "num_params" else 0):
+            err.add(f, f"must be an integer >= {1 if key == 'num_params' else 0}, got {x!r}")
+        else:
+            out.append(x)
+    if len(set(out)) != len(out):
+        err.add(key, f"has repeated values {sorted({x for x in out if out.count(x) > 1})}")
+    return out
+
+
+def parse_grid(doc: dict[str, Any], *, file: str = "grid.toml", base_dir: Path | None = None) -> GridSpec:
+    """Validate a parsed TOML document; every problem is reported, each naming its field."""
+    err = _Errors(file)
+    base_dir = base_dir or Path.cwd()
+    _unknown(err, "", doc, _TOP)
+    name = doc.get("name", Path(file).stem)
+    if not isinstance(name, str) or not name:
+        err.add("name", f"must be non-empty text, got {name!r}")
+    motions: list[MotionEntry] = []
+    raw = doc.get("motions")
+    if raw is None:
+        err.add("motions", "missing (give one [[motions]] table per motion)")
+    elif not isinstance(raw, list) or not all(isinstance(m, dict) for m in raw):
+        err.add("motions", "must be an array of tables ([[motions]])")
+    elif not raw:
+        err.add("motions", "is empty; give at least one [[motions]] table")
+    else:
+        for i, m in enumerate(raw):
+            f = f"motions[{i}]"
+            _unknown(err, f + ".", m, _MOTION)
+            p = m.get("path")
+            if not isinstance(p, str) or not p:
+                err.add(f + ".path", "missing (the capture or motion file)" if p is None else f"must be text, got {p!r}")
+                continue
+            path = Path(p) if Path(p).is_absolute() else base_dir / p
+            if not path.is_file():
+                err.add(f + ".path", f"no such file {p!r}")
+                continue
+            seg = {}
+            for k in ("start", "end"):
+                v = m.get(k)
+                if v is not None and (not _is_num(v) or v < 0):
+                    err.add(f"{f}.{k}", f"must be a time >= 0 s, got {v!r}")
+                else:
+                    seg[k] = None if v is None else float(v)
+            if seg.get("start") is not None and seg.get("end") is not None and seg["end"] <= seg["start"]:
+                err.add(f + ".end", f"must be after start ({seg['start']} s), got {seg['end']}")
+            mname = m.get("name", path.stem)
+            if not isinstance(mname, str) or not mname:
+                err.add(f + ".name", f"must be non-empty text, got {mname!r}")
+                continue
+            motions.append(MotionEntry(path.resolve(), mname, seg.get("start"), seg.get("end")))
+        names = [m.name for m in motions]
+        for n in sorted({n for n in names if names.count(n) > 1}):
+            err.add("motions", f"name {n!r} is used twice; give each motion its own name")
+    bases = _list(err, doc, "bases", "str", BASIS_KINDS)
+    nums = _list(err, doc, "num_params", "int")
+    algos = _list(err, doc, "algorithms", "str", OPTIMIZER_NAMES)
+    seeds = _list(err, doc, "seeds", "int")
+    for i, n in enumerate(nums):
+        for b in bases:
+            try:
+                BasisSpec(b, n)
+            except WorkbenchError as e:
+                err.add(f"num_params[{i}]", f"{b}: {e}")
+    popsize = doc.get("popsize", 50)
+    if not _is_int(popsize) or not 2 <= popsize <= 1000:
+        err.add("popsize", f"must be an integer within 2..1000, got {popsize!r}")
+    sigma0 = doc.get("sigma0", 0.06)
+    if not _is_num(sigma0) or not 0 < sigma0 <= 2:
+        err.add("sigma0", f"must be a number within (0, 2], got {sigma0!r}")
+    evals = sim_time = None
+    budget = doc.get("budget")
+    if not isinstance(budget, dict):
+        err.add("budget", "missing (a [budget] table with evals or sim_time)" if budget is None else "must be a table")
+    else:
+        _unknown(err, "budget.", budget, _BUDGET)
+        if ("evals" in budget) == ("sim_time" in budget):
+            err.add("budget", "give exactly one of evals (evaluations) or sim_time (simulated seconds)")
+        elif "evals" in budget:
+            evals = budget["evals"]
+            if not _is_int(evals) or not 1 <= evals <= MAX_BUDGET:
+                err.add("budget.evals", f"must be an integer within 1..{MAX_BUDGET}, got {evals!r}")
+        else:
+            sim_time = budget["sim_time"]
+            if not _is_num(sim_time) or sim_time <= 0:
+                err.add("budget.sim_time", f"must be a positive number of simulated seconds, got {sim_time!r}")
+    options: dict[str, dict[str, Any]] = {}
+    opts = doc.get("options", {})
+    if not isinstance(opts, dict):
+        err.add("options", "must be a table of [options.ALGORITHM] tables")
+    else:
+        for algo, o in opts.items():
+            f = f"options.{algo}"
+            if algo not in OPTIMIZER_NAMES:
+                err.add(f, f"unknown algorithm; valid: {', '.join(OPTIMIZER_NAMES)}")
+                continue
+            if not isinstance(o, dict):
+                err.add(f, "must be a table")
+                continue
+            valid = set(options_class(algo).__dataclass_fields__)
+            _unknown(err, f + ".", o, valid)
+            try:
+                options_class(algo)(**{k: v for k, v in o.items() if k in valid})
+            except (TypeError, ValueError) as e:
+                err.add(f, str(e))
+            options[algo] = dict(o)
+    robust = None
+    rob = doc.get("robust")
+    if rob is not None:
+        if not isinstance(rob, dict):
+            err.add("robust", "must be a table")
+        else:
+            _unknown(err, "robust.", rob, _ROBUST)
+            pert = rob.get("perturbation", {})
+            if not isinstance(pert, dict):
+                err.add("robust.perturbation", "must be a table")
+                pert = {}
+            _unknown(err, "robust.perturbation.", pert, _PERTURB)
+            try:
+                robust = RobustSpec(
+                    replays=rob.get("replays", 8), seed=rob.get("seed", 0), resample=rob.get("resample", False),
+                    perturbation=PerturbationConfig.from_dict({k: v for k, v in pert.items() if k in _PERTURB}),
+                )
+            except (TypeError, ValueError) as e:
+                err.add("robust", str(e))
+    err.raise_any()
+    return GridSpec(
+        name=name, source=file, motions=tuple(motions), bases=tuple(bases), num_params=tuple(nums),
+        algorithms=tuple(algos), seeds=tuple(seeds), popsize=popsize, sigma0=float(sigma0),
+        budget_evals=evals, budget_sim_time=None if sim_time is None else float(sim_time), options=options, robust=robust,
+    )
+
+
+def load_grid(path: str | Path) -> GridSpec:
+    """Read and validate a TOML grid spec (relative motion paths are relative to the spec's folder)."""
+    p = Path(path)
+    try:
+        doc = tomllib.loads(p.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise GridSpecError(f"{p}: no such grid spec") from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise GridSpecError(f"{p}: cannot read the grid spec: {e}") from None
+    except tomllib.TOMLDecodeError as e:
+        raise GridSpecError(f"{p.name}: not valid TOML: {e}") from None
+    return parse_grid(doc, file=p.name, base_dir=p.parent.resolve())
+
+
+def _file_digest(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for chunk in iter(lambda: f.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def load_motions(spec: GridSpec) -> list[tuple[MotionEntry, Motion, str]]:
+    """Load (map) every motion of the grid once: ``(entry, motion, file sha256)``; errors name ``motions[i]``."""
+    from workbench.commands._source import load_motion_source
+
+    err = _Errors(spec.source)
+    out = []
+    for i, e in enumerate(spec.motions):
+        try:
+            m = load_motion_source(str(e.path), start=e.start, end=e.end)
+        except WorkbenchError as x:
+            err.add(f"motions[{i}]", str(x))
+            continue
+        need = max(2, max(spec.num_params))
+        if m.num_frames < need:
+            err.add(f"motions[{i}]", f"{m.num_frames} frames; N = {max(spec.num_params)} needs at least {need} "
+                                     "(a longer segment or smaller num_params)")
+            continue
+        out.append((e, m.with_angles(m.angles, name=e.name), _file_digest(e.path)))
+    err.raise_any()
+    return out
+
+
+def grid_key(entry: MotionEntry, digest: str, config: RunConfig, robust: RobustSpec | None) -> str:
+    """Deterministic key of one run: the motion file's content, segment and name, the settings, the robust settings."""
+    doc = {"motion": {"sha256": digest, "name": entry.name, "start": entry.start, "end": entry.end},
+           "config": config.to_dict(), "robust": None if robust is None else robust.to_dict()}
+    return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()[:24]
+
+
+def expand_grid(spec: GridSpec, motions: list[tuple[MotionEntry, Motion, str]] | None = None) -> list[GridTask]:
+    """Every run of the grid (motion-major order), as validated :class:`RunConfig` settings."""
+    loaded = motions if motions is not None else load_motions(spec)
+    err = _Errors(spec.source)
+    tasks: list[GridTask] = []
+    for entry, motion, digest in loaded:
+        for basis in spec.bases:
+            for n in spec.num_params:
+                for algo in spec.algorithms:
+                    for seed in spec.seeds:
+                        try:
+                            cfg = RunConfig(basis=basis, num_params=n, algorithm=algo, popsize=spec.popsize,
+                                            sigma0=spec.sigma0, budget_evals=spec.budget_evals,
+                                            budget_sim_time=spec.budget_sim_time, seed=seed,
+                                            options=dict(spec.options.get(algo, {})))
+                        except WorkbenchError as x:
+                            err.add(f"{basis} N={n} {algo}", str(x))
+                            err.raise_any()
+                        tasks.append(GridTask(grid_key(entry, digest, cfg, spec.robust), spec.name, entry.name, motion,
+                                              cfg, spec.robust))
+    err.raise_any()
+    return tasks

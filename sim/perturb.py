@@ -1,0 +1,259 @@
+"""Perturbed batched replay: every simulation of a batch under its own randomised conditions.
+
+Perturbations (one set per simulation, drawn by :func:`sample_perturbations`):
+
+* ground friction: every geom's sliding friction scaled by one factor (MuJoCo takes the larger
+  of the two geoms' coefficients, so all are scaled alike);
+* link masses: each robot body's mass and inertia scaled by its own factor (same shape, other density);
+* joint offsets: a constant angle added to every target (calibration error), rad;
+* motor delay: 0 or more extra 20 ms cycles between reading the joints and the command acting;
+* a push: a horizontal force on the torso for a short time during the motion, N.
+
+:class:`PerturbedReplayEngine` replays (B, T, 22) targets with B perturbations in one call on
+:class:`mujoco.batch.Batch` (per-simulation model values through ``Batch.expand``). Its agent
+loop is the one of :class:`sim.rollout.ReplayEngine` with per-simulation delay and the push
+added; with :meth:`Perturbations.none` it reproduces ``ReplayEngine.replay`` exactly.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from mujoco import batch as mjbatch
+
+from sim.joints import NUM_JOINTS
+from sim.model import AGENT_CYCLE, QPOS_JOINT0
+from sim.orientation import rpy_from_quat, tilt_from_quat
+from sim.rollout import EpisodeConfig, Replay, ReplayEngine, _check_targets
+
+__all__ = ["PerturbationConfig", "Perturbations", "PerturbedReplayEngine", "sample_perturbations"]
+
+MAX_DELAY = 3
+"""Largest total controller delay the loop supports, cycles."""
+
+
+@dataclass(frozen=True)
+class PerturbationConfig:
+    """Ranges of the random perturbations (all drawn uniformly and independently).
+
+    Attributes:
+        friction: (low, high) factor on every geom's sliding friction (nominal 1.0).
+        mass: relative change of each link's mass, the factor is within 1 +- mass.
+        joint_offset: largest constant offset added to each joint's targets, rad.
+        extra_delay: largest number of extra motor-delay cycles (each count equally likely), 0..2.
+        push_force: largest horizontal force on the torso, N (its direction is uniform).
+        push_duration: how long the push lasts, s (it starts at a uniform time within the motion).
+    """
+
+    friction: tuple[float, float] = (0.7, 1.3)
+    mass: float = 0.1
+    joint_offset: float = 0.03
+    extra_delay: int = 1
+    push_force: float = 4.0
+    push_duration: float = 0.1
+
+    def __post_init__(self) -> None:
+        lo, hi = self.friction
+        if not (0 < lo <= hi and math.isfinite(hi)):
+            raise ValueError(f"perturbation friction must be (low, high) with 0 < low <= high, got {self.friction}")
+        if not 0 <= self.mass < 1:
+            raise ValueError(f"perturbation mass must be within [0, 1), got {self.mass}")
+        if not (0 <= self.joint_offset <= 0.5):
+            raise ValueError(f"perturbation joint_offset must be within 0..0.5 rad, got {self.joint_offset}")
+        if isinstance(self.extra_delay, bool) or self.extra_delay not in (0, 1, 2):
+            raise ValueError(f"perturbation extra_delay must be 0, 1 or 2 cycles, got {self.extra_delay!r}")
+        if not (0 <= self.push_force <= 200 and math.isfinite(self.push_force)):
+            raise ValueError(f"perturbation push_force must be within 0..200 N, got {self.push_force}")
+        if not (AGENT_CYCLE <= self.push_duration <= 2.0):
+            raise ValueError(f"perturbation push_duration must be within 0.02..2 s, got {self.push_duration}")
+
+    def to_dict(self) -> dict:
+        return {"friction": list(self.friction), "mass": self.mass, "joint_offset": self.joint_offset,
+                "extra_delay": self.extra_delay, "push_force": self.push_force, "push_duration": self.push_duration}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "PerturbationConfig":
+        d = dict(d)
+        if "friction" in d:
+            d["friction"] = tuple(d["friction"])
+        return cls(**d)
+
+
+@dataclass(frozen=True, eq=False)
+class Perturbations:
+    """B sets of perturbations (one per simulation).
+
+    Attributes:
+        friction: (B,) sliding-friction factor.
+        mass: (B, nbody) mass factor per body (1 for the world).
+        joint_offset: (B, 22) target offsets, rad.
+        extra_delay: (B,) extra motor-delay cycles.
+        push_force: (B, 3) torso force, N (world frame, horizontal).
+        push_start: (B,) first motion frame of the push.
+        push_cycles: number of 20 ms cycles the push lasts.
+    """
+
+    friction: np.ndarray
+    mass: np.ndarray
+    joint_offset: np.ndarray
+    extra_delay: np.ndarray
+    push_force: np.ndarray
+    push_start: np.ndarray
+    push_cycles: int
+
+    @property
+    def size(self) -> int:
+        return int(self.friction.shape[0])
+
+    @classmethod
+    def none(cls, size: int, nbody: int) -> "Perturbations":
+        """``size`` nominal sets (no perturbation at all)."""
+        return cls(np.ones(size), np.ones((size, nbody)), np.zeros((size, NUM_JOINTS)), np.zeros(size, dtype=int),
+                   np.zeros((size, 3)), np.zeros(size, dtype=int), 1)
+
+    def take(self, idx: np.ndarray) -> "Perturbations":
+        """The sets at ``idx`` (e.g. ``np.tile(np.arange(K), P)`` repeats K sets for P candidates)."""
+        idx = np.asarray(idx, dtype=int)
+        return Perturbations(self.friction[idx], self.mass[idx], self.joint_offset[idx], self.extra_delay[idx],
+                             self.push_force[idx], self.push_start[idx], self.push_cycles)
+
+
+def sample_perturbations(
+    config: PerturbationConfig, size: int, num_frames: int, nbody: int, rng: np.random.Generator
+) -> Perturbations:
+    """Draw ``size`` perturbation sets for a motion of ``num_frames`` frames (body 0, the world, is never scaled)."""
+    lo, hi = config.friction
+    friction = rng.uniform(lo, hi, size)
+    mass = 1.0 + rng.uniform(-config.mass, config.mass, (size, nbody))
+    mass[:, 0] = 1.0
+    offset = rng.uniform(-config.joint_offset, config.joint_offset, (size, NUM_JOINTS))
+    delay = rng.integers(0, config.extra_delay + 1, size)
+    angle = rng.uniform(0, 2 * np.pi, size)
+    mag = rng.uniform(0, config.push_force, size)
+    force = np.stack([mag * np.cos(angle), mag * np.sin(angle), np.zeros(size)], axis=1)
+    start = rng.integers(0, max(1, num_frames), size)
+    cycles = max(1, int(round(config.push_duration / AGENT_CYCLE)))
+    return Perturbations(friction, mass, offset, delay, force, start, cycles)
+
+
+class PerturbedReplayEngine(ReplayEngine):
+    """A :class:`ReplayEngine` that replays each simulation under its own :class:`Perturbations`."""
+
+    def __init__(self, config: EpisodeConfig | None = None, *, nthread: int = 0, model: mujoco.MjModel | None = None):
+        super().__init__(config, nthread=nthread, model=model)
+        self._pbatches: dict[int, mjbatch.Batch] = {}
+        self._torso = self.model.body("torso").id
+
+    def _perturbed_batch(self, p: Perturbations) -> mjbatch.Batch:
+        n = p.size
+        b = self._pbatches.get(n)
+        if b is None:
+            b = mjbatch.Batch(self.model, nsim=n, nthread=self.nthread, persistent=True)
+            self._pbatches[n] = b
+        m = self.model
+        fr = b.expand("geom_friction")
+        fr[:] = m.geom_friction[None]
+        fr[:, :, 0] *= p.friction[:, None]
+        b.expand("body_mass")[:] = m.body_mass[None] * p.mass
+        b.expand("body_inertia")[:] = m.body_inertia[None] * p.mass[:, :, None]
+        b.set_const()
+        return b
+
+    def replay_perturbed(self, targets: np.ndarray, perturbations: Perturbations) -> Replay:
+        """Replay (B, T, 22) targets, simulation i under ``perturbations`` set i (B sets), in one batched call."""
+        t = _check_targets(targets)
+        if perturbations.size != t.shape[0]:
+            raise ValueError(f"{perturbations.size} perturbation sets for {t.shape[0]} target traces; give one set per trace")
+        if self.config.controller.delay_cycles + int(perturbations.extra_delay.max(initial=0)) > MAX_DELAY:
+            raise ValueError(f"controller delay plus extra delay must be at most {MAX_DELAY} cycles")
+        with self._lock:
+            return self._replay_perturbed(t + perturbations.joint_offset[:, None, :], perturbations)
+
+    def _replay_perturbed(self, targets: np.ndarray, p: Perturbations) -> Replay:
+        cfg, m = self.config, self.model
+        B, T, _ = targets.shape
+        clipped = np.clip(targets, self._lo, self._hi)
+        target_clip = np.abs(clipped - targets).reshape(B, -1).max(axis=1)
+        S, H = cfg.settle_cycles, cfg.hold_cycles
+        F = T + H
+        b = self._perturbed_batch(p)
+        b.reset(keyframe=0, stage=mujoco.mjtStage.mjSTAGE_NONE)
+        qpos, qvel, ctrl, xfrc = b.bind("qpos"), b.bind("qvel"), b.bind("ctrl"), b.bind("xfrc_applied")
+        qpos[:] = self._q0
+        qvel[:] = 0.0
+        ctrl[:] = 0.0
+        xfrc[:] = 0.0
+        b.forward(stage=mujoco.mjtStage.mjSTAGE_VEL)
+        cvel, xipos, subtree_com, sensordata = b.bind("cvel"), b.bind("xipos"), b.bind("subtree_com"), b.bind("sensordata")
+
+        out_qpos = np.empty((B, F, m.nq))
+        out_force = np.empty((B, F, 2))
+        fallen = np.zeros(B, dtype=bool)
+        fall_cycle = np.full(B, -1, dtype=int)
+        diverged = np.zeros(B, dtype=bool)
+        last_good = qpos.copy()
+        delay = cfg.controller.delay_cycles + p.extra_delay.astype(int)
+        history = np.zeros((int(delay.max(initial=0)) + 1, B, NUM_JOINTS))
+        rows = np.arange(B)
+        K, vmax, drag = cfg.controller.gain, cfg.controller.max_speed, cfg.drag
+        max_tilt, min_h = cfg.fall.max_tilt, cfg.fall.min_height
+        lf, rf = self._sensor["l_foot_force"], self._sensor["r_foot_force"]
+        alive = np.ones(B, dtype=bool)
+        push_on = np.zeros(B, dtype=bool)
+        tb = self._torso
+        for k in range(S + T + H):
+            frame = min(max(k - S, 0), T - 1)
+            command = np.clip(K * (clipped[:, frame] - qpos[:, QPOS_JOINT0:]), -vmax, vmax)
+            history = np.roll(history, 1, axis=0)
+            history[0] = command
+            ctrl[:] = history[delay, rows]
+            if drag > 0:
+                w = cvel[:, 1:, :3]
+                v = cvel[:, 1:, 3:] + np.cross(w, xipos[:, 1:] - subtree_com[:, 1:2])
+                xfrc[:, 1:, :3] = -drag * v
+                xfrc[:, 1:, 3:] = -drag * w
+            else:
+                xfrc[:] = 0.0
+            f_motion = k - S
+            push_on[:] = (f_motion >= p.push_start) & (f_motion < p.push_start + p.push_cycles)
+            if push_on.any():
+                xfrc[push_on, tb, :3] += p.push_force[push_on]
+            ids = None if alive.all() else np.flatnonzero(alive)
+            if ids is None or ids.size:
+                b.step(ids=ids, nstep=self.substeps, stage=mujoco.mjtStage.mjSTAGE_VEL)
+            bad = alive & ~(np.isfinite(qpos).all(axis=1) & np.isfinite(qvel).all(axis=1) & (np.abs(qvel).max(axis=1) < 1e3))
+            if bad.any():
+                diverged |= bad
+                alive &= ~bad
+                qpos[bad] = last_good[bad]
+                qvel[bad] = 0.0
+            last_good[alive] = qpos[alive]
+            tilt = tilt_from_quat(qpos[:, 3:7])
+            down = alive & ~fallen & ((tilt > max_tilt) | (qpos[:, 2] < min_h))
+            if down.any():
+                fallen |= down
+                fall_cycle[down] = k
+            if k >= S:
+                f = k - S
+                out_qpos[:, f] = qpos
+                out_force[:, f, 0] = sensordata[:, lf].sum(axis=1)
+                out_force[:, f, 1] = sensordata[:, rf].sum(axis=1)
+                out_force[diverged, f] = 0.0
+        fallen |= diverged
+        fall_time = np.where(fall_cycle >= 0, (fall_cycle - S + 1) * AGENT_CYCLE, np.nan)
+        fall_time = np.where(diverged & np.isnan(fall_time), 0.0, fall_time)
+        return Replay(
+            qpos=out_qpos,
+            joint_angles=out_qpos[:, :, QPOS_JOINT0:],
+            torso_rpy=rpy_from_quat(out_qpos[:, :, 3:7]),
+            torso_height=out_qpos[:, :, 2].copy(),
+            foot_forces=out_force,
+            fallen=fallen,
+            fall_time=fall_time,
+            diverged=diverged,
+            target_clip=target_clip,
+            num_motion_frames=T,
+        )

@@ -1,0 +1,56 @@
+"""``nao-workbench grid``: run a TOML grid of experiments (locally or on Ray) into the run store."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from optim.grid import expand_grid, load_grid
+from optim.grid_runner import GridProgress, format_progress, run_grid
+from optim.store import RunStore
+
+
+def add_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> argparse.ArgumentParser:
+    p = sub.add_parser("grid", help="run a grid of experiments (motions x bases x N x algorithms x seeds)")
+    p.add_argument("spec", metavar="SPEC", type=Path, help="grid spec (.toml; see examples/grid-small.toml)")
+    p.add_argument("--store", type=Path, default=None, help="run store folder (default ~/.local/share/nao-workbench/store)")
+    p.add_argument("--ray", default=None, metavar="auto|ADDRESS|local",
+                   help="run on Ray: 'local' starts Ray here, 'auto' joins the running cluster, or a cluster address")
+    p.add_argument("--workers", type=int, default=None, help="parallel runs (default: all cores / all cluster CPUs)")
+    p.add_argument("--dry-run", action="store_true", help="validate and list the runs, run nothing")
+    p.add_argument("--json", action="store_true", help="print a JSON summary instead of the text one")
+    return p
+
+
+def run(args: argparse.Namespace) -> int:
+    spec = load_grid(args.spec)
+    tasks = expand_grid(spec)  # loads (maps) every motion: bad motions fail here, before any run
+    if args.dry_run:
+        for t in tasks:
+            c = t.config
+            print(f"{t.key}  {t.motion_label:16s} {c.basis:10s} N={c.num_params:<2d} {c.variant():8s} seed {c.seed}")
+        print(f"{len(tasks)} runs")
+        return 0
+    store = RunStore(args.store)
+
+    def show(p: GridProgress) -> None:
+        sys.stderr.write("\r" + format_progress(spec.name, p))
+        sys.stderr.flush()
+
+    s = run_grid(tasks, store, workers=args.workers, ray=args.ray, progress=None if args.json else show)
+    if not args.json and s.ran:
+        sys.stderr.write("\n")
+    if args.json:
+        print(json.dumps({"grid": spec.name, "total": s.total, "skipped": s.skipped, "ran": s.ran,
+                          "failed": [{"key": k, "run_id": r, "error": e} for k, r, e in s.failed],
+                          "evaluations": s.evaluations, "wall_s": s.wall_s, "evals_per_s": s.evals_per_s,
+                          "backend": s.backend, "workers": s.workers, "store": str(store.root)}))
+    else:
+        print(f"grid {spec.name}: {s.total} runs, {s.skipped} already done, {s.ran - len(s.failed)} run now, "
+              f"{len(s.failed)} failed; {s.evaluations} evals in {s.wall_s:.1f} s ({s.evals_per_s:.1f} evals/s, "
+              f"{s.backend}, {s.workers} workers); store {store.root}")
+        for k, r, e in s.failed:
+            print(f"  failed: run {r} (grid key {k}): {e}")
+    return 1 if s.failed else 0

@@ -1,0 +1,22 @@
+"""``nao-workbench report``: the paper's Tables 1/2 and learning curves (Figs. 4/6) from the run store."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from optim.report import write_report
+from optim.store import RunStore
+
+
+def add_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> argparse.ArgumentParser:
+    p = sub.add_parser("report", help="tables (evals, errors, success, robustness) and learning curves of the stored runs")
+    p.add_argument("--store", type=Path, default=None, help="run store folder")
+    p.add_argument("-o", "--output", type=Path, required=True, metavar="REPORT_DIR", help="folder to write the report into")
+    return p
+
+
+def run(args: argparse.Namespace) -> int:
+    files = write_report(RunStore(args.store), args.output)
+    print(f"report: {files.summary} ({len(files.figures) // 2} learning-curve figures, table {files.table.name})")
+    return 0

@@ -1,0 +1,42 @@
+"""``nao-workbench robustness``: replay a stored result under M random perturbations; report the share that stays up."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from optim.robustness import assess_run
+from optim.store import RunStore
+from sim.errors import WorkbenchError
+from sim.perturb import PerturbationConfig
+
+
+def add_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> argparse.ArgumentParser:
+    p = sub.add_parser("robustness", help="replay a run's result under random perturbations (friction, masses, "
+                                          "joint offsets, motor delay, a push)")
+    p.add_argument("run_id", metavar="RUN_ID")
+    p.add_argument("--trials", type=int, default=100, help="perturbed replays M (default 100, all in one batch)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the perturbation draws (default 0)")
+    p.add_argument("--push", type=float, default=None, help="largest push on the torso, N (default %(default)s: 4)")
+    p.add_argument("--store", type=Path, default=None, help="run store folder")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    return p
+
+
+def run(args: argparse.Namespace) -> int:
+    store = RunStore(args.store)
+    try:
+        pert = PerturbationConfig() if args.push is None else PerturbationConfig(push_force=args.push)
+    except ValueError as e:
+        raise WorkbenchError(f"--push: {e}") from None
+    r = assess_run(store, args.run_id, trials=args.trials, seed=args.seed, perturbation=pert)
+    rec = store.get_run(args.run_id)
+    if args.json:
+        print(json.dumps({"run_id": args.run_id, "trials": r.trials, "seed": r.seed, "share_up": r.share_up,
+                          "mean_error": r.mean_error, "nominal_fallen": rec.fallen,
+                          "perturbation": r.perturbation.to_dict()}))
+    else:
+        print(f"run {args.run_id}: stays up in {r.share_up:.0%} of {r.trials} perturbed replays "
+              f"(nominal: {'FALLS' if rec.fallen else 'stands'}); mean error {r.mean_error:.4f}; seed {r.seed}")
+    return 0
