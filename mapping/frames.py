@@ -26,13 +26,14 @@ mapping therefore compares like with like: the human frame ``H`` corresponds to 
 ``N`` (in robot-torso coordinates, :func:`nao_rest_frames`), and the robot torso that puts the
 robot's frame where the human's is has the orientation ``H N^T`` (:func:`robot_torso_rotation`).
 
-**Torso orientation** (:func:`torso_orientation`): by default from the **lower-body frame**
-(pelvis). The Nao's torso is one rigid body that carries both the hips and the shoulders; the leg
-angles are measured against the lower frame, so when the robot replays them the torso's
-orientation relative to the stance foot is the human pelvis's. The paper optimises only the legs
-against "the captured torso orientation of the human", so the target must be the frame the legs
-are measured against; the upper frame (trunk above the spine, which the Nao cannot bend) is
-available as ``frame="upper"``.
+**Torso orientation** (:func:`torso_orientation`): from either frame; the mapping
+(:class:`mapping.retarget.MappingOptions.torso_frame`) uses the **upper-body frame** (the trunk)
+by default. The Nao's torso is one rigid body carrying both hips and shoulders; a human trunk
+leans (the paper's side motion) while the pelvis may hike with a lifted leg (CMU 05_14's
+arabesque rolls the pelvis 30 deg while the trunk stays within 12 deg of upright). The robot
+should keep its trunk like the human's, not copy the pelvis: with the trunk target the optimiser
+finds standing arabesques, with the pelvis target it did not. The lower frame (the one the leg
+angles are measured against) is available as ``frame="lower"``.
 """
 
 from __future__ import annotations
@@ -339,11 +340,11 @@ def robot_torso_rotation(positions: np.ndarray, frame: str = "lower", *, origin:
     return human @ np.swapaxes(robot, -1, -2)
 
 
-def torso_orientation(positions: np.ndarray, frame: str = "lower", *, origin: str = "<skeleton>") -> np.ndarray:
+def torso_orientation(positions: np.ndarray, frame: str = "upper", *, origin: str = "<skeleton>") -> np.ndarray:
     """(T, 3) human torso (roll, pitch, yaw), rad, in the :mod:`sim.orientation` convention.
 
     It is the orientation the robot's torso must have for the robot's own ``frame`` (default the
-    lower-body frame, see the module docstring) to coincide with the human's; positive pitch leans
+    upper-body frame, see the module docstring) to coincide with the human's; positive pitch leans
     forward, positive roll leans right. For a skeleton of our Nao (:func:`nao_skeleton`) it is the
     robot torso's own orientation.
     """

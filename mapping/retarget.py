@@ -44,6 +44,10 @@ ClampReport = dict[str, dict[str, float]]
 _CLAMP_TOL = 1e-9  # rad: excursions below this are rounding, not clamping
 
 
+TORSO_FRAMES = ("upper", "lower")
+"""Body frames that can define the captured torso orientation."""
+
+
 @dataclass(frozen=True)
 class MappingOptions:
     """How a skeleton becomes joint angles.
@@ -56,12 +60,20 @@ class MappingOptions:
             fades to the plane closest to the sagittal one.
         straight_elbow_deg: elbow bend, deg, below which ElbowYaw (undefined for a straight arm)
             fades to 0.
+        torso_frame: the body frame whose orientation is the captured torso orientation (the
+            fitness target): ``"upper"`` (trunk: shoulders, neck, torso; default) or ``"lower"``
+            (pelvis). The trunk is what "leaning the torso" means (the paper's side motion), and a
+            pelvis that hikes with a lifted leg (30 deg roll in CMU 05_14's arabesque, while the
+            trunk stays within 12 deg of upright) is no lean for the robot to copy: with the
+            pelvis target CMA-ES found no standing arabesque in 3000 evaluations, with the trunk
+            target it found one within 800.
     """
 
     sole_parallel: bool = False
     shared_hip_yaw_pitch: bool = False
     straight_knee_deg: float = 15.0
     straight_elbow_deg: float = 15.0
+    torso_frame: str = "upper"
 
     def __post_init__(self) -> None:
         for name in ("sole_parallel", "shared_hip_yaw_pitch"):
@@ -71,6 +83,8 @@ class MappingOptions:
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and 0.0 <= value <= 90.0):
                 raise WorkbenchError(f"MappingOptions.{name} must be a number of degrees in 0..90, got {value!r}")
+        if self.torso_frame not in TORSO_FRAMES:
+            raise WorkbenchError(f"MappingOptions.torso_frame {self.torso_frame!r} is invalid; valid: {', '.join(TORSO_FRAMES)}")
 
 
 def clamp_to_ranges(angles: np.ndarray) -> tuple[np.ndarray, ClampReport]:
@@ -138,12 +152,12 @@ def _map(skeleton: Skeleton, options: MappingOptions, requested: dict[str, Any])
         }
         for side, m in misfit.items()
     }
-    rpy = torso_orientation(positions, "lower", origin=skeleton.source)
+    rpy = torso_orientation(positions, options.torso_frame, origin=skeleton.source)
     times = skeleton.times
     meta = {
         "mapping": {
             "options": asdict(options),
-            "torso_frame": "lower",
+            "torso_frame": options.torso_frame,
             "table_step_deg": TABLE_STEP_DEG,
             "clamp": report,
             "leg_plane_misfit": misfit_report,
