@@ -15,7 +15,6 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-import numpy as np  # noqa: E402
 
 from bench.rollout import squat_motions  # noqa: E402
 from optim.run import OptimizationRun, RunConfig  # noqa: E402

@@ -11,8 +11,8 @@ Perturbations (one set per simulation, drawn by :func:`sample_perturbations`):
 
 :class:`PerturbedReplayEngine` replays (B, T, 22) targets with B perturbations in one call on
 :class:`mujoco.batch.Batch` (per-simulation model values through ``Batch.expand``). Its agent
-loop is the one of :class:`sim.rollout.ReplayEngine` with per-simulation delay and the push
-added; with :meth:`Perturbations.none` it reproduces ``ReplayEngine.replay`` exactly.
+loop is :class:`sim.rollout.ReplayEngine`'s own (per-simulation delays and a torso push are its
+inputs); with :meth:`Perturbations.none` it reproduces ``ReplayEngine.replay`` exactly.
 """
 
 from __future__ import annotations
@@ -25,9 +25,8 @@ import numpy as np
 from mujoco import batch as mjbatch
 
 from sim.joints import NUM_JOINTS
-from sim.model import AGENT_CYCLE, QPOS_JOINT0
-from sim.orientation import rpy_from_quat, tilt_from_quat
-from sim.rollout import EpisodeConfig, Replay, ReplayEngine, _check_targets
+from sim.model import AGENT_CYCLE
+from sim.rollout import EpisodeConfig, Replay, ReplayEngine, TorsoPush, check_targets
 
 __all__ = ["PerturbationConfig", "Perturbations", "PerturbedReplayEngine", "sample_perturbations"]
 
@@ -145,7 +144,6 @@ class PerturbedReplayEngine(ReplayEngine):
     def __init__(self, config: EpisodeConfig | None = None, *, nthread: int = 0, model: mujoco.MjModel | None = None):
         super().__init__(config, nthread=nthread, model=model)
         self._pbatches: dict[int, mjbatch.Batch] = {}
-        self._torso = self.model.body("torso").id
 
     def _perturbed_batch(self, p: Perturbations) -> mjbatch.Batch:
         n = p.size
@@ -164,7 +162,7 @@ class PerturbedReplayEngine(ReplayEngine):
 
     def replay_perturbed(self, targets: np.ndarray, perturbations: Perturbations) -> Replay:
         """Replay (B, T, 22) targets, simulation i under ``perturbations`` set i (B sets), in one batched call."""
-        t = _check_targets(targets)
+        t = check_targets(targets)
         if perturbations.size != t.shape[0]:
             raise ValueError(f"{perturbations.size} perturbation sets for {t.shape[0]} target traces; give one set per trace")
         if self.config.controller.delay_cycles + int(perturbations.extra_delay.max(initial=0)) > MAX_DELAY:
@@ -173,87 +171,6 @@ class PerturbedReplayEngine(ReplayEngine):
             return self._replay_perturbed(t + perturbations.joint_offset[:, None, :], perturbations)
 
     def _replay_perturbed(self, targets: np.ndarray, p: Perturbations) -> Replay:
-        cfg, m = self.config, self.model
-        B, T, _ = targets.shape
-        clipped = np.clip(targets, self._lo, self._hi)
-        target_clip = np.abs(clipped - targets).reshape(B, -1).max(axis=1)
-        S, H = cfg.settle_cycles, cfg.hold_cycles
-        F = T + H
-        b = self._perturbed_batch(p)
-        b.reset(keyframe=0, stage=mujoco.mjtStage.mjSTAGE_NONE)
-        qpos, qvel, ctrl, xfrc = b.bind("qpos"), b.bind("qvel"), b.bind("ctrl"), b.bind("xfrc_applied")
-        qpos[:] = self._q0
-        qvel[:] = 0.0
-        ctrl[:] = 0.0
-        xfrc[:] = 0.0
-        b.forward(stage=mujoco.mjtStage.mjSTAGE_VEL)
-        cvel, xipos, subtree_com, sensordata = b.bind("cvel"), b.bind("xipos"), b.bind("subtree_com"), b.bind("sensordata")
-
-        out_qpos = np.empty((B, F, m.nq))
-        out_force = np.empty((B, F, 2))
-        fallen = np.zeros(B, dtype=bool)
-        fall_cycle = np.full(B, -1, dtype=int)
-        diverged = np.zeros(B, dtype=bool)
-        last_good = qpos.copy()
-        delay = cfg.controller.delay_cycles + p.extra_delay.astype(int)
-        history = np.zeros((int(delay.max(initial=0)) + 1, B, NUM_JOINTS))
-        rows = np.arange(B)
-        K, vmax, drag = cfg.controller.gain, cfg.controller.max_speed, cfg.drag
-        max_tilt, min_h = cfg.fall.max_tilt, cfg.fall.min_height
-        lf, rf = self._sensor["l_foot_force"], self._sensor["r_foot_force"]
-        alive = np.ones(B, dtype=bool)
-        push_on = np.zeros(B, dtype=bool)
-        tb = self._torso
-        for k in range(S + T + H):
-            frame = min(max(k - S, 0), T - 1)
-            command = np.clip(K * (clipped[:, frame] - qpos[:, QPOS_JOINT0:]), -vmax, vmax)
-            history = np.roll(history, 1, axis=0)
-            history[0] = command
-            ctrl[:] = history[delay, rows]
-            if drag > 0:
-                w = cvel[:, 1:, :3]
-                v = cvel[:, 1:, 3:] + np.cross(w, xipos[:, 1:] - subtree_com[:, 1:2])
-                xfrc[:, 1:, :3] = -drag * v
-                xfrc[:, 1:, 3:] = -drag * w
-            else:
-                xfrc[:] = 0.0
-            f_motion = k - S
-            push_on[:] = (f_motion >= p.push_start) & (f_motion < p.push_start + p.push_cycles)
-            if push_on.any():
-                xfrc[push_on, tb, :3] += p.push_force[push_on]
-            ids = None if alive.all() else np.flatnonzero(alive)
-            if ids is None or ids.size:
-                b.step(ids=ids, nstep=self.substeps, stage=mujoco.mjtStage.mjSTAGE_VEL)
-            bad = alive & ~(np.isfinite(qpos).all(axis=1) & np.isfinite(qvel).all(axis=1) & (np.abs(qvel).max(axis=1) < 1e3))
-            if bad.any():
-                diverged |= bad
-                alive &= ~bad
-                qpos[bad] = last_good[bad]
-                qvel[bad] = 0.0
-            last_good[alive] = qpos[alive]
-            tilt = tilt_from_quat(qpos[:, 3:7])
-            down = alive & ~fallen & ((tilt > max_tilt) | (qpos[:, 2] < min_h))
-            if down.any():
-                fallen |= down
-                fall_cycle[down] = k
-            if k >= S:
-                f = k - S
-                out_qpos[:, f] = qpos
-                out_force[:, f, 0] = sensordata[:, lf].sum(axis=1)
-                out_force[:, f, 1] = sensordata[:, rf].sum(axis=1)
-                out_force[diverged, f] = 0.0
-        fallen |= diverged
-        fall_time = np.where(fall_cycle >= 0, (fall_cycle - S + 1) * AGENT_CYCLE, np.nan)
-        fall_time = np.where(diverged & np.isnan(fall_time), 0.0, fall_time)
-        return Replay(
-            qpos=out_qpos,
-            joint_angles=out_qpos[:, :, QPOS_JOINT0:],
-            torso_rpy=rpy_from_quat(out_qpos[:, :, 3:7]),
-            torso_height=out_qpos[:, :, 2].copy(),
-            foot_forces=out_force,
-            fallen=fallen,
-            fall_time=fall_time,
-            diverged=diverged,
-            target_clip=target_clip,
-            num_motion_frames=T,
-        )
+        delays = self.config.controller.delay_cycles + p.extra_delay.astype(int)
+        push = TorsoPush(force=p.push_force, start=p.push_start, cycles=p.push_cycles)
+        return self._episode(self._perturbed_batch(p), targets, delays, push)

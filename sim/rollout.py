@@ -34,7 +34,7 @@ from sim.joints import NUM_JOINTS, lower_limits, upper_limits
 from sim.model import AGENT_CYCLE, QPOS_JOINT0, QVEL_JOINT0, load_model, standing_qpos
 from sim.orientation import rpy_from_quat, tilt_from_quat
 
-__all__ = ["ControllerConfig", "EpisodeConfig", "FallCriteria", "Replay", "ReplayEngine", "replay"]
+__all__ = ["ControllerConfig", "EpisodeConfig", "FallCriteria", "Replay", "ReplayEngine", "TorsoPush", "check_targets", "replay"]
 
 MAX_SPEED = 6.1395
 """SimSpark hinge speed clamp, rad/s."""
@@ -162,7 +162,8 @@ class Replay:
         )
 
 
-def _check_targets(targets: np.ndarray) -> np.ndarray:
+def check_targets(targets: np.ndarray) -> np.ndarray:
+    """Validate replay targets: (B, T, 22) or (T, 22), finite; returns them as (B, T, 22) floats."""
     t = np.asarray(targets, dtype=float)
     if t.ndim == 2:
         t = t[None]
@@ -174,6 +175,21 @@ def _check_targets(targets: np.ndarray) -> np.ndarray:
         bad = np.argwhere(~np.isfinite(t))[0]
         raise MotionError(f"replay targets contain NaN or inf (candidate {bad[0]}, frame {bad[1]}, joint {bad[2]})")
     return t
+
+
+@dataclass(frozen=True, eq=False)
+class TorsoPush:
+    """A horizontal force on the torso of each simulation for a few cycles of the motion.
+
+    Attributes:
+        force: (B, 3) world-frame force, N.
+        start: (B,) first motion frame (cycle after the settle phase) of the push.
+        cycles: number of 20 ms cycles it lasts.
+    """
+
+    force: np.ndarray
+    start: np.ndarray
+    cycles: int
 
 
 class ReplayEngine:
@@ -200,7 +216,7 @@ class ReplayEngine:
             name: slice(m.sensor(name).adr[0], m.sensor(name).adr[0] + m.sensor(name).dim[0])
             for name in ("l_foot_force", "r_foot_force")
         }
-        self._robot_bodies = np.arange(1, m.nbody)
+        self._torso = m.body("torso").id
 
     def _batch(self, n: int) -> mjbatch.Batch:
         b = self._batches.get(n)
@@ -224,18 +240,30 @@ class ReplayEngine:
         With ``diagnostics`` the physics steps one substep at a time to record the largest joint
         speed and actuator torque within each cycle (slower; for tests of the motor model).
         """
-        t = _check_targets(targets)
+        t = check_targets(targets)
         with self._lock:
             return self._replay(t, diagnostics)
 
     def _replay(self, targets: np.ndarray, diagnostics: bool) -> Replay:
+        B = targets.shape[0]
+        delays = np.full(B, self.config.controller.delay_cycles, dtype=int)
+        return self._episode(self._batch(B), targets, delays, None, diagnostics)
+
+    def _episode(
+        self,
+        b: mjbatch.Batch,
+        targets: np.ndarray,
+        delays: np.ndarray,
+        push: TorsoPush | None,
+        diagnostics: bool = False,
+    ) -> Replay:
+        """The agent loop over one batch: ``delays`` (B,) cycles per simulation, an optional torso push."""
         cfg, m = self.config, self.model
         B, T, _ = targets.shape
         clipped = np.clip(targets, self._lo, self._hi)
         target_clip = np.abs(clipped - targets).reshape(B, -1).max(axis=1)
         S, H = cfg.settle_cycles, cfg.hold_cycles
         F = T + H
-        b = self._batch(B)
         b.reset(keyframe=0, stage=mujoco.mjtStage.mjSTAGE_NONE)
         qpos, qvel, ctrl, xfrc = b.bind("qpos"), b.bind("qvel"), b.bind("ctrl"), b.bind("xfrc_applied")
         qpos[:] = self._q0
@@ -251,31 +279,33 @@ class ReplayEngine:
         fall_cycle = np.full(B, -1, dtype=int)
         diverged = np.zeros(B, dtype=bool)
         last_good = qpos.copy()
-        delay = cfg.controller.delay_cycles
-        pending = [np.zeros((B, NUM_JOINTS)) for _ in range(delay)]
+        delays = np.asarray(delays, dtype=int)
+        history = np.zeros((int(delays.max(initial=0)) + 1, B, NUM_JOINTS))  # history[d]: the command of d cycles ago
+        rows = np.arange(B)
         K, vmax, drag = cfg.controller.gain, cfg.controller.max_speed, cfg.drag
         max_tilt, min_h = cfg.fall.max_tilt, cfg.fall.min_height
         lf, rf = self._sensor["l_foot_force"], self._sensor["r_foot_force"]
+        torso = self._torso
         alive = np.ones(B, dtype=bool)
-        n_cycles = S + T + H
         if diagnostics:
             act_force = b.bind("actuator_force")
             out_speed = np.zeros((B, F, NUM_JOINTS))
             out_torque = np.zeros((B, F, NUM_JOINTS))
-        for k in range(n_cycles):
+        for k in range(S + T + H):
             frame = min(max(k - S, 0), T - 1)
-            command = np.clip(K * (clipped[:, frame] - qpos[:, QPOS_JOINT0:]), -vmax, vmax)
-            if delay:
-                pending.append(command)
-                ctrl[:] = pending.pop(0)
-            else:
-                ctrl[:] = command
+            history = np.roll(history, 1, axis=0)
+            history[0] = np.clip(K * (clipped[:, frame] - qpos[:, QPOS_JOINT0:]), -vmax, vmax)
+            ctrl[:] = history[delays, rows]
             if drag > 0:
                 # cvel rows are [angular, linear at subtree_com of the root]; linear velocity at each body CoM:
                 w = cvel[:, 1:, :3]
                 v = cvel[:, 1:, 3:] + np.cross(w, xipos[:, 1:] - subtree_com[:, 1:2])
                 xfrc[:, 1:, :3] = -drag * v
                 xfrc[:, 1:, 3:] = -drag * w
+            if push is not None:
+                on = (k - S >= push.start) & (k - S < push.start + push.cycles)
+                if on.any():
+                    xfrc[on, torso, :3] += push.force[on]
             ids = None if alive.all() else np.flatnonzero(alive)
             if ids is None or ids.size:
                 if diagnostics:
