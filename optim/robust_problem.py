@@ -20,7 +20,6 @@ from optim.run import OptimizationRun, RunConfig
 from sim.fitness import FitnessTerms, fitness
 from sim.motion import Motion
 from sim.perturb import PerturbationConfig, PerturbedReplayEngine, sample_perturbations
-from sim.rollout import Replay
 
 __all__ = ["RobustSpec", "RobustProblem", "make_run"]
 
@@ -57,11 +56,6 @@ class RobustSpec:
     def from_dict(cls, d: dict) -> "RobustSpec":
         return cls(replays=int(d["replays"]), seed=int(d.get("seed", 0)),
                    perturbation=PerturbationConfig.from_dict(d.get("perturbation", {})), resample=bool(d.get("resample", False)))
-
-
-def _rows(r: Replay, idx: np.ndarray) -> Replay:
-    return Replay(r.qpos[idx], r.joint_angles[idx], r.torso_rpy[idx], r.torso_height[idx], r.foot_forces[idx],
-                  r.fallen[idx], r.fall_time[idx], r.diverged[idx], r.target_clip[idx], r.num_motion_frames)
 
 
 class RobustProblem:
@@ -127,7 +121,7 @@ class RobustProblem:
             total=mean(t.total), torso=mean(t.torso), joint=mean(t.joint),
             fallen=mean(t.fallen.astype(float)) >= 0.5, diverged=t.diverged.reshape(P, K).any(axis=1),
         )
-        return Evaluation(terms=terms, replay=_rows(r, np.arange(P) * K), targets=targets)
+        return Evaluation(terms=terms, replay=r.rows(np.arange(P) * K), targets=targets)
 
 
 def make_run(motion: Motion, config: RunConfig, robust: RobustSpec | None = None, *, nthread: int = 0) -> OptimizationRun:
@@ -137,10 +131,9 @@ def make_run(motion: Motion, config: RunConfig, robust: RobustSpec | None = None
     """
     from sim.rollout import ReplayEngine
 
-    run = OptimizationRun(motion, config, engine=ReplayEngine(nthread=nthread))
-    if robust is not None:
-        problem = RobustProblem(run.problem, robust, engine=PerturbedReplayEngine(nthread=nthread))
-        run.problem = problem  # type: ignore[assignment]  # same interface (see RobustProblem)
-        if config.budget_evals is None and config.budget_sim_time is not None:
-            run.budget = max(1, int(config.budget_sim_time // problem.episode_time))
-    return run
+    engine = ReplayEngine(nthread=nthread)
+    if robust is None:
+        return OptimizationRun(motion, config, engine=engine)
+    base = StabilisationProblem(motion, config.spec, joints=config.joints, engine=engine)
+    problem = RobustProblem(base, robust, engine=PerturbedReplayEngine(nthread=nthread))
+    return OptimizationRun(motion, config, problem=problem)  # type: ignore[arg-type]  # same interface

@@ -187,10 +187,19 @@ class OptimizationRun:
     """A run of one optimiser on one motion. Call :meth:`run` (blocking) from a worker thread;
     :meth:`stop` from any thread."""
 
-    def __init__(self, motion: Motion, config: RunConfig, *, engine: ReplayEngine | None = None) -> None:
+    def __init__(
+        self,
+        motion: Motion,
+        config: RunConfig,
+        *,
+        engine: ReplayEngine | None = None,
+        problem: "StabilisationProblem | None" = None,
+    ) -> None:
+        """``problem`` replaces the default :class:`StabilisationProblem` (e.g. a robust one with the
+        same interface); otherwise one is built from ``motion`` and ``config`` on ``engine``."""
         self.motion = motion
         self.config = config
-        self.problem = StabilisationProblem(motion, config.spec, joints=config.joints, engine=engine)
+        self.problem = problem or StabilisationProblem(motion, config.spec, joints=config.joints, engine=engine)
         ep = self.problem.episode_time
         if config.budget_evals is not None:
             self.budget = int(config.budget_evals)

@@ -153,13 +153,18 @@ class Replay:
     def num_frames(self) -> int:
         return int(self.qpos.shape[1])
 
+    def rows(self, idx: np.ndarray | slice) -> "Replay":
+        """The replays of the candidates ``idx`` (an index array or slice)."""
+        opt = (lambda a: None if a is None else a[idx])
+        return Replay(
+            self.qpos[idx], self.joint_angles[idx], self.torso_rpy[idx], self.torso_height[idx], self.foot_forces[idx],
+            self.fallen[idx], self.fall_time[idx], self.diverged[idx], self.target_clip[idx], self.num_motion_frames,
+            opt(self.max_joint_speed), opt(self.max_torque),
+        )
+
     def candidate(self, i: int) -> "Replay":
         """The replay of candidate ``i`` alone (batch size 1)."""
-        s = slice(i, i + 1)
-        return Replay(
-            self.qpos[s], self.joint_angles[s], self.torso_rpy[s], self.torso_height[s], self.foot_forces[s],
-            self.fallen[s], self.fall_time[s], self.diverged[s], self.target_clip[s], self.num_motion_frames,
-        )
+        return self.rows(slice(i, i + 1))
 
 
 def check_targets(targets: np.ndarray) -> np.ndarray:
