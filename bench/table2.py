@@ -23,7 +23,7 @@ from sim.rollout import ReplayEngine  # noqa: E402
 
 SEGMENTS = {
     "balance (CMU 05_14 arabesque, 3.9-4.9 s)": ("cmu/05_14.bvh", 3.9, 4.9),
-    "kick (CMU 10_05, 1.9-3.1 s)": ("cmu/10_05.bvh", 1.9, 3.1),
+    "kick (CMU 10_05, 2.35-3.0 s)": ("cmu/10_05.bvh", 2.35, 3.0),
 }
 
 
