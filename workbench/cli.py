@@ -14,7 +14,7 @@ from collections.abc import Sequence
 
 from sim.errors import WorkbenchError
 
-COMMANDS: tuple[str, ...] = ("demo", "map", "export", "optimize", "runs", "grid", "report", "robustness")
+COMMANDS: tuple[str, ...] = ("demo", "map", "export", "optimize", "runs", "grid", "report", "robustness", "serve")
 """Subcommand modules under :mod:`workbench.commands`, in help order."""
 
 

@@ -1,0 +1,169 @@
+"""The web app without a browser: build_app on a viser server (port 0), callbacks fired by setting `.value`."""
+
+from __future__ import annotations
+
+import time
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+import viser
+
+from mapping.demo import DEMO_MOTIONS, demo_skeleton
+from sim.export import read_dense_csv
+from workbench.app import DEFAULT_HOST, build_app
+from workbench.cli import COMMANDS, build_parser
+from workbench.workspace import sanitise_filename
+
+
+@pytest.fixture(scope="module")
+def server():
+    s = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    yield s
+    s.stop()
+
+
+@pytest.fixture(scope="module")
+def app(server, tmp_path_factory):
+    store = tmp_path_factory.mktemp("store")
+    a = build_app(server, store=store, captures_dir=None, upload_limit=200_000)
+    yield a
+    a.close()
+
+
+def _load_short_kick(app, end=1.0):
+    app.motion.source.value = "demo:kick"
+    app.motion.start.value = 0.0
+    app.motion.end.value = end
+    app.motion.load.value = True
+
+
+class _Upload:
+    def __init__(self, name, content):
+        self.name, self.content = name, content
+
+
+def _fake_upload(app, name, content):
+    ev = SimpleNamespace(client=None, client_id=None, target=SimpleNamespace(value=_Upload(name, content)))
+    app.run_guarded(ev, "Upload", lambda: app.motion._on_upload(ev))
+
+
+def test_serve_is_a_command_listening_locally_by_default():
+    assert "serve" in COMMANDS and {"demo", "export", "optimize", "runs"} <= set(COMMANDS)
+    args = build_parser().parse_args(["serve"])
+    assert args.host == DEFAULT_HOST == "127.0.0.1"
+    assert args.port == 8080 and args.captures == []
+
+
+def test_demo_skeletons_are_deterministic_adult_kinect_like():
+    for name in DEMO_MOTIONS:
+        a, b = demo_skeleton(name, seed=3), demo_skeleton(name, seed=3)
+        assert a.fps == 30.0 and a.positions.shape[1:] == (15, 3)
+        assert np.array_equal(a.positions, b.positions)
+        clean = demo_skeleton(name, noise=0.0)
+        jitter = np.abs(a.positions - clean.positions)
+        assert 0.003 < jitter.mean() < 0.03  # a few cm of noise at most
+        assert 1.5 < clean.positions[0, 0, 2] < 1.7  # head joint of a ~1.75 m adult
+    assert not np.array_equal(demo_skeleton("kick", seed=1).positions, demo_skeleton("kick", seed=2).positions)
+
+
+def test_starts_with_a_demo_and_plays(app):
+    assert app.workspace.motion is not None and app.player.num_frames > 100
+    app.timeline.frame.value = 0
+    p0 = app.scene.torso_position()
+    app.timeline.play.value = True
+    time.sleep(0.6)
+    app.timeline.pause.value = True
+    assert app.player.frame_index > 5
+    assert not np.allclose(p0, app.scene.torso_position())
+
+
+def test_scrub_speed_and_toggles(app):
+    app.timeline.frame.value = 40
+    assert app.player.frame_index == 40
+    app.timeline.speed.value = "0.25x"
+    assert app.player.speed == 0.25
+    app.timeline.speed.value = "1x"
+    app.timeline.beside.value = True
+    assert app.scene.skeleton_beside
+    app.timeline.beside.value = False
+    app.timeline.ghost.value = False
+    assert not app.scene.ghost_root.visible
+    app.timeline.ghost.value = True
+
+
+def test_bad_input_shows_a_message_and_keeps_running(app):
+    app.motion.start.value = 2.0
+    app.motion.end.value = 1.0
+    app.motion.load.value = True
+    assert "empty segment" in app.last_error and "Error" in app.messages.content
+    app.optimise.num_params.value = 99
+    app.optimise.start.value = True
+    assert "1..30" in app.last_error
+    app.optimise.num_params.value = 8
+    _fake_upload(app, "../../etc/notes.bvh", b"this is not a capture at all\n")
+    assert "not a capture" in app.last_error
+    _fake_upload(app, "big.csv", b"x" * 300_000)
+    assert "limited" in app.last_error
+    assert not (app.store.root / "uploads" / "notes.bvh").exists()
+    assert app.player.num_frames > 0  # still serving the previous motion
+
+
+def test_sanitise_filename():
+    assert sanitise_filename("../../etc/pass wd.bvh") == "pass_wd.bvh"
+    assert sanitise_filename("..") == "upload"
+    assert "/" not in sanitise_filename("a/b\\c.txt")
+
+
+def test_run_streams_stops_labels_and_exports(app, server, tmp_path_factory):
+    _load_short_kick(app)
+    assert app.workspace.motion.num_frames == 51, app.last_error
+    o = app.optimise
+    o.algorithm.value = "CMA-ES"
+    o.popsize.value = 8
+    o.budget.value = 2000
+    o.num_params.value = 4
+    o.start.value = True
+    assert o.running, app.last_error
+    o.start.value = True  # a second Start is refused
+    assert "already optimising" in app.last_error
+    deadline = time.time() + 60
+    while o.curve_updates < 3 and time.time() < deadline:
+        time.sleep(0.05)
+    assert o.curve_updates >= 3
+    assert len(o.curve.data[0]) >= 3
+    o.replay_best.value = True
+    assert app.player.track.label.startswith("best so far"), app.last_error
+    t0 = time.time()
+    o.stop.value = True
+    assert o.wait(2.0), "Stop must end the run within 2 s"
+    assert time.time() - t0 < 2.0
+    runs = app.store.list_runs()
+    assert runs and runs[0].status == "stopped"
+    rid = runs[0].id
+    assert app.results.run.value == rid
+    app.results.replay.value = True
+    assert app.player.track.label == f"run {rid}", app.last_error
+    assert rid in app.results.table.content and "CMA-ES" in app.results.summary.content
+    # export (unlabelled -> warning in the page)
+    name, data, notes = app.results.export_bytes(rid, "csv")
+    out = tmp_path_factory.mktemp("exp") / name
+    out.write_bytes(data)
+    m = read_dense_csv(out)
+    assert m.num_frames == 51
+    app.results.export.value = True
+    assert "unlabelled" in app.results.export_status.content
+    # label, then a second app on the same store sees it
+    app.results.label.value = "success"
+    app.results.note.value = "clean kick"
+    app.results.save_label.value = True
+    assert app.store.get_run(rid).label == "success"
+    s2 = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        app2 = build_app(s2, store=app.store.root, load_initial=False)
+        assert app2.results.run.value == rid
+        assert app2.results.label.value == "success" and app2.results.note.value == "clean kick"
+        assert "100% of 1" in app2.results.summary.content
+        app2.close()
+    finally:
+        s2.stop()

@@ -1,0 +1,236 @@
+"""The web app in headless Chromium (Debian ``chromium`` driven by Playwright), one server + browser per module.
+
+Order matters (one page, one app): load and play a demo, screenshot, bad input, a short CMA-ES
+run with a scrub during it and Stop, export download, label, label after a restart.
+"""
+
+from __future__ import annotations
+
+import shutil
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import viser
+
+pytestmark = pytest.mark.browser
+
+playwright_sync = pytest.importorskip("playwright.sync_api")
+
+from sim.export import read_dense_csv  # noqa: E402
+from workbench.app import build_app  # noqa: E402
+
+REPO = Path(__file__).resolve().parents[1]
+ARTIFACTS = REPO / "test-artifacts"
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+        "--disable-component-update", "--disable-sync", "--no-first-run"]
+FIRST = 30_000  # ms: the first action after load waits for SwiftShader's shader warm-up
+
+if CHROMIUM is None:
+    pytest.skip("Debian chromium not installed (apt-get install -y chromium)", allow_module_level=True)
+
+
+def wait_until(cond, timeout=10.0, step=0.02, what="condition"):
+    end = time.time() + timeout
+    while time.time() < end:
+        if cond():
+            return
+        time.sleep(step)
+    raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+
+
+@pytest.fixture(scope="module")
+def env(tmp_path_factory):
+    store = tmp_path_factory.mktemp("store")
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    app = build_app(server, store=store, captures_dir=None, upload_limit=100_000, shadows=False)
+    pw = playwright_sync.sync_playwright().start()
+    browser = pw.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+    ctx = browser.new_context(accept_downloads=True, viewport={"width": 1100, "height": 720})
+    page = ctx.new_page()
+    page.goto(f"http://127.0.0.1:{server.get_port()}/")
+    env = {"server": server, "app": app, "page": page, "store": store, "browser": browser, "ctx": ctx,
+           "url": f"http://127.0.0.1:{server.get_port()}/"}
+    yield env
+    app.close()
+    ctx.close()
+    browser.close()
+    pw.stop()
+    server.stop()
+
+
+def tab(page, name):
+    page.get_by_role("tab", name=name).click()
+
+
+def choose(page, label, option):
+    page.get_by_role("combobox", name=label).click()
+    page.get_by_role("option", name=option, exact=True).click()
+
+
+def field(page, label):
+    """The input a viser label names (its ``for`` id; text inputs may wrap the input)."""
+    row = page.locator(f"label:text-is('{label}')").first.locator("xpath=ancestor::p/../..")
+    return row.locator("input:not([type=hidden]), textarea").first
+
+
+def fill(page, label, value):
+    box = field(page, label)
+    box.fill(str(value))
+    box.press("Enter")
+
+
+def test_page_loads(env):
+    page = env["page"]
+    page.get_by_role("button", name="Play").wait_for(timeout=FIRST)
+    page.get_by_text("loaded").first.wait_for(timeout=FIRST)
+    assert page.get_by_role("tab", name="Optimise").count() == 1
+    # warm-up interaction (the first click after load is slow on software WebGL)
+    page.get_by_role("button", name="Pause").click(timeout=FIRST)
+
+
+def test_pick_demo_and_play_moves_the_robot(env):
+    page, app = env["page"], env["app"]
+    tab(page, "Motion")
+    choose(page, "Capture", "demo:kick")
+    fill(page, "Segment end (s)", 1.0)
+    wait_until(lambda: app.motion.end.value == 1.0, what="segment end")
+    page.get_by_role("button", name="Load motion").click()
+    wait_until(lambda: app.workspace.motion is not None and app.workspace.motion.name == "demo:kick"
+               and app.workspace.motion.num_frames == 51, timeout=20, what="the kick to load")
+    page.get_by_text("demo:kick").first.wait_for()
+    f0, p0 = app.player.frame_index, app.scene.torso_position()
+    page.get_by_role("button", name="Play").click()
+    wait_until(lambda: app.player.frame_index > f0 + 10, timeout=5, what="the player to advance")
+    assert not np.allclose(app.scene.torso_position(), p0)
+    page.get_by_role("button", name="Pause").click()
+    wait_until(lambda: not app.player.playing, what="pause")
+
+
+def test_screenshot_shows_robot_and_skeleton(env):
+    from PIL import Image
+
+    page, app = env["page"], env["app"]
+    app.player.seek(5)
+    time.sleep(0.5)
+    ARTIFACTS.mkdir(exist_ok=True)
+    path = ARTIFACTS / "workbench.png"
+    page.screenshot(path=str(path))
+    img = np.asarray(Image.open(path).convert("RGB")).astype(int)
+    view = img[:, : int(img.shape[1] * 0.6)]  # the 3-D view, left of the control panel
+    assert view.std() > 10, "the view is uniform"
+    r, g, b = view[..., 0], view[..., 1], view[..., 2]
+    robot_blue = (b > 150) & (b - r > 70) & (g < b - 30)  # the Nao's blue links (0.2, 0.45, 0.85)
+    skeleton_orange = (r > 200) & (g > 90) & (g < 190) & (b < 80)  # bones (255, 140, 0)
+    assert robot_blue.sum() > 200, f"robot colour not found ({robot_blue.sum()} px)"
+    assert skeleton_orange.sum() > 50, f"skeleton colour not found ({skeleton_orange.sum()} px)"
+
+
+def test_bad_input_shows_a_message(env):
+    page, app = env["page"], env["app"]
+    tab(page, "Motion")
+    fill(page, "Segment start (s)", 2.0)
+    wait_until(lambda: app.motion.start.value == 2.0, what="segment start")
+    page.get_by_role("button", name="Load motion").click()
+    page.get_by_text("empty segment").first.wait_for(timeout=10_000)
+    page.locator("input[type=file]").set_input_files(files=[{
+        "name": "not-a-capture.bvh", "mimeType": "application/octet-stream", "buffer": b"hello, I am not motion capture\n"}])
+    page.get_by_text("not a capture").first.wait_for(timeout=10_000)
+    page.locator("input[type=file]").set_input_files(files=[{
+        "name": "huge.csv", "mimeType": "text/csv", "buffer": b"0" * 150_000}])
+    page.get_by_text("limited to").first.wait_for(timeout=10_000)
+    fill(page, "Segment start (s)", 0.0)
+    wait_until(lambda: app.motion.start.value == 0.0, what="segment start")
+    assert app.workspace.motion.name == "demo:kick"  # still serving
+
+
+def _scrub_latency(page, app, frame):
+    """Seconds from committing a new Frame value in the page to the server displaying that frame."""
+    slider = page.get_by_role("slider")  # the Frame slider (the only slider of the page)
+    box = slider.locator("xpath=ancestor::div[.//input[@inputmode='decimal']][1]").locator("input[inputmode=decimal]")
+    shown: list[float] = []
+    listener = lambda i: shown.append(time.perf_counter()) if i == frame else None  # noqa: E731
+    app.player.on_frame(listener)
+    try:
+        t0 = time.perf_counter()
+        box.fill(str(frame))
+        wait_until(lambda: bool(shown), timeout=5, step=0.002, what=f"scrub to {frame}")
+    finally:
+        app.player._listeners.remove(listener)
+    assert app.player.frame_index == frame
+    return shown[0] - t0
+
+
+def test_short_cmaes_run_streams_scrub_stays_responsive_and_stop(env):
+    page, app = env["page"], env["app"]
+    o = app.optimise
+    tab(page, "Optimise")
+    fill(page, "Population", 8)
+    fill(page, "Parameters per trace N", 4)
+    fill(page, "Budget (evaluations)", 4000)
+    wait_until(lambda: o.popsize.value == 8 and o.num_params.value == 4 and o.budget.value == 4000, what="settings")
+    _scrub_latency(page, app, 7)  # warm-up interaction
+    other = env["ctx"].new_page()  # a second tab, closed mid-run
+    other.goto(env["url"])
+    other.get_by_role("button", name="Play").wait_for(timeout=FIRST)
+    page.get_by_role("button", name="Start").click()
+    wait_until(lambda: o.running, timeout=10, what="the run to start")
+    wait_until(lambda: o.curve_updates >= 3, timeout=60, what="3 curve updates")
+    n = o.curve_updates
+    other.close()  # closing a tab mid-run changes nothing
+    wait_until(lambda: o.curve_updates > n, timeout=30, what="the run to go on after a tab closed")
+    assert o.running
+    page.get_by_text("generation").first.wait_for(timeout=5_000)
+    page.get_by_role("button", name="Start").click()  # a second Start is refused in the page
+    page.get_by_text("already optimising").first.wait_for(timeout=5_000)
+    assert o.running
+    lat = sorted(_scrub_latency(page, app, f) for f in (12, 30, 20, 41, 5))
+    print(f"scrub latency while optimising: {', '.join(f'{x:.3f}' for x in lat)} s")
+    # the median: single scrubs on this shared 2-core box sometimes wait for a software-WebGL frame
+    assert lat[len(lat) // 2] < 0.5, f"scrub answered in {lat} s while optimising"
+    t0 = time.perf_counter()
+    page.get_by_role("button", name="Stop").click()
+    assert o.wait(2.5) and time.perf_counter() - t0 < 2.0, "Stop must end the run within 2 s"
+    page.get_by_text("stopped").first.wait_for(timeout=5_000)
+    assert app.store.list_runs()[0].status == "stopped"
+
+
+def test_export_download_parses_and_warns_when_unlabelled(env, tmp_path):
+    page, app = env["page"], env["app"]
+    tab(page, "Results")
+    rid = app.store.list_runs()[0].id
+    wait_until(lambda: app.results.run.value == rid, what="the run to be selected")
+    with page.expect_download(timeout=15_000) as dl:
+        page.get_by_role("button", name="Download export").click()
+    out = tmp_path / dl.value.suggested_filename
+    shutil.copy(dl.value.path(), out)
+    m = read_dense_csv(out)
+    assert m.num_frames == 51 and m.angles.shape == (51, 22)
+    page.get_by_text("unlabelled").first.wait_for(timeout=5_000)
+
+
+def test_label_in_the_page_survives_a_restart(env):
+    page, app, store = env["page"], env["app"], env["store"]
+    tab(page, "Results")
+    rid = app.results.run.value
+    choose(page, "Label", "success")
+    fill(page, "Note", "kicks cleanly")
+    wait_until(lambda: app.results.label.value == "success" and app.results.note.value == "kicks cleanly", what="label widgets")
+    page.get_by_role("button", name="Save label").click()
+    wait_until(lambda: app.store.get_run(rid).label == "success", what="the label to be stored")
+    second = env["ctx"].new_page()  # another tab sees the same runs and labels
+    second.goto(env["url"])
+    second.get_by_role("tab", name="Results").click(timeout=FIRST)
+    second.get_by_text("kicks cleanly").first.wait_for(timeout=10_000)
+    second.close()
+    s2 = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        app2 = build_app(s2, store=store, load_initial=False)
+        rec = app2.store.get_run(rid)
+        assert rec.label == "success" and rec.note == "kicks cleanly"
+        assert app2.results.label.value == "success" and "success" in app2.results.table.content
+        app2.close()
+    finally:
+        s2.stop()

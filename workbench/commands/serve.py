@@ -1,0 +1,52 @@
+"""``nao-workbench serve``: the web workbench (viser) on a local port; with no capture it opens the demo motions."""
+
+from __future__ import annotations
+
+import argparse
+import threading
+from pathlib import Path
+
+from sim.errors import WorkbenchError
+
+DEFAULT_STORE = Path("store")
+"""Run store folder when ``--store`` is not given (relative to the working folder, as ``export``)."""
+
+
+def add_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> argparse.ArgumentParser:
+    from workbench.app import DEFAULT_HOST, DEFAULT_PORT
+
+    p = sub.add_parser("serve", help="start the web workbench (3-D replay, optimisation, results) and print its URL")
+    p.add_argument("captures", nargs="*", metavar="CAPTURE", help="capture files to offer (default: the demo motions)")
+    p.add_argument("--host", default=DEFAULT_HOST, help=f"interface to listen on (default {DEFAULT_HOST}: this machine only)")
+    p.add_argument("--port", type=int, default=DEFAULT_PORT, help=f"port (default {DEFAULT_PORT}; 0 = any free port)")
+    p.add_argument("--store", type=Path, default=DEFAULT_STORE, metavar="DIR", help=f"run store folder (default {DEFAULT_STORE})")
+    p.add_argument("--captures-dir", type=Path, default=None, metavar="DIR",
+                   help="folder of captures offered in the page (default ../shared/mocap if present)")
+    return p
+
+
+def run(args: argparse.Namespace) -> int:
+    import viser
+
+    from workbench.app import build_app, default_captures_dir
+
+    if not 0 <= args.port <= 65535:
+        raise WorkbenchError(f"--port must be within 0..65535, got {args.port}")
+    for c in args.captures:
+        if not Path(c).is_file():
+            raise WorkbenchError(f"{c}: no such capture file")
+    captures_dir = args.captures_dir if args.captures_dir is not None else default_captures_dir()
+    if captures_dir is not None and not Path(captures_dir).is_dir():
+        raise WorkbenchError(f"--captures-dir {captures_dir}: no such folder")
+    server = viser.ViserServer(host=args.host, port=args.port, verbose=False)
+    app = build_app(server, store=args.store, captures_dir=captures_dir, initial_sources=list(args.captures))
+    host = "127.0.0.1" if args.host in ("0.0.0.0", "") else args.host
+    print(f"Nao Motion Workbench: http://{host}:{server.get_port()}/  (store {app.store.root}; Ctrl-C to stop)", flush=True)
+    try:
+        threading.Event().wait()
+    except KeyboardInterrupt:
+        pass
+    finally:
+        app.close()
+        server.stop()
+    return 0

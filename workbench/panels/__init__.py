@@ -1,0 +1,1 @@
+"""GUI panels of the web app: one concept per module (motion, timeline, optimisation, results)."""

@@ -1,0 +1,130 @@
+"""Motion panel: pick a demo or a capture (server folder or upload), the segment, the mapping options; load it."""
+
+from __future__ import annotations
+
+import threading
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import viser
+
+from mapping.demo import DEMO_MOTIONS, DEMO_PREFIX
+from sim.errors import WorkbenchError
+from workbench.workspace import SourceSpec, list_capture_files, sanitise_filename
+
+if TYPE_CHECKING:
+    from workbench.app import App
+
+__all__ = ["MotionPanel"]
+
+
+class MotionPanel:
+    def __init__(self, server: viser.ViserServer, app: "App", *, captures_dir: Path | None,
+                 initial_sources: list[str], uploads_dir: Path, upload_limit: int) -> None:
+        self.app = app
+        self.captures_dir = captures_dir
+        self.uploads_dir = uploads_dir
+        self.upload_limit = int(upload_limit)
+        self._lock = threading.Lock()
+        self._paths: dict[str, str] = {}  # option label -> source (demo:... or a file path)
+        for name in DEMO_MOTIONS:
+            self._paths[f"{DEMO_PREFIX}{name}"] = f"{DEMO_PREFIX}{name}"
+        for src in initial_sources:
+            p = Path(src)
+            self._paths[f"file: {p.name}"] = str(p.resolve())
+        for rel in list_capture_files(captures_dir):
+            self._paths.setdefault(f"captures: {rel}", str(captures_dir / rel))
+        if uploads_dir.is_dir():
+            for f in sorted(uploads_dir.iterdir()):
+                if f.is_file():
+                    self._paths.setdefault(f"upload: {f.name}", str(f))
+        first = f"file: {Path(initial_sources[0]).name}" if initial_sources else f"{DEMO_PREFIX}{next(iter(DEMO_MOTIONS))}"
+        gui = server.gui
+        self.source = gui.add_dropdown("Capture", options=tuple(self._paths), initial_value=first,
+                                       hint=f"demo motions, files under {captures_dir or '(no captures folder)'}, and uploads")
+        self.upload = gui.add_upload_button("Upload capture", icon=viser.Icon.UPLOAD,
+                                            hint=f"BVH, CAD-60 .txt, CSV or NPZ; at most {self.upload_limit // (1024 * 1024)} MB")
+        self.start = gui.add_number("Segment start (s)", initial_value=0.0, min=0.0, step=0.1)
+        self.end = gui.add_number("Segment end (s)", initial_value=0.0, min=0.0, step=0.1, hint="0 = to the end of the capture")
+        self.sole = gui.add_checkbox("Sole-parallel ankles", initial_value=False)
+        self.shared = gui.add_checkbox("Shared HipYawPitch", initial_value=False)
+        self.load = gui.add_button("Load motion", icon=viser.Icon.DOWNLOAD, color="blue")
+        self.info = gui.add_markdown("")
+        self.load.on_click(lambda ev: app.run_guarded(ev, "Load motion", self.load_selected))
+        self.upload.on_upload(lambda ev: app.run_guarded(ev, "Upload", lambda: self._on_upload(ev)))
+
+    # ------------------------------------------------------------------ actions
+    def spec(self) -> SourceSpec:
+        label = self.source.value
+        if label not in self._paths:
+            raise WorkbenchError(f"unknown capture {label!r}")
+        start, end = float(self.start.value), float(self.end.value)
+        if start < 0 or end < 0:
+            raise WorkbenchError("segment start and end must be >= 0 s")
+        if end > 0 and not start < end:
+            raise WorkbenchError(f"empty segment: start ({start:g} s) must be before end ({end:g} s)")
+        return SourceSpec(
+            source=self._paths[label], start=start if start > 0 else None, end=end if end > 0 else None,
+            sole_parallel=bool(self.sole.value), shared_hip_yaw_pitch=bool(self.shared.value),
+        )
+
+    def load_selected(self) -> None:
+        spec = self.spec()
+        self.load.disabled = True
+        self.info.content = f"*loading {self.source.value} …*"
+        try:
+            self.app.load_motion(spec)
+        except BaseException:
+            self.info.content = ""
+            raise
+        finally:
+            self.load.disabled = False
+        self.describe()
+
+    def describe(self) -> None:
+        m = self.app.workspace.motion
+        if m is None:
+            self.info.content = ""
+            return
+        seg = m.meta.get("segment", {}) or {}
+        mapping = m.meta.get("mapping", {}) if isinstance(m.meta.get("mapping"), dict) else {}
+        clamp = mapping.get("clamp", {}) if isinstance(mapping.get("clamp"), dict) else {}
+        clamped = ", ".join(sorted(j for j, r in clamp.items() if isinstance(r, dict) and r.get("max_rad", 0) > 1e-6)) or "none"
+        span = ""
+        if "first_frame_s" in seg:
+            span = f"; capture time {seg['first_frame_s']:.2f}–{seg['last_frame_s']:.2f} s"
+        self.info.content = (
+            f"**{m.name}** — {m.num_frames} frames, {m.duration:.2f} s at {m.fps:g} Hz{span}"
+            f"  \nclamped joints: {clamped}"
+        )
+
+    def _on_upload(self, ev: viser.GuiEvent) -> None:
+        f = ev.target.value
+        name, content = sanitise_filename(f.name), f.content
+        if len(content) > self.upload_limit:
+            raise WorkbenchError(
+                f"{name}: the file is {len(content) / 1e6:.1f} MB; uploads are limited to {self.upload_limit / 1e6:.0f} MB"
+            )
+        if not content:
+            raise WorkbenchError(f"{name}: the file is empty")
+        self.uploads_dir.mkdir(parents=True, exist_ok=True)
+        path = self.uploads_dir / name
+        path.write_bytes(content)
+        try:
+            from mapping.capture import load_capture
+
+            load_capture(path)  # validate before offering it
+        except WorkbenchError as e:
+            path.unlink(missing_ok=True)
+            raise WorkbenchError(f"{name} is not a capture this workbench reads: {e}") from None
+        except Exception as e:  # any parser failure is bad input, not a crash
+            path.unlink(missing_ok=True)
+            raise WorkbenchError(f"{name} is not a capture this workbench reads ({type(e).__name__}: {e})") from None
+        label = f"upload: {name}"
+        with self._lock:
+            self._paths[label] = str(path)
+            self.source.options = tuple(self._paths)
+        self.source.value = label
+        self.start.value = 0.0
+        self.end.value = 0.0
+        self.load_selected()

@@ -1,0 +1,210 @@
+"""Results panel: the store's runs, replay of a run, human labels, the paper-style summary, export downloads."""
+
+from __future__ import annotations
+
+import math
+import tempfile
+import threading
+import warnings
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import viser
+
+from optim.store import RunRecord
+from optim.summary import run_rows, summarise_runs
+from sim.errors import WorkbenchError
+from sim.export import EXPORT_FORMATS, ExportInfo, ExportWarning, export_motion
+
+if TYPE_CHECKING:
+    from workbench.app import App
+
+__all__ = ["ResultsPanel", "NO_RUNS", "LABEL_OPTIONS", "export_info_for"]
+
+NO_RUNS = "(no runs)"
+LABEL_OPTIONS = ("unlabelled", "success", "failure")
+_EXT = {"csv": ".csv", "naoqi": ".json", "naoqi-py": ".py", "skl": ".skl", "fcp": ".xml", "basis": ".json"}
+
+
+def _f(v: float | None, digits: int = 4) -> str:
+    return "–" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.{digits}f}"
+
+
+def _pct(v: float | None) -> str:
+    return "–" if v is None else f"{100 * v:.0f}%"
+
+
+def export_info_for(rec: RunRecord) -> ExportInfo:
+    """The run metadata that travels with an export of ``rec``'s best motion."""
+    desc = rec.basis_description or {}
+    seg = rec.segment or {}
+    segment = None
+    if seg.get("first_frame_s") is not None and seg.get("last_frame_s") is not None:
+        segment = (float(seg["first_frame_s"]), float(seg["last_frame_s"]))
+    kw = dict(
+        run_id=rec.id, source_capture=rec.motion_source or None, segment=segment, basis=rec.config.basis,
+        n_basis=rec.config.num_params, algorithm=rec.config.algorithm, variant=rec.variant, seed=rec.config.seed,
+        total_error=rec.best_error, torso_error=rec.torso_error, joint_error=rec.joint_error, fell=rec.fallen,
+        label=rec.label, note=rec.note or "",
+    )
+    if rec.config.basis == "sigmoid" and desc.get("centres") and len(desc["centres"]) == rec.config.num_params - 1:
+        kw["basis_mu"] = tuple(desc["centres"])
+        if desc.get("scale"):
+            kw["basis_s"] = float(desc["scale"])
+    if rec.params_table is not None:
+        kw["parameters"] = rec.params_table
+    try:
+        return ExportInfo(**kw)
+    except WorkbenchError:
+        kw.pop("parameters", None)
+        kw.pop("basis_mu", None)
+        kw.pop("basis_s", None)
+        return ExportInfo(**kw)
+
+
+class ResultsPanel:
+    def __init__(self, server: viser.ViserServer, app: "App") -> None:
+        self.app = app
+        self._lock = threading.Lock()
+        self._sync = threading.local()
+        self._loaded: tuple[str, str | None, str] | None = None  # (run, label, note) last put in the widgets
+        gui = server.gui
+        self.refresh_button = gui.add_button("Refresh runs", icon=viser.Icon.REFRESH)
+        self.table = gui.add_markdown("*no runs yet*")
+        self.run = gui.add_dropdown("Run", options=(NO_RUNS,), initial_value=NO_RUNS)
+        self.replay = gui.add_button("Replay run", icon=viser.Icon.PLAYER_PLAY)
+        self.label = gui.add_dropdown("Label", options=LABEL_OPTIONS, initial_value="unlabelled")
+        self.note = gui.add_text("Note", initial_value="")
+        self.save_label = gui.add_button("Save label", icon=viser.Icon.DEVICE_FLOPPY)
+        self.format = gui.add_dropdown("Export format", options=tuple(EXPORT_FORMATS), initial_value="csv")
+        self.export = gui.add_button("Download export", icon=viser.Icon.FILE_DOWNLOAD)
+        self.export_status = gui.add_markdown("")
+        self.summary = gui.add_markdown("")
+        self.refresh_button.on_click(lambda ev: app.run_guarded(ev, "Refresh", self.refresh))
+        self.replay.on_click(lambda ev: app.run_guarded(ev, "Replay run", self.replay_selected))
+        self.save_label.on_click(lambda ev: app.run_guarded(ev, "Save label", self.store_label))
+        self.export.on_click(lambda ev: app.run_guarded(ev, "Export", lambda: self.download(ev)))
+        self.run.on_update(self._on_select)
+
+    # ------------------------------------------------------------------ table
+    def selected_id(self) -> str:
+        rid = self.run.value
+        if rid == NO_RUNS:
+            raise WorkbenchError("no run selected (start an optimisation first)")
+        return rid
+
+    def refresh(self, select: str | None = None) -> None:
+        """Re-read the store and redraw the runs table, the run list and the summary (every tab sees it)."""
+        with self._lock:
+            records = self.app.store.list_runs()
+            rows = run_rows(records)
+            if rows:
+                head = "| run | status | motion | basis | N | algo | pop | seed | evals | best err | torso | joint | fell | label |\n"
+                head += "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n"
+                lines = []
+                for r in rows[:50]:
+                    fell = "–" if r["fallen"] is None else ("**yes**" if r["fallen"] else "no")
+                    label = r["label"] or "–"
+                    if r["note"]:
+                        label += f" ({str(r['note'])[:30]})"
+                    lines.append(
+                        f"| `{r['id']}` | {r['status']} | {r['motion']} | {r['basis']} | {r['N']} | {r['algorithm']} | "
+                        f"{r['popsize']} | {r['seed']} | {r['evals']} | {_f(r['best'])} | {_f(r['torso'])} | "
+                        f"{_f(r['joint'])} | {fell} | {label} |"
+                    )
+                self.table.content = head + "\n".join(lines)
+            else:
+                self.table.content = "*no runs yet*"
+            ids = tuple(r.id for r in records) or (NO_RUNS,)
+            current = self.run.value
+            self._sync.on = True
+            try:
+                self.run.options = ids
+                target = select if select in ids else (current if current in ids else ids[0])
+                self.run.value = target
+            finally:
+                self._sync.on = False
+            self._load_label_widgets()
+            srows = summarise_runs(records)
+            if srows:
+                s = "**Summary** (paper Table 1/2 columns; success: human labels / not fallen)\n\n"
+                s += "| motion | basis | algorithm | runs | evals | min err | avg err | std | torso err | joint err | success (human) | success (auto) |\n"
+                s += "|---|---|---|---|---|---|---|---|---|---|---|---|\n"
+                for r in srows:
+                    human = f"{_pct(r.success_human)} of {r.labelled}" if r.labelled else "–"
+                    s += (f"| {r.motion} | {r.basis} | {r.algorithm} | {r.runs} | {r.evals:.0f} | {_f(r.min_err, 3)} | "
+                          f"{_f(r.avg_err, 3)} | {_f(r.std, 3)} | {_f(r.torso_err, 3)} | {_f(r.joint_err, 3)} | {human} | "
+                          f"{_pct(r.success_auto)} |\n")
+                self.summary.content = s
+            else:
+                self.summary.content = ""
+
+    def _load_label_widgets(self, force: bool = False) -> None:
+        """Show the selected run's stored label and note, unless they are unchanged (keeps edits in progress)."""
+        rid = self.run.value
+        if rid == NO_RUNS:
+            return
+        try:
+            rec = self.app.store.get_run(rid)
+        except WorkbenchError:
+            return
+        state = (rid, rec.label, rec.note or "")
+        if not force and state == self._loaded:
+            return
+        self._loaded = state
+        self.label.value = rec.label or "unlabelled"
+        self.note.value = rec.note or ""
+
+    def _on_select(self, _ev: viser.GuiEvent) -> None:
+        if getattr(self._sync, "on", False):
+            return
+        self._load_label_widgets(force=True)
+
+    # ------------------------------------------------------------------ actions
+    def replay_selected(self) -> None:
+        rid = self.selected_id()
+        rec = self.app.store.get_run(rid)
+        source = self.app.store.load_motion(rid, "source")
+        if rec.best_motion is None:
+            raise WorkbenchError(f"run {rid} has no result yet (status {rec.status}); use Replay best so far while it runs")
+        best = self.app.store.load_motion(rid, "best")
+        self.app.show_result_motion(source, best.angles, f"run {rid}", joints=rec.config.joints)
+
+    def store_label(self) -> None:
+        rid = self.selected_id()
+        label = None if self.label.value == "unlabelled" else str(self.label.value)
+        self.app.store.set_label(rid, label, str(self.note.value))
+        self.refresh(select=rid)
+        self.app.message(f"Run {rid} labelled **{label or 'unlabelled'}**.")
+
+    def export_bytes(self, run_id: str, fmt: str) -> tuple[str, bytes, list[str]]:
+        """Render the run's best motion as ``fmt``: (file name, bytes, warnings)."""
+        rec = self.app.store.get_run(run_id)
+        if rec.best_motion is None:
+            raise WorkbenchError(f"run {run_id} has no result to export yet (status {rec.status})")
+        motion = self.app.store.load_motion(run_id, "best")
+        info = export_info_for(rec)
+        name = f"{run_id}{_EXT.get(fmt, '.txt')}"
+        with tempfile.TemporaryDirectory(prefix="nao-export-") as tmp, warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", ExportWarning)
+            paths = export_motion(motion, fmt, Path(tmp) / name, info=info, force=True)
+            data = paths[0].read_bytes()
+        notes = [str(w.message) for w in caught if issubclass(w.category, ExportWarning)]
+        return name, data, notes
+
+    def download(self, ev: viser.GuiEvent) -> None:
+        rid = self.selected_id()
+        name, data, notes = self.export_bytes(rid, str(self.format.value))
+        rec = self.app.store.get_run(rid)
+        warn = []
+        if rec.label is None:
+            warn.append("this run is **unlabelled**: check the replay and label it before using the motion")
+        elif rec.label == "failure":
+            warn.append("this run is labelled **failure**: the exported motion may not work")
+        warn += [n for n in notes if "label" not in n]
+        self.export_status.content = (f"exported `{name}` ({len(data)} bytes)" +
+                                      ("\n\n⚠ " + "\n\n⚠ ".join(warn) if warn else ""))
+        if warn:
+            self.app.message("Export warning: " + " ".join(warn), error=True, event=ev)
+        if ev.client is not None:
+            ev.client.send_file_download(name, data, save_immediately=True)

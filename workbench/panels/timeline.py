@@ -1,0 +1,102 @@
+"""Timeline panel: play/pause, scrub, speed, loop, which replay is shown, view toggles, per-frame errors."""
+
+from __future__ import annotations
+
+import threading
+from typing import TYPE_CHECKING
+
+import numpy as np
+import viser
+
+from workbench.player import SPEEDS
+
+if TYPE_CHECKING:
+    from workbench.app import App
+
+__all__ = ["TimelinePanel", "SHOW_OPTIONS"]
+
+SHOW_OPTIONS = ("captured", "initial fit", "result")
+"""What the player shows: the captured motion replayed, the least-squares model, an optimised result."""
+
+
+def _speed_label(s: float) -> str:
+    return f"{s:g}x"
+
+
+class TimelinePanel:
+    def __init__(self, server: viser.ViserServer, app: "App") -> None:
+        self.app = app
+        self._local = threading.local()
+        gui = server.gui
+        with gui.add_folder("Timeline", expand_by_default=True):
+            self.show = gui.add_dropdown("Show", options=SHOW_OPTIONS, initial_value="captured",
+                                         hint="captured: the mapped angles replayed in physics; initial fit: the "
+                                              "least-squares basis model; result: the selected optimised run")
+            self.play = gui.add_button("Play", icon=viser.Icon.PLAYER_PLAY, color="green")
+            self.pause = gui.add_button("Pause", icon=viser.Icon.PLAYER_PAUSE)
+            self.frame = gui.add_slider("Frame", min=0, max=1, step=1, initial_value=0)
+            self.speed = gui.add_dropdown("Speed", options=tuple(_speed_label(s) for s in SPEEDS), initial_value="1x")
+            self.loop = gui.add_checkbox("Loop", initial_value=True)
+            self.skeleton = gui.add_checkbox("Show skeleton", initial_value=True)
+            self.beside = gui.add_checkbox("Skeleton beside robot", initial_value=False)
+            self.ghost = gui.add_checkbox("Show target ghost", initial_value=True)
+            self.status = gui.add_markdown("*no motion loaded*")
+            self.plot = gui.add_uplot(
+                data=(np.zeros(2), np.zeros(2), np.zeros(2)),
+                series=({"label": "time (s)"}, {"label": "torso err", "stroke": "#d9480f", "width": 2},
+                        {"label": "joint err", "stroke": "#1c7ed6", "width": 2}),
+                scales={"x": {"time": False}}, title="Per-frame error (rad²)", height=170,
+            )
+        self.play.on_click(lambda _: app.player.play())
+        self.pause.on_click(lambda _: app.player.pause())
+        self.frame.on_update(self._on_scrub)
+        self.speed.on_update(lambda _: app.player.set_speed(float(self.speed.value.rstrip("x"))))
+        self.loop.on_update(lambda _: setattr(app.player, "loop", bool(self.loop.value)))
+        self.skeleton.on_update(lambda _: app.scene.set_skeleton_visible(self.skeleton.value))
+        self.beside.on_update(lambda _: app.scene.set_skeleton_beside(self.beside.value))
+        self.ghost.on_update(lambda _: app.scene.set_ghost_visible(self.ghost.value))
+        self.show.on_update(self._on_show)
+        app.scene.set_ghost_visible(self.ghost.value)
+        app.player.on_frame(self._on_frame)
+
+    # ------------------------------------------------------------------ callbacks
+    def _on_scrub(self, _ev: viser.GuiEvent) -> None:
+        if getattr(self._local, "syncing", False):
+            return
+        self.app.player.pause()
+        self.app.player.seek(int(self.frame.value))
+
+    def _on_frame(self, i: int) -> None:
+        self._local.syncing = True
+        try:
+            self.frame.value = int(i)
+        finally:
+            self._local.syncing = False
+
+    def _on_show(self, ev: viser.GuiEvent) -> None:
+        if getattr(self._local, "syncing", False):
+            return
+        self.app.run_guarded(ev, "Show", lambda: self.app.show(self.show.value))
+
+    # ------------------------------------------------------------------ updates
+    def set_show(self, value: str) -> None:
+        """Change the Show dropdown without recomputing (the caller displays the track)."""
+        self._local.syncing = True
+        try:
+            self.show.value = value
+        finally:
+            self._local.syncing = False
+
+    def track_changed(self) -> None:
+        tr = self.app.player.track
+        if tr is None:
+            self.status.content = "*no motion loaded*"
+            return
+        self.frame.max = max(tr.num_frames - 1, 1)
+        fell = f"**fell** at {tr.fall_time:.2f} s" if tr.fallen else "stays up"
+        self.status.content = (
+            f"**{tr.label}** — {tr.num_frames} frames ({tr.duration:.2f} s at {tr.fps:g} Hz, motion + hold); robot {fell}; "
+            f"mean torso err {tr.torso_error.mean():.4f}, joint err {tr.joint_error.mean():.4f} rad²"
+        )
+        t = np.arange(tr.num_frames) / tr.fps
+        self.plot.data = (t, tr.torso_error, tr.joint_error)

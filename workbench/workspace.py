@@ -1,0 +1,138 @@
+"""`Workspace`: the motion being worked on and its display tracks (captured, initial fit, results).
+
+Glue only: motions come from :mod:`mapping` (demos, captures) or the run store, replays from
+:class:`sim.rollout.ReplayEngine`, errors from :mod:`sim.fitness`, the initial model from
+:class:`optim.basis.TraceModel`; each replay becomes a precomputed :class:`workbench.scene.Track`.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import threading
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from mapping.demo import DEMO_PREFIX, demo_motion, is_demo_source
+from optim.basis import BasisSpec, TraceModel
+from sim.errors import WorkbenchError
+from sim.fitness import joint_error_per_frame, torso_error_per_frame
+from sim.joints import LEG_JOINTS
+from sim.motion import Motion
+from sim.rollout import ReplayEngine
+from workbench.scene import Track
+
+__all__ = ["Workspace", "SourceSpec", "sanitise_filename", "CAPTURE_EXTENSIONS", "list_capture_files", "UPLOAD_LIMIT"]
+
+CAPTURE_EXTENSIONS = (".bvh", ".txt", ".csv", ".npz")
+UPLOAD_LIMIT = 20 * 1024 * 1024
+"""Largest accepted upload, bytes."""
+
+
+def sanitise_filename(name: str) -> str:
+    """A safe base name for an uploaded file: no folders, only ``[A-Za-z0-9._-]``, at most 80 characters."""
+    base = re.split(r"[\\/]", str(name))[-1]
+    base = re.sub(r"[^A-Za-z0-9._-]+", "_", base).lstrip(".")
+    base = base[-80:] or "upload"
+    return base
+
+
+def list_capture_files(root: Path | None, limit: int = 500) -> list[str]:
+    """Capture files under ``root`` (relative paths, sorted)."""
+    if root is None or not root.is_dir():
+        return []
+    out = []
+    for dirpath, _dirs, files in os.walk(root):
+        for f in files:
+            if f.lower().endswith(CAPTURE_EXTENSIONS):
+                out.append(str((Path(dirpath) / f).relative_to(root)))
+    return sorted(out)[:limit]
+
+
+@dataclass(frozen=True)
+class SourceSpec:
+    """What to load: a demo name (``demo:kick``) or a file path, the segment, the mapping options."""
+
+    source: str
+    start: float | None = None
+    end: float | None = None
+    sole_parallel: bool = False
+    shared_hip_yaw_pitch: bool = False
+
+
+class Workspace:
+    """The current motion and a cache of display tracks for it (thread-safe)."""
+
+    def __init__(self, *, engine: ReplayEngine | None = None) -> None:
+        self.engine = engine or ReplayEngine()
+        self._lock = threading.RLock()
+        self.motion: Motion | None = None
+        self.spec: SourceSpec | None = None
+        self.tracks: dict[str, Track] = {}
+
+    # ------------------------------------------------------------------ motions
+    def load(self, spec: SourceSpec) -> Motion:
+        """Map the source to a 50 Hz motion (raises a WorkbenchError with a readable message)."""
+        from mapping.retarget import MappingOptions, map_capture
+
+        if spec.start is not None and spec.end is not None and not spec.start < spec.end:
+            raise WorkbenchError(f"empty segment: start ({spec.start:g} s) must be before end ({spec.end:g} s)")
+        opts = MappingOptions(sole_parallel=spec.sole_parallel, shared_hip_yaw_pitch=spec.shared_hip_yaw_pitch)
+        if is_demo_source(spec.source):
+            motion = demo_motion(spec.source[len(DEMO_PREFIX):], start=spec.start, end=spec.end, options=opts)
+        else:
+            path = Path(spec.source)
+            if not path.is_file():
+                raise WorkbenchError(f"{path.name}: no such capture file")
+            motion = map_capture(path, start=spec.start, end=spec.end, options=opts, smooth_hz=6.0)
+        if motion.num_frames < 2:
+            raise WorkbenchError(f"{spec.source}: the segment holds fewer than 2 frames")
+        return motion
+
+    def set_motion(self, motion: Motion, spec: SourceSpec | None = None) -> None:
+        with self._lock:
+            self.motion = motion
+            self.spec = spec
+            self.tracks = {}
+
+    # ------------------------------------------------------------------ tracks
+    def replay_track(self, label: str, angles: np.ndarray, *, joints: tuple[str, ...] = LEG_JOINTS) -> Track:
+        """Replay ``angles`` (T, 22) in physics and precompute its display track against the current motion."""
+        motion = self.motion
+        if motion is None:
+            raise WorkbenchError("no motion loaded")
+        angles = np.asarray(angles, dtype=float)
+        r = self.engine.replay(angles[None])
+        je = joint_error_per_frame(r, motion.angles, joints)[0]
+        te = torso_error_per_frame(r, motion.torso)[0]
+        return Track.build(
+            label, r.qpos[0], targets=angles, skeleton=motion.skeleton, torso_error=te, joint_error=je,
+            fallen=bool(r.fallen[0]), fall_time=float(r.fall_time[0]), model=self.engine.model, fps=motion.fps,
+        )
+
+    def track(self, key: str, *, basis: str = "sigmoid", num_params: int = 8, joints: tuple[str, ...] = LEG_JOINTS) -> Track:
+        """The ``"captured"`` or ``"initial"`` track (cached; the initial fit per basis, N and joints)."""
+        with self._lock:
+            motion = self.motion
+            if motion is None:
+                raise WorkbenchError("no motion loaded: choose a capture or demo and press Load motion")
+            cache_key = key if key == "captured" else f"initial:{basis}:{num_params}:{','.join(joints)}"
+            tr = self.tracks.get(cache_key)
+            if tr is not None:
+                return tr
+        if key == "captured":
+            tr = self.replay_track("captured", motion.angles)
+        elif key == "initial":
+            spec = BasisSpec(basis, int(num_params))
+            if motion.num_frames < max(2, spec.num_params):
+                raise WorkbenchError(f"the motion has {motion.num_frames} frames; N = {num_params} needs at least {max(2, num_params)}")
+            traces = TraceModel.fit(spec, motion.angles, joints).traces()
+            tr = self.replay_track(f"initial fit ({basis}, N={num_params})", traces)
+        else:
+            raise WorkbenchError(f"unknown track {key!r}")
+        with self._lock:
+            if self.motion is motion:
+                self.tracks[cache_key] = tr
+        return tr
