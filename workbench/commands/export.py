@@ -14,10 +14,10 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from optim.store import RunRecord, RunStore, StoreError, default_store_dir
+from optim.exporting import export_info_from_record
+from optim.store import RunStore, StoreError, default_store_dir
 from sim.errors import WorkbenchError
 from sim.export import EXPORT_FORMATS, ExportCfg, ExportError, ExportInfo, ExportWarning, KeyframeCfg, export_motion
-from sim.joints import JOINT_NAMES
 from sim.motion import Motion
 
 __all__ = [
@@ -25,7 +25,6 @@ __all__ = [
     "run",
     "resolve_export_source",
     "info_from_motion_meta",
-    "info_from_run_record",
     "EXPORT_INFO_KEY",
 ]
 
@@ -82,34 +81,6 @@ def _looks_like_path(arg: str) -> bool:
     return arg.endswith(".npz") or "/" in arg or "\\" in arg
 
 
-def info_from_run_record(record: RunRecord) -> ExportInfo:
-    """The :class:`ExportInfo` of a run-store record (the one place that knows the record's fields)."""
-    basis = record.basis_description or {}
-    segment = record.segment or {}
-    has_segment = "start" in segment and "end" in segment
-    sigmoid = record.config.basis == "sigmoid" and bool(basis.get("centres"))
-    return ExportInfo(
-        run_id=record.id,
-        source_capture=record.motion_source or None,
-        segment=(segment["start"], segment["end"]) if has_segment else None,
-        basis=record.config.basis,
-        n_basis=record.config.num_params,
-        basis_mu=tuple(basis["centres"]) if sigmoid else None,
-        basis_s=basis.get("scale") if sigmoid else None,
-        basis_input="normalised",  # optim.basis maps frame t of T onto x = 2 t / (T - 1) - 1 for every basis
-        parameters=dict(zip(JOINT_NAMES, map(tuple, record.params_table))) if record.params_table else {},
-        algorithm=record.config.algorithm,
-        variant=record.variant,
-        seed=record.config.seed,
-        total_error=record.best_error,
-        torso_error=record.torso_error,
-        joint_error=record.joint_error,
-        fell=record.fallen,
-        label=record.label,
-        note=record.note,
-    )
-
-
 def _open_store(store_dir: str | Path | None, what: str) -> RunStore:
     root = Path(store_dir) if store_dir is not None else default_store_dir()
     if not (root / "runs.sqlite").is_file():  # do not create a store as a side effect of an export
@@ -120,7 +91,7 @@ def _open_store(store_dir: str | Path | None, what: str) -> RunStore:
 def _stored_info(run_id: str, store_dir: str | Path | None) -> ExportInfo | None:
     """Metadata of ``run_id`` if a store holds it, else None (a motion file copied out of its store)."""
     try:
-        return info_from_run_record(_open_store(store_dir, run_id).get_run(run_id))
+        return export_info_from_record(_open_store(store_dir, run_id).get_run(run_id))
     except WorkbenchError:
         return None
 
@@ -153,7 +124,7 @@ def resolve_export_source(arg: str, store_dir: str | Path | None) -> tuple[Motio
         motion = store.load_motion(arg, "best")
     except StoreError as e:
         raise ExportError(f"run {arg!r}: {e}") from None
-    return motion, info_from_run_record(record)
+    return motion, export_info_from_record(record)
 
 
 def run(args: argparse.Namespace) -> int:

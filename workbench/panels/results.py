@@ -11,15 +11,15 @@ from typing import TYPE_CHECKING
 
 import viser
 
-from optim.store import RunRecord
+from optim.exporting import export_info_from_record
 from optim.summary import run_rows, summarise_runs
 from sim.errors import WorkbenchError
-from sim.export import EXPORT_FORMATS, ExportInfo, ExportWarning, export_motion
+from sim.export import EXPORT_FORMATS, ExportWarning, export_motion
 
 if TYPE_CHECKING:
     from workbench.app import App
 
-__all__ = ["ResultsPanel", "NO_RUNS", "LABEL_OPTIONS", "export_info_for"]
+__all__ = ["ResultsPanel", "NO_RUNS", "LABEL_OPTIONS"]
 
 NO_RUNS = "(no runs)"
 LABEL_OPTIONS = ("unlabelled", "success", "failure")
@@ -32,34 +32,6 @@ def _f(v: float | None, digits: int = 4) -> str:
 
 def _pct(v: float | None) -> str:
     return "–" if v is None else f"{100 * v:.0f}%"
-
-
-def export_info_for(rec: RunRecord) -> ExportInfo:
-    """The run metadata that travels with an export of ``rec``'s best motion."""
-    desc = rec.basis_description or {}
-    seg = rec.segment or {}
-    segment = None
-    if seg.get("first_frame_s") is not None and seg.get("last_frame_s") is not None:
-        segment = (float(seg["first_frame_s"]), float(seg["last_frame_s"]))
-    kw = dict(
-        run_id=rec.id, source_capture=rec.motion_source or None, segment=segment, basis=rec.config.basis,
-        n_basis=rec.config.num_params, algorithm=rec.config.algorithm, variant=rec.variant, seed=rec.config.seed,
-        total_error=rec.best_error, torso_error=rec.torso_error, joint_error=rec.joint_error, fell=rec.fallen,
-        label=rec.label, note=rec.note or "",
-    )
-    if rec.config.basis == "sigmoid" and desc.get("centres") and len(desc["centres"]) == rec.config.num_params - 1:
-        kw["basis_mu"] = tuple(desc["centres"])
-        if desc.get("scale"):
-            kw["basis_s"] = float(desc["scale"])
-    if rec.params_table is not None:
-        kw["parameters"] = rec.params_table
-    try:
-        return ExportInfo(**kw)
-    except WorkbenchError:
-        kw.pop("parameters", None)
-        kw.pop("basis_mu", None)
-        kw.pop("basis_s", None)
-        return ExportInfo(**kw)
 
 
 class ResultsPanel:
@@ -183,7 +155,7 @@ class ResultsPanel:
         if rec.best_motion is None:
             raise WorkbenchError(f"run {run_id} has no result to export yet (status {rec.status})")
         motion = self.app.store.load_motion(run_id, "best")
-        info = export_info_for(rec)
+        info = export_info_from_record(rec)
         name = f"{run_id}{_EXT.get(fmt, '.txt')}"
         with tempfile.TemporaryDirectory(prefix="nao-export-") as tmp, warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", ExportWarning)
