@@ -16,6 +16,7 @@ import csv
 import json
 import math
 import re
+from collections.abc import Callable, Iterable
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -26,7 +27,7 @@ from optim.robustness import stored_assessments
 from optim.store import RunRecord, RunStore
 from sim.errors import WorkbenchError
 
-__all__ = ["GroupRow", "Curve", "ReportFiles", "table_rows", "learning_curves", "write_report", "COLUMNS"]
+__all__ = ["GroupRow", "Curve", "ReportFiles", "group_runs", "summarise", "table_rows", "learning_curves", "write_report", "COLUMNS"]
 
 COLUMNS = ("motion", "basis", "N", "algorithm", "robust", "runs", "evals", "min_err", "avg_err", "std",
            "torso_err", "joint_err", "success_auto", "success_labels", "labelled", "robustness", "assessed")
@@ -86,26 +87,37 @@ def _robust_label(meta: dict | None) -> str:
     return f"K={r['replays']}" + ("~" if r.get("resample") else "")
 
 
-def _groups(store: RunStore) -> dict[tuple[str, str, int, str, str], list[RunRecord]]:
-    idx = GridIndex(store)
-    try:
-        meta = idx.runs()
-    finally:
-        idx.close()
-    out: dict[tuple[str, str, int, str, str], list[RunRecord]] = {}
-    for r in store.list_runs():
+GroupKey = tuple[str, str, int, str, str]
+"""(motion, basis, N, algorithm variant, robust label)."""
+
+
+def group_runs(records: Iterable[RunRecord], robust_of: Callable[[RunRecord], str] | None = None) -> dict[GroupKey, list[RunRecord]]:
+    """Finished (or stopped) runs with a result, grouped by :data:`GroupKey`, sorted."""
+    groups: dict[GroupKey, list[RunRecord]] = {}
+    for r in records:
         if r.status not in _DONE or r.best_error is None:
             continue
-        key = (r.motion_name, r.config.basis, r.config.num_params, r.variant, _robust_label(meta.get(r.id)))
-        out.setdefault(key, []).append(r)
-    return dict(sorted(out.items()))
+        key = (r.motion_name, r.config.basis, r.config.num_params, r.variant, robust_of(r) if robust_of else "-")
+        groups.setdefault(key, []).append(r)
+    return dict(sorted(groups.items()))
 
 
-def table_rows(store: RunStore) -> list[GroupRow]:
-    """The table, one row per group, sorted by motion, basis, N, algorithm."""
-    assess = stored_assessments(store)
+def summarise(
+    records: Iterable[RunRecord],
+    *,
+    robust_of: Callable[[RunRecord], str] | None = None,
+    assessments: dict[str, list[dict]] | None = None,
+) -> list[GroupRow]:
+    """Table 1/2 rows of finished (or stopped) runs, one per (motion, basis, N, algorithm, robust) group.
+
+    Args:
+        records: the runs to summarise (e.g. the store's, or those a page shows).
+        robust_of: a run's robust-optimisation label (default: "-" for every run).
+        assessments: robustness assessments by run id (:func:`optim.robustness.stored_assessments`).
+    """
+    assess = assessments or {}
     rows = []
-    for (motion, basis, n, algo, robust), runs in _groups(store).items():
+    for (motion, basis, n, algo, robust), runs in group_runs(records, robust_of).items():
         best = np.array([r.best_error for r in runs])
         labelled = [r for r in runs if r.label is not None]
         shares = [assess[r.id][-1]["share_up"] for r in runs if r.id in assess]
@@ -121,6 +133,20 @@ def table_rows(store: RunStore) -> list[GroupRow]:
     return rows
 
 
+def _robust_labels(store: RunStore) -> Callable[[RunRecord], str]:
+    idx = GridIndex(store)
+    try:
+        meta = idx.runs()
+    finally:
+        idx.close()
+    return lambda r: _robust_label(meta.get(r.id))
+
+
+def table_rows(store: RunStore) -> list[GroupRow]:
+    """The store's table, one row per group, sorted by motion, basis, N, algorithm."""
+    return summarise(store.list_runs(), robust_of=_robust_labels(store), assessments=stored_assessments(store))
+
+
 def _best_at(evals: np.ndarray, best: np.ndarray, grid: np.ndarray) -> np.ndarray:
     i = np.searchsorted(evals, grid, side="right") - 1
     return best[np.clip(i, 0, len(best) - 1)]
@@ -129,7 +155,7 @@ def _best_at(evals: np.ndarray, best: np.ndarray, grid: np.ndarray) -> np.ndarra
 def learning_curves(store: RunStore) -> dict[tuple[str, str, int, str], list[Curve]]:
     """Per (motion, basis, N, robust): one curve per algorithm, on the evaluation counts all its runs reached."""
     figs: dict[tuple[str, str, int, str], list[Curve]] = {}
-    for (motion, basis, n, algo, robust), runs in _groups(store).items():
+    for (motion, basis, n, algo, robust), runs in group_runs(store.list_runs(), _robust_labels(store)).items():
         hist = [store.generations(r.id) for r in runs]
         hist = [h for h in hist if h]
         if not hist:

@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 import viser
 
 from optim.exporting import export_info_from_record
-from optim.summary import run_rows, summarise_runs
+from optim.report import summarise
 from sim.errors import WorkbenchError
 from sim.export import EXPORT_FORMATS, ExportWarning, export_motion
 
@@ -28,6 +28,10 @@ _EXT = {"csv": ".csv", "naoqi": ".json", "naoqi-py": ".py", "skl": ".skl", "fcp"
 
 def _f(v: float | None, digits: int = 4) -> str:
     return "–" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.{digits}f}"
+
+
+ALGORITHM_LABELS = {"cmaes": "CMA-ES", "xnes": "xNES", "xnes+as": "xNES+as", "pso": "PSO"}
+"""Display names of the optimiser variants (as in the paper)."""
 
 
 def _pct(v: float | None) -> str:
@@ -69,20 +73,19 @@ class ResultsPanel:
         """Re-read the store and redraw the runs table, the run list and the summary (every tab sees it)."""
         with self._lock:
             records = self.app.store.list_runs()
-            rows = run_rows(records)
-            if rows:
+            if records:
                 head = "| run | status | motion | basis | N | algo | pop | seed | evals | best err | torso | joint | fell | label |\n"
                 head += "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n"
                 lines = []
-                for r in rows[:50]:
-                    fell = "–" if r["fallen"] is None else ("**yes**" if r["fallen"] else "no")
-                    label = r["label"] or "–"
-                    if r["note"]:
-                        label += f" ({str(r['note'])[:30]})"
+                for r in records[:50]:
+                    fell = "–" if r.fallen is None else ("**yes**" if r.fallen else "no")
+                    label = r.label or "–"
+                    if r.note:
+                        label += f" ({r.note[:30]})"
                     lines.append(
-                        f"| `{r['id']}` | {r['status']} | {r['motion']} | {r['basis']} | {r['N']} | {r['algorithm']} | "
-                        f"{r['popsize']} | {r['seed']} | {r['evals']} | {_f(r['best'])} | {_f(r['torso'])} | "
-                        f"{_f(r['joint'])} | {fell} | {label} |"
+                        f"| `{r.id}` | {r.status} | {r.motion_name} | {r.config.basis} | {r.config.num_params} | "
+                        f"{ALGORITHM_LABELS.get(r.variant, r.variant)} | {r.config.popsize} | {r.config.seed} | "
+                        f"{r.evaluations} | {_f(r.best_error)} | {_f(r.torso_error)} | {_f(r.joint_error)} | {fell} | {label} |"
                     )
                 self.table.content = head + "\n".join(lines)
             else:
@@ -97,14 +100,14 @@ class ResultsPanel:
             finally:
                 self._sync.on = False
             self._load_label_widgets()
-            srows = summarise_runs(records)
+            srows = summarise(records)
             if srows:
                 s = "**Summary** (paper Table 1/2 columns; success: human labels / not fallen)\n\n"
-                s += "| motion | basis | algorithm | runs | evals | min err | avg err | std | torso err | joint err | success (human) | success (auto) |\n"
-                s += "|---|---|---|---|---|---|---|---|---|---|---|---|\n"
+                s += "| motion | basis | N | algorithm | runs | evals | min err | avg err | std | torso err | joint err | success (human) | success (auto) |\n"
+                s += "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n"
                 for r in srows:
-                    human = f"{_pct(r.success_human)} of {r.labelled}" if r.labelled else "–"
-                    s += (f"| {r.motion} | {r.basis} | {r.algorithm} | {r.runs} | {r.evals:.0f} | {_f(r.min_err, 3)} | "
+                    human = f"{_pct(r.success_labels)} of {r.labelled}" if r.labelled else "–"
+                    s += (f"| {r.motion} | {r.basis} | {r.N} | {ALGORITHM_LABELS.get(r.algorithm, r.algorithm)} | {r.runs} | {r.evals:.0f} | {_f(r.min_err, 3)} | "
                           f"{_f(r.avg_err, 3)} | {_f(r.std, 3)} | {_f(r.torso_err, 3)} | {_f(r.joint_err, 3)} | {human} | "
                           f"{_pct(r.success_auto)} |\n")
                 self.summary.content = s
