@@ -6,10 +6,8 @@ import argparse
 import threading
 from pathlib import Path
 
+from optim.store import default_store_dir
 from sim.errors import WorkbenchError
-
-DEFAULT_STORE = Path("store")
-"""Run store folder when ``--store`` is not given (relative to the working folder, as ``export``)."""
 
 
 def add_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> argparse.ArgumentParser:
@@ -19,7 +17,8 @@ def add_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> ar
     p.add_argument("captures", nargs="*", metavar="CAPTURE", help="capture files to offer (default: the demo motions)")
     p.add_argument("--host", default=DEFAULT_HOST, help=f"interface to listen on (default {DEFAULT_HOST}: this machine only)")
     p.add_argument("--port", type=int, default=DEFAULT_PORT, help=f"port (default {DEFAULT_PORT}; 0 = any free port)")
-    p.add_argument("--store", type=Path, default=DEFAULT_STORE, metavar="DIR", help=f"run store folder (default {DEFAULT_STORE})")
+    p.add_argument("--store", type=Path, default=None, metavar="DIR",
+                   help=f"run store folder (default {default_store_dir()}, as the other commands)")
     p.add_argument("--captures-dir", type=Path, default=None, metavar="DIR",
                    help="folder of captures offered in the page (default ../shared/mocap if present)")
     return p
@@ -39,7 +38,7 @@ def run(args: argparse.Namespace) -> int:
     if captures_dir is not None and not Path(captures_dir).is_dir():
         raise WorkbenchError(f"--captures-dir {captures_dir}: no such folder")
     server = viser.ViserServer(host=args.host, port=args.port, verbose=False)
-    app = build_app(server, store=args.store, captures_dir=captures_dir, initial_sources=list(args.captures))
+    app = build_app(server, store=args.store or default_store_dir(), captures_dir=captures_dir, initial_sources=list(args.captures))
     host = "127.0.0.1" if args.host in ("0.0.0.0", "") else args.host
     print(f"Nao Motion Workbench: http://{host}:{server.get_port()}/  (store {app.store.root}; Ctrl-C to stop)", flush=True)
     try:
