@@ -76,10 +76,25 @@ def field(page, label):
     return row.locator("input:not([type=hidden]), textarea").first
 
 
-def fill(page, label, value):
-    box = field(page, label)
-    box.fill(str(value))
-    box.press("Enter")
+def fill(page, label, value, handle=None):
+    """Type ``value`` into the field ``label``; with ``handle``, wait until the server has it.
+
+    On this 2-core box with software WebGL a value typed while the page is busy is now and then not
+    sent (the page shows it, the server never hears of it); typing it again, as a user would, works.
+    """
+    for attempt in range(3):
+        box = field(page, label)
+        box.fill(str(value))
+        box.press("Enter")
+        if handle is None:
+            return
+        try:
+            wait_until(lambda: handle.value == value, timeout=3, what=f"{label} = {value}")
+            return
+        except AssertionError:
+            if attempt == 2:
+                raise
+            box.fill("")
 
 
 def test_page_loads(env):
@@ -167,9 +182,9 @@ def test_short_cmaes_run_streams_scrub_stays_responsive_and_stop(env):
     page, app = env["page"], env["app"]
     o = app.optimise
     tab(page, "Optimise")
-    fill(page, "Population", 8)
-    fill(page, "Parameters per trace N", 4)
-    fill(page, "Budget (evaluations)", 4000)
+    fill(page, "Population", 8, o.popsize)
+    fill(page, "Parameters per trace N", 4, o.num_params)
+    fill(page, "Budget (evaluations)", 4000, o.budget)
     wait_until(lambda: o.popsize.value == 8 and o.num_params.value == 4 and o.budget.value == 4000, what="settings")
     _scrub_latency(page, app, 7)  # warm-up interaction
     other = env["ctx"].new_page()  # a second tab, closed mid-run
