@@ -1,10 +1,12 @@
 """Physics throughput of the Nao model: raw single-thread mj_step vs the batched evaluator.
 
-Prints, measured in one run:
-* single-thread raw ``mj_step`` steps/s of this model (C loop, standing servo);
+Prints, measured in one run (interleaved repeats, best of each):
+* single-thread raw ``mj_step`` steps/s of this model: (a) the same squat episodes as the batched
+  evaluator, one simulation at a time, ``mj_step(m, d, nstep=4)`` per 20 ms cycle with the agent's
+  controller in between (the physics limit of this workload); (b) standing still, one C loop;
 * the batched evaluator's physics steps/s on all cores, 50 candidates of a 5 s motion plus the
   0.5 s settle and 0.5 s hold;
-* parallel efficiency = batched / (raw x cores), against the goal of 0.85;
+* parallel efficiency = batched / (raw (a) x cores), against the goal of 0.85;
 * simulated seconds per wall second.
 """
 
@@ -55,22 +57,45 @@ def main() -> None:
         d.ctrl[:] = 0
         mujoco.mj_step(m, d, nstep=nstep)
 
-    raw_t, raw_load = timed(raw, repeats=5)
-    raw_rate = nstep / raw_t
+    n_same = 6  # squat episodes replayed one at a time
+
+    def raw_same() -> None:
+        cfg = engine.config
+        for i in range(n_same):
+            mujoco.mj_resetData(m, d)
+            d.qpos[:] = standing_qpos(m)
+            pending = np.zeros(m.nu)
+            for k in range(cycles):
+                frame = min(max(k - cfg.settle_cycles, 0), motions.shape[1] - 1)
+                d.ctrl[:] = pending
+                pending = np.clip(cfg.controller.gain * (motions[i, frame] - d.qpos[7:]), -6.1395, 6.1395)
+                mujoco.mj_step(m, d, nstep=engine.physics_steps_per_frame)
 
     engine = ReplayEngine(nthread=0)
     motions = squat_motions(50, 250)
     cycles = engine.episode_cycles(250)
     steps = 50 * cycles * engine.physics_steps_per_frame
     engine.replay(motions)  # warm-up (builds the batch)
-    batch_t, batch_load = timed(lambda: engine.replay(motions), repeats=5)
+    # interleaved, best of 7 each: this shared VM's speed drifts by +-20 % between seconds
+    raw_t = same_t = batch_t = float("inf")
+    raw_load = same_load = batch_load = 0.0
+    for _ in range(7):
+        t, load = timed(raw, repeats=1)
+        raw_t, raw_load = min(raw_t, t), max(raw_load, load)
+        t, load = timed(raw_same, repeats=1)
+        same_t, same_load = min(same_t, t), max(same_load, load)
+        t, load = timed(lambda: engine.replay(motions), repeats=1)
+        batch_t, batch_load = min(batch_t, t), max(batch_load, load)
+    raw_rate = nstep / raw_t
+    same_rate = n_same * cycles * engine.physics_steps_per_frame / same_t
     batch_rate = steps / batch_t
-    eff = batch_rate / (raw_rate * cores)
+    eff = batch_rate / (same_rate * cores)
     sim_s = 50 * cycles * 0.02
     print(f"cores: {cores}; physics timestep {m.opt.timestep} s ({engine.physics_steps_per_frame} steps per 20 ms cycle)")
-    print(f"raw mj_step, 1 thread:            {raw_rate:10.0f} steps/s   (other load {raw_load:.2f} cores)")
+    print(f"raw mj_step, 1 thread, same squats:{same_rate:9.0f} steps/s   (other load {same_load:.2f} cores)")
+    print(f"raw mj_step, 1 thread, standing:  {raw_rate:10.0f} steps/s   (other load {raw_load:.2f} cores)")
     print(f"batched evaluator, all cores:     {batch_rate:10.0f} steps/s   (50 x {cycles * 0.02:.1f} s episodes in {batch_t:.3f} s; other load {batch_load:.2f} cores)")
-    print(f"batched / raw:                    {batch_rate / raw_rate:10.2f}")
+    print(f"batched / raw (same squats):      {batch_rate / same_rate:10.2f}")
     print(f"parallel efficiency:              {eff:10.2f}   (goal >= 0.85)")
     print(f"simulated seconds per wall second:{sim_s / batch_t:10.1f}")
 

@@ -143,20 +143,21 @@ class PerturbedReplayEngine(ReplayEngine):
 
     def __init__(self, config: EpisodeConfig | None = None, *, nthread: int = 0, model: mujoco.MjModel | None = None):
         super().__init__(config, nthread=nthread, model=model)
-        self._pbatches: dict[int, mjbatch.Batch] = {}
+        self._pbatches: dict[tuple[int, int], mjbatch.Batch] = {}
 
-    def _perturbed_batch(self, p: Perturbations) -> mjbatch.Batch:
-        n = p.size
-        b = self._pbatches.get(n)
+    def _perturbed_batch(self, p: Perturbations, shard: int, ids: np.ndarray) -> mjbatch.Batch:
+        """Shard ``shard``'s batch with the model values of perturbation sets ``ids``."""
+        key = (shard, len(ids))
+        b = self._pbatches.get(key)
         if b is None:
-            b = mjbatch.Batch(self.model, nsim=n, nthread=self.nthread, persistent=True)
-            self._pbatches[n] = b
+            b = mjbatch.Batch(self.model, nsim=len(ids), nthread=1, persistent=True)
+            self._pbatches[key] = b
         m = self.model
         fr = b.expand("geom_friction")
         fr[:] = m.geom_friction[None]
-        fr[:, :, 0] *= p.friction[:, None]
-        b.expand("body_mass")[:] = m.body_mass[None] * p.mass
-        b.expand("body_inertia")[:] = m.body_inertia[None] * p.mass[:, :, None]
+        fr[:, :, 0] *= p.friction[ids, None]
+        b.expand("body_mass")[:] = m.body_mass[None] * p.mass[ids]
+        b.expand("body_inertia")[:] = m.body_inertia[None] * p.mass[ids, :, None]
         b.set_const()
         return b
 
@@ -173,4 +174,4 @@ class PerturbedReplayEngine(ReplayEngine):
     def _replay_perturbed(self, targets: np.ndarray, p: Perturbations) -> Replay:
         delays = self.config.controller.delay_cycles + p.extra_delay.astype(int)
         push = TorsoPush(force=p.push_force, start=p.push_start, cycles=p.push_cycles)
-        return self._episode(self._perturbed_batch(p), targets, delays, push)
+        return self._sharded(targets, delays, push, False, lambda shard, ids: self._perturbed_batch(p, shard, ids))

@@ -12,7 +12,8 @@ or per physics step). Episode protocol (paper §4):
 Agent loop per cycle (SimSpark, nao-model.md §1.4-1.5): the agent reads the joint angles ``q``,
 sends ``v = clip(K (q_target - q), +-6.1395 rad/s)``, and the server applies ``v`` in the *next*
 cycle (one cycle of delay). Hinge velocity servos are the model's actuators (10 N m cap). Body
-drag ``F = -c v, tau = -c w`` (c = 0.01) is applied per cycle, as SimSpark's one 20 ms ODE step does.
+drag ``F = -c v, tau = -c w`` (c = 0.01) is computed per cycle, as SimSpark's one 20 ms ODE step
+does, and applied as generalized forces.
 
 Recorded per frame of motion + hold (after the cycle's physics): joint angles, torso position and
 orientation, foot contact forces. Targets outside the joint ranges are clipped and the largest
@@ -22,8 +23,11 @@ excursion is reported per candidate (``Replay.target_clip``).
 from __future__ import annotations
 
 import math
+import os
 import threading
-from dataclasses import dataclass, field
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field, fields
 
 import mujoco
 import numpy as np
@@ -32,7 +36,7 @@ from mujoco import batch as mjbatch
 from sim.errors import MotionError
 from sim.joints import NUM_JOINTS, lower_limits, upper_limits
 from sim.model import AGENT_CYCLE, QPOS_JOINT0, QVEL_JOINT0, load_model, standing_qpos
-from sim.orientation import rpy_from_quat, tilt_from_quat
+from sim.orientation import rpy_from_quat
 
 __all__ = ["ControllerConfig", "EpisodeConfig", "FallCriteria", "Replay", "ReplayEngine", "TorsoPush", "check_targets", "replay"]
 
@@ -162,6 +166,17 @@ class Replay:
             opt(self.max_joint_speed), opt(self.max_torque),
         )
 
+    @classmethod
+    def concat(cls, parts: "list[Replay]") -> "Replay":
+        """The replays of several batches as one, in order."""
+
+        def cat(name: str) -> np.ndarray | None:
+            arrays = [getattr(p, name) for p in parts]
+            return None if arrays[0] is None else np.concatenate(arrays)
+
+        names = [f.name for f in fields(cls) if f.name != "num_motion_frames"]
+        return cls(**{n: cat(n) for n in names}, num_motion_frames=parts[0].num_motion_frames)
+
     def candidate(self, i: int) -> "Replay":
         """The replay of candidate ``i`` alone (batch size 1)."""
         return self.rows(slice(i, i + 1))
@@ -182,6 +197,48 @@ def check_targets(targets: np.ndarray) -> np.ndarray:
     return t
 
 
+def dof_ancestry(m: mujoco.MjModel) -> np.ndarray:
+    """(nv, nbody) 0/1 matrix: dof j moves body b (its body is b or an ancestor of b)."""
+    A = np.zeros((m.nv, m.nbody))
+    for b in range(1, m.nbody):
+        a = b
+        while a > 0:
+            for j in range(m.body_dofadr[a], m.body_dofadr[a] + m.body_dofnum[a]):
+                A[j, b] = 1.0
+            a = m.body_parentid[a]
+    return A
+
+
+def _drag_generalized(
+    cvel: np.ndarray, cdof: np.ndarray, xipos: np.ndarray, subtree_com: np.ndarray, ancestry: np.ndarray, c: float,
+    qfrc: np.ndarray,
+) -> None:
+    """SimSpark's body drag ``F = -c v``, ``tau = -c w`` at every body's CoM, as generalized forces (B, nv).
+
+    ``cvel`` rows are [angular w, linear velocity of the point at the root's subtree CoM ``p``];
+    the CoM velocity is ``v = v_p + w x r`` with ``r = xipos - p``. The body wrench, taken to ``p``,
+    is ``[tau + r x F, F]``, and dof j (motion axis ``cdof[j]`` about ``p``) feels the sum of the
+    wrenches of the bodies it moves: ``qfrc_j = cdof_j . sum_b A[j, b] wrench_b``. Computed once per
+    20 ms cycle and held (as SimSpark's drag acts once per 20 ms ODE step), this costs one small
+    matrix product instead of a body Jacobian per body and physics step.
+    """
+    w = cvel[:, 1:, :3]
+    r = xipos[:, 1:] - subtree_com[:, 1:2]
+    v = cvel[:, 1:, 3:].copy()
+    v[..., 0] += w[..., 1] * r[..., 2] - w[..., 2] * r[..., 1]
+    v[..., 1] += w[..., 2] * r[..., 0] - w[..., 0] * r[..., 2]
+    v[..., 2] += w[..., 0] * r[..., 1] - w[..., 1] * r[..., 0]
+    wrench = np.empty_like(cvel[:, 1:])
+    # torque about p: -c w + r x (-c v)
+    wrench[..., 0] = w[..., 0] + r[..., 1] * v[..., 2] - r[..., 2] * v[..., 1]
+    wrench[..., 1] = w[..., 1] + r[..., 2] * v[..., 0] - r[..., 0] * v[..., 2]
+    wrench[..., 2] = w[..., 2] + r[..., 0] * v[..., 1] - r[..., 1] * v[..., 0]
+    wrench[..., 3:] = v
+    wrench *= -c
+    per_dof = ancestry[:, 1:] @ wrench  # (B, nv, 6): the wrenches each dof carries
+    np.einsum("bjk,bjk->bj", cdof, per_dof, out=qfrc)
+
+
 @dataclass(frozen=True, eq=False)
 class TorsoPush:
     """A horizontal force on the torso of each simulation for a few cycles of the motion.
@@ -198,21 +255,29 @@ class TorsoPush:
 
 
 class ReplayEngine:
-    """Reusable batched replayer: one :class:`mujoco.batch.Batch` per batch size, kept between calls.
+    """Reusable batched replayer on all cores.
 
-    Not shared between Python threads: each thread (the optimiser, the GUI) owns its engine; a lock
-    serialises accidental concurrent use.
+    A replay of B candidates is split into one shard per worker thread (``nthread``, 0 = all CPUs);
+    each shard is one single-threaded :class:`mujoco.batch.Batch` (kept between calls) driven by
+    its own agent loop. ``Batch.step`` releases the GIL, so one shard's Python controller overlaps
+    with the other shards' physics; every simulation is independent, so the result does not depend
+    on the split. Not shared between Python threads: each thread (the optimiser, the GUI) owns its
+    engine; a lock serialises accidental concurrent use.
     """
 
     def __init__(self, config: EpisodeConfig | None = None, *, nthread: int = 0, model: mujoco.MjModel | None = None):
         self.config = config or EpisodeConfig()
         self.model = model or load_model()
-        self.nthread = int(nthread)
+        if isinstance(nthread, bool) or not isinstance(nthread, int) or nthread < 0:
+            raise ValueError(f"nthread must be 0 (all CPUs) or a positive number of threads, got {nthread!r}")
+        self.nthread = nthread
+        self.workers = nthread or os.cpu_count() or 1
+        self._pool: ThreadPoolExecutor | None = None
         steps = AGENT_CYCLE / self.model.opt.timestep
         if abs(steps - round(steps)) > 1e-9:
             raise ValueError(f"the physics timestep {self.model.opt.timestep} s does not divide the 20 ms agent cycle")
         self.substeps = int(round(steps))
-        self._batches: dict[int, mjbatch.Batch] = {}
+        self._batches: dict[tuple[int, int], mjbatch.Batch] = {}
         self._lock = threading.Lock()
         self._q0 = standing_qpos(self.model)
         self._lo, self._hi = lower_limits(), upper_limits()
@@ -222,13 +287,45 @@ class ReplayEngine:
             for name in ("l_foot_force", "r_foot_force")
         }
         self._torso = m.body("torso").id
+        self._ancestry = dof_ancestry(m)
 
-    def _batch(self, n: int) -> mjbatch.Batch:
-        b = self._batches.get(n)
+    def _batch(self, shard: int, ids: np.ndarray) -> mjbatch.Batch:
+        """The single-threaded batch of shard ``shard`` for the simulations ``ids`` (one per size)."""
+        key = (shard, len(ids))
+        b = self._batches.get(key)
         if b is None:
-            b = mjbatch.Batch(self.model, nsim=n, nthread=self.nthread, persistent=True)
-            self._batches[n] = b
+            b = mjbatch.Batch(self.model, nsim=len(ids), nthread=1, persistent=True)
+            self._batches[key] = b
         return b
+
+    def _sharded(
+        self,
+        targets: np.ndarray,
+        delays: np.ndarray,
+        push: "TorsoPush | None",
+        diagnostics: bool,
+        batch_for: "Callable[[int, np.ndarray], mjbatch.Batch]",
+    ) -> Replay:
+        """Run :meth:`_episode` on one shard per worker, in parallel, and join the results in order."""
+        B = targets.shape[0]
+        shards = [ids for ids in np.array_split(np.arange(B), min(self.workers, B)) if len(ids)]
+
+        def run(shard: int) -> Replay:
+            ids = shards[shard]
+            sub = None if push is None else TorsoPush(push.force[ids], push.start[ids], push.cycles)
+            return self._episode(batch_for(shard, ids), targets[ids], delays[ids], sub, diagnostics)
+
+        if len(shards) == 1:
+            return run(0)
+        if self._pool is None:
+            self._pool = ThreadPoolExecutor(max_workers=self.workers, thread_name_prefix="replay")
+        return Replay.concat(list(self._pool.map(run, range(len(shards)))))
+
+    def close(self) -> None:
+        """Stop the worker threads (the engine can still be used; they start again)."""
+        if self._pool is not None:
+            self._pool.shutdown(wait=True)
+            self._pool = None
 
     @property
     def physics_steps_per_frame(self) -> int:
@@ -250,9 +347,8 @@ class ReplayEngine:
             return self._replay(t, diagnostics)
 
     def _replay(self, targets: np.ndarray, diagnostics: bool) -> Replay:
-        B = targets.shape[0]
-        delays = np.full(B, self.config.controller.delay_cycles, dtype=int)
-        return self._episode(self._batch(B), targets, delays, None, diagnostics)
+        delays = np.full(targets.shape[0], self.config.controller.delay_cycles, dtype=int)
+        return self._sharded(targets, delays, None, diagnostics, self._batch)
 
     def _episode(
         self,
@@ -271,12 +367,15 @@ class ReplayEngine:
         F = T + H
         b.reset(keyframe=0, stage=mujoco.mjtStage.mjSTAGE_NONE)
         qpos, qvel, ctrl, xfrc = b.bind("qpos"), b.bind("qvel"), b.bind("ctrl"), b.bind("xfrc_applied")
+        qfrc = b.bind("qfrc_applied")
         qpos[:] = self._q0
         qvel[:] = 0.0
         ctrl[:] = 0.0
         xfrc[:] = 0.0
+        qfrc[:] = 0.0
         b.forward(stage=mujoco.mjtStage.mjSTAGE_VEL)
         cvel, xipos, subtree_com, sensordata = b.bind("cvel"), b.bind("xipos"), b.bind("subtree_com"), b.bind("sensordata")
+        cdof = b.bind("cdof")
 
         out_qpos = np.empty((B, F, m.nq))
         out_force = np.empty((B, F, 2))
@@ -285,32 +384,31 @@ class ReplayEngine:
         diverged = np.zeros(B, dtype=bool)
         last_good = qpos.copy()
         delays = np.asarray(delays, dtype=int)
-        history = np.zeros((int(delays.max(initial=0)) + 1, B, NUM_JOINTS))  # history[d]: the command of d cycles ago
+        ring = int(delays.max(initial=0)) + 1
+        history = np.zeros((ring, B, NUM_JOINTS))  # history[k % ring]: the command computed in cycle k
         rows = np.arange(B)
         K, vmax, drag = cfg.controller.gain, cfg.controller.max_speed, cfg.drag
-        max_tilt, min_h = cfg.fall.max_tilt, cfg.fall.min_height
-        lf, rf = self._sensor["l_foot_force"], self._sensor["r_foot_force"]
+        cos_max_tilt, min_h = math.cos(cfg.fall.max_tilt), cfg.fall.min_height
+        feet = np.array([self._sensor["l_foot_force"].start, self._sensor["r_foot_force"].start])
         torso = self._torso
         alive = np.ones(B, dtype=bool)
         if diagnostics:
             act_force = b.bind("actuator_force")
             out_speed = np.zeros((B, F, NUM_JOINTS))
             out_torque = np.zeros((B, F, NUM_JOINTS))
+        joints_q = qpos[:, QPOS_JOINT0:]
         for k in range(S + T + H):
             frame = min(max(k - S, 0), T - 1)
-            history = np.roll(history, 1, axis=0)
-            history[0] = np.clip(K * (clipped[:, frame] - qpos[:, QPOS_JOINT0:]), -vmax, vmax)
-            ctrl[:] = history[delays, rows]
+            command = history[k % ring]
+            np.subtract(clipped[:, frame], joints_q, out=command)
+            command *= K
+            np.clip(command, -vmax, vmax, out=command)
+            ctrl[:] = history[(k - delays) % ring, rows]  # slots not yet written hold zeros
             if drag > 0:
-                # cvel rows are [angular, linear at subtree_com of the root]; linear velocity at each body CoM:
-                w = cvel[:, 1:, :3]
-                v = cvel[:, 1:, 3:] + np.cross(w, xipos[:, 1:] - subtree_com[:, 1:2])
-                xfrc[:, 1:, :3] = -drag * v
-                xfrc[:, 1:, 3:] = -drag * w
+                _drag_generalized(cvel, cdof, xipos, subtree_com, self._ancestry, drag, qfrc)
             if push is not None:
                 on = (k - S >= push.start) & (k - S < push.start + push.cycles)
-                if on.any():
-                    xfrc[on, torso, :3] += push.force[on]
+                xfrc[:, torso, :3] = np.where(on[:, None], push.force, 0.0)
             ids = None if alive.all() else np.flatnonzero(alive)
             if ids is None or ids.size:
                 if diagnostics:
@@ -322,24 +420,24 @@ class ReplayEngine:
                             np.maximum(out_torque[:, f], np.abs(act_force), out=out_torque[:, f])
                 else:
                     b.step(ids=ids, nstep=self.substeps, stage=mujoco.mjtStage.mjSTAGE_VEL)
-            # divergence: non-finite or runaway state; freeze the last good state for the rest
-            bad = alive & ~(np.isfinite(qpos).all(axis=1) & np.isfinite(qvel).all(axis=1) & (np.abs(qvel).max(axis=1) < 1e3))
+            # divergence: non-finite or runaway state (NaN fails the comparison); freeze the last good state
+            bad = alive & ~((np.abs(qvel).max(axis=1) < 1e3) & np.isfinite(qpos.sum(axis=1)))
             if bad.any():
                 diverged |= bad
                 alive &= ~bad
                 qpos[bad] = last_good[bad]
                 qvel[bad] = 0.0
-            last_good[alive] = qpos[alive]
-            tilt = tilt_from_quat(qpos[:, 3:7])
-            down = alive & ~fallen & ((tilt > max_tilt) | (qpos[:, 2] < min_h))
+            np.copyto(last_good, qpos, where=alive[:, None])
+            quat = qpos[:, 3:7]
+            up_z = 1.0 - 2.0 * (quat[:, 1] ** 2 + quat[:, 2] ** 2) / np.einsum("ij,ij->i", quat, quat)
+            down = alive & ~fallen & ((up_z < cos_max_tilt) | (qpos[:, 2] < min_h))
             if down.any():
                 fallen |= down
                 fall_cycle[down] = k
             if k >= S:
                 f = k - S
                 out_qpos[:, f] = qpos
-                out_force[:, f, 0] = sensordata[:, lf].sum(axis=1)
-                out_force[:, f, 1] = sensordata[:, rf].sum(axis=1)
+                out_force[:, f] = sensordata[:, feet]
                 out_force[diverged, f] = 0.0
         fallen |= diverged
         fall_time = np.where(fall_cycle >= 0, (fall_cycle - S + 1) * AGENT_CYCLE, np.nan)

@@ -57,10 +57,13 @@ def test_each_simulation_gets_its_own_perturbation_in_one_call(engine):
     assert r.fallen.tolist() == [False, True, False, False, False]
     for i in (2, 3, 4):
         assert np.abs(r.qpos[i] - r.qpos[0]).max() > 1e-4, f"simulation {i} was not perturbed"
-    # the per-simulation model values reached the batch
-    b = engine._pbatches[5]
-    assert b.expanded("body_mass")[2, 1] == pytest.approx(1.1 * load_model().body_mass[1])
-    assert b.expanded("geom_friction")[4, 0, 0] == pytest.approx(0.3 * load_model().geom_friction[0, 0])
+    # the per-simulation model values reached the shards' batches (sims 0-2 and 3-4 on two workers)
+    shards = [ids for ids in np.array_split(np.arange(5), min(engine.workers, 5)) if len(ids)]
+    where = {int(sim): (k, j) for k, ids in enumerate(shards) for j, sim in enumerate(ids)}
+    (k2, j2), (k4, j4) = where[2], where[4]
+    b2, b4 = engine._pbatches[(k2, len(shards[k2]))], engine._pbatches[(k4, len(shards[k4]))]
+    assert b2.expanded("body_mass")[j2, 1] == pytest.approx(1.1 * load_model().body_mass[1])
+    assert b4.expanded("geom_friction")[j4, 0, 0] == pytest.approx(0.3 * load_model().geom_friction[0, 0])
 
 
 def test_sampling_ranges_and_validation():
