@@ -114,12 +114,15 @@ def test_robust_optimisation_stays_up_more_often_on_the_arabesque(mocap_dir):
 
     m = load_motion_source(str(mocap_dir / "cmu" / "05_14.bvh"), start=3.9, end=4.9)
     cfg = RunConfig(basis="sigmoid", num_params=5, algorithm="cmaes", popsize=10, budget_evals=500, seed=1)
+    # harder than the defaults: with 4 N pushes and 0.03 rad offsets the plain result already stays
+    # up in ~94 % of replays, which leaves nothing to show
+    hard = PerturbationConfig(push_force=20.0, joint_offset=0.06, extra_delay=2)
     t0 = time.perf_counter()
     plain = make_run(m, cfg, nthread=0).run()
-    robust = make_run(m, cfg, RobustSpec(replays=8, seed=1), nthread=0).run()
+    robust = make_run(m, cfg, RobustSpec(replays=8, seed=1, perturbation=hard), nthread=0).run()
     eng = PerturbedReplayEngine()
-    share_plain = assess_motion(plain.best_motion, m, trials=100, seed=123, engine=eng).share_up
-    share_robust = assess_motion(robust.best_motion, m, trials=100, seed=123, engine=eng).share_up
+    share_plain = assess_motion(plain.best_motion, m, trials=100, seed=123, engine=eng, perturbation=hard).share_up
+    share_robust = assess_motion(robust.best_motion, m, trials=100, seed=123, engine=eng, perturbation=hard).share_up
     print(f"arabesque, M = 100: plain stays up {share_plain:.0%}, robust (K = 8) {share_robust:.0%}; "
           f"{time.perf_counter() - t0:.0f} s")
     assert share_robust > share_plain
