@@ -2,8 +2,9 @@
 
 The grid: 2 synthetic 1 s motions x 3 algorithms x 3 seeds, sigmoid N = 4, popsize 6, 60
 evaluations per run (18 runs), into fresh stores. Prints evaluations per second of each (the
-runs' wall time, from the first submission to the last result; Ray's start-up is printed
-apart) and the ratio ray / local (goal: >= 0.9).
+runs' wall time, from the first submission to the last result; both backends start their
+workers and import the physics in them first, outside that time; ``ray.init`` is printed apart)
+and the ratio ray / local (goal: >= 0.9).
 
     python bench/grid.py [--cores N] [--evals E]
 """
@@ -48,22 +49,28 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cores", type=int, default=os.cpu_count())
     ap.add_argument("--evals", type=int, default=60)
+    ap.add_argument("--rounds", type=int, default=3, help="interleaved rounds; the best of each backend is printed")
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         spec = load_grid(write_grid(tmp, args.evals))
-        local = run_grid(spec, RunStore(tmp / "local"), workers=args.cores)
         import ray
 
         t0 = time.perf_counter()
         ray.init(num_cpus=args.cores, include_dashboard=False, log_to_driver=False,
                  runtime_env={"env_vars": {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}})
         start = time.perf_counter() - t0
+        local = on_ray = None
         try:
-            on_ray = run_grid(spec, RunStore(tmp / "ray"), ray="local", workers=args.cores)
+            # interleaved rounds, best of each: this shared VM's speed drifts by +-25 % within seconds
+            for r in range(args.rounds):
+                a = run_grid(spec, RunStore(tmp / f"local{r}"), workers=args.cores)
+                b = run_grid(spec, RunStore(tmp / f"ray{r}"), ray="local", workers=args.cores)
+                local = a if local is None or a.evals_per_s > local.evals_per_s else local
+                on_ray = b if on_ray is None or b.evals_per_s > on_ray.evals_per_s else on_ray
         finally:
             ray.shutdown()
-    print(f"grid: {local.total} runs x {args.evals} evals on {args.cores} cores")
+    print(f"grid: {local.total} runs x {args.evals} evals on {args.cores} cores, best of {args.rounds} interleaved rounds")
     print(f"local pool: {local.evals_per_s:8.1f} evals/s  ({local.evaluations} evals in {local.wall_s:.2f} s)")
     print(f"local Ray : {on_ray.evals_per_s:8.1f} evals/s  ({on_ray.evaluations} evals in {on_ray.wall_s:.2f} s;"
           f" ray.init {start:.1f} s apart)")

@@ -141,7 +141,10 @@ class _LocalBackend:
         self._next = 0
 
     def _new_pool(self) -> ProcessPoolExecutor:
-        return ProcessPoolExecutor(max_workers=self.capacity, mp_context=get_context("spawn"))
+        """A pool of spawned workers, each started and warmed up (imports, model) before any run."""
+        pool = ProcessPoolExecutor(max_workers=self.capacity, mp_context=get_context("spawn"))
+        wait([pool.submit(_warm_up) for _ in range(self.capacity)])
+        return pool
 
     def submit(self, task: GridTask, attempt: int = 0, handle: int | None = None) -> int:
         h = self._next if handle is None else handle
@@ -177,6 +180,15 @@ class _LocalBackend:
         self._pool.shutdown(wait=True, cancel_futures=True)
 
 
+def _warm_up() -> int:
+    """Import the replay and optimiser modules and load the model on a worker; returns its pid."""
+    import importlib
+
+    importlib.import_module("optim.run")
+    importlib.import_module("sim.model").load_model()
+    return os.getpid()
+
+
 class _RayBackend:
     """One Ray task per run (``num_cpus=1``, retried on a lost worker); results come back to the driver."""
 
@@ -200,6 +212,10 @@ class _RayBackend:
         cpus = int(ray.cluster_resources().get("CPU", 1))
         self.capacity = max(1, min(cpus, workers) if workers else cpus)
         self._remote = ray.remote(num_cpus=1, max_retries=max_retries, retry_exceptions=False)(fn)
+        # start the workers and import the physics there before the first run, as the local pool
+        # does: one warm-up task per CPU
+        warm = ray.remote(num_cpus=1)(_warm_up)
+        ray.get([warm.remote() for _ in range(self.capacity)])
         self._refs: dict[Any, int] = {}
         self._next = 0
 
@@ -268,7 +284,8 @@ def run_grid(
             done = evals = 0
             try:
                 while pending or inflight:
-                    while pending and len(inflight) < backend.capacity:
+                    # two runs queued per worker: a worker never waits while the driver stores a result
+                    while pending and len(inflight) < 2 * backend.capacity:
                         t = pending.popleft()
                         rid = store.create_run(t.motion, t.config)
                         index.record(t.key, rid, grid=t.grid, motion=t.motion_label,
