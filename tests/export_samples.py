@@ -15,6 +15,14 @@ from sim.export.basis import basis_matrix
 from sim.joints import JOINT_NAMES, joint_index
 from sim.motion import Motion
 
+# export-formats.md §1.3, transcribed here on purpose (not imported from the exporter): the FC
+# Portugal slot-file joint indices and the five joints its files store negated.
+FCP_ORDER = (
+    "hj1", "hj2", "llj1", "rlj1", "llj2", "rlj2", "llj3", "rlj3", "llj4", "rlj4", "llj5", "rlj5",
+    "llj6", "rlj6", "laj1", "raj1", "laj2", "raj2", "laj3", "raj3", "laj4", "raj4",
+)
+FCP_NEGATED = {"rlj2", "rlj6", "raj2", "laj3", "laj4"}
+
 FRAMES = 51
 MU = (10.0, 25.0, 40.0)
 SCALE = 4.0

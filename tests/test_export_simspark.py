@@ -10,39 +10,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from export_samples import synthetic_info, synthetic_motion
+from export_samples import FCP_NEGATED, FCP_ORDER, synthetic_info, synthetic_motion
 
 from sim.export import ExportCfg, ExportError, ExportWarning, SimSparkCfg, export_motion, read_fcp, read_skl
 from sim.export.skl import parse_skl
 from sim.joints import JOINT_NAMES, JOINTS, joint_index, lower_limits, upper_limits
 from sim.motion import Motion
 
-# export-formats.md §1.3, in the test on purpose (not imported from the exporter).
-FCP_ORDER = (
-    "hj1",
-    "hj2",
-    "llj1",
-    "rlj1",
-    "llj2",
-    "rlj2",
-    "llj3",
-    "rlj3",
-    "llj4",
-    "rlj4",
-    "llj5",
-    "rlj5",
-    "llj6",
-    "rlj6",
-    "laj1",
-    "raj1",
-    "laj2",
-    "raj2",
-    "laj3",
-    "raj3",
-    "laj4",
-    "raj4",
-)
-FCP_NEGATED = {"rlj2", "rlj6", "raj2", "laj3", "laj4"}
 PITCH = {
     "HeadPitch",
     "LShoulderPitch",

@@ -17,39 +17,15 @@ from pathlib import Path
 import mujoco
 import numpy as np
 import pytest
+from export_samples import FCP_NEGATED, FCP_ORDER
 from simspark_fk import BODY_CENTRES, CHAINS, END_BODIES, HINGES, rotation, simspark_fk
 
 from sim.export import ExportWarning, export_motion
 from sim.joints import JOINTS, lower_limits, upper_limits
 from sim.motion import Motion
 
-# export-formats.md §1.2 (UT macros) and §1.3 (FCP indices and the five negated joints).
+# export-formats.md §1.2 (UT macros); the FCP indices and flips (§1.3) are in export_samples.
 UT_PREFIX = {"H": "h", "LA": "la", "RA": "ra", "LL": "ll", "RL": "rl"}
-FCP_ORDER = (
-    "hj1",
-    "hj2",
-    "llj1",
-    "rlj1",
-    "llj2",
-    "rlj2",
-    "llj3",
-    "rlj3",
-    "llj4",
-    "rlj4",
-    "llj5",
-    "rlj5",
-    "llj6",
-    "rlj6",
-    "laj1",
-    "raj1",
-    "laj2",
-    "raj2",
-    "laj3",
-    "raj3",
-    "laj4",
-    "raj4",
-)
-FCP_NEGATED = {"rlj2", "rlj6", "raj2", "laj3", "laj4"}
 
 POSITION_TOLERANCE = 1e-5  # m; the files carry 1e-4 deg, i.e. < 1e-6 m at these lever arms
 
