@@ -53,13 +53,15 @@ def list_capture_files(root: Path | None, limit: int = 500) -> list[str]:
 
 @dataclass(frozen=True)
 class SourceSpec:
-    """What to load: a demo name (``demo:kick``) or a file path, the segment, the mapping options."""
+    """What to load: a demo name (``demo:kick``) or a file path, the segment (s), the mapping
+    options, and a low-pass cut-off (Hz, None = off; the demos are always smoothed at 6 Hz)."""
 
     source: str
     start: float | None = None
     end: float | None = None
     sole_parallel: bool = False
     shared_hip_yaw_pitch: bool = False
+    smooth_hz: float | None = None
 
 
 class Workspace:
@@ -86,7 +88,7 @@ class Workspace:
             path = Path(spec.source)
             if not path.is_file():
                 raise WorkbenchError(f"{path.name}: no such capture file")
-            motion = map_capture(path, start=spec.start, end=spec.end, options=opts, smooth_hz=6.0)
+            motion = map_capture(path, start=spec.start, end=spec.end, options=opts, smooth_hz=spec.smooth_hz)
         if motion.num_frames < 2:
             raise WorkbenchError(f"{spec.source}: the segment holds fewer than 2 frames")
         return motion

@@ -10,6 +10,7 @@ import viser
 
 from mapping.demo import DEMO_MOTIONS, DEMO_PREFIX
 from sim.errors import WorkbenchError
+from sim.motion import atomic_write_bytes
 from workbench.workspace import SourceSpec, list_capture_files, sanitise_filename
 
 if TYPE_CHECKING:
@@ -46,6 +47,8 @@ class MotionPanel:
                                             hint=f"BVH, CAD-60 .txt, CSV or NPZ; at most {self.upload_limit // (1024 * 1024)} MB")
         self.start = gui.add_number("Segment start (s)", initial_value=0.0, min=0.0, step=0.1)
         self.end = gui.add_number("Segment end (s)", initial_value=0.0, min=0.0, step=0.1, hint="0 = to the end of the capture")
+        self.smooth = gui.add_number("Low-pass (Hz)", initial_value=0.0, min=0.0, max=25.0, step=0.5,
+                                     hint="zero-phase Butterworth before mapping; 6 Hz suits Kinect noise; 0 = off")
         self.sole = gui.add_checkbox("Sole-parallel ankles", initial_value=False)
         self.shared = gui.add_checkbox("Shared HipYawPitch", initial_value=False)
         self.load = gui.add_button("Load motion", icon=viser.Icon.DOWNLOAD, color="blue")
@@ -63,9 +66,13 @@ class MotionPanel:
             raise WorkbenchError("segment start and end must be >= 0 s")
         if end > 0 and not start < end:
             raise WorkbenchError(f"empty segment: start ({start:g} s) must be before end ({end:g} s)")
+        smooth = float(self.smooth.value)
+        if not 0 <= smooth <= 25:
+            raise WorkbenchError(f"low-pass cut-off must be within 0..25 Hz (0 = off), got {smooth:g}")
         return SourceSpec(
             source=self._paths[label], start=start if start > 0 else None, end=end if end > 0 else None,
             sole_parallel=bool(self.sole.value), shared_hip_yaw_pitch=bool(self.shared.value),
+            smooth_hz=smooth or None,
         )
 
     def load_selected(self) -> None:
@@ -109,7 +116,7 @@ class MotionPanel:
             raise WorkbenchError(f"{name}: the file is empty")
         self.uploads_dir.mkdir(parents=True, exist_ok=True)
         path = self.uploads_dir / name
-        path.write_bytes(content)
+        atomic_write_bytes(path, content)
         try:
             from mapping.capture import load_capture
 
