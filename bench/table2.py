@@ -23,7 +23,7 @@ from sim.rollout import ReplayEngine  # noqa: E402
 
 SEGMENTS = {
     "balance (CMU 05_14 arabesque, 3.9-4.9 s)": ("cmu/05_14.bvh", 3.9, 4.9),
-    "kick (CMU 10_05, 2.35-3.0 s)": ("cmu/10_05.bvh", 2.35, 3.0),
+    "kick (CMU 10_05, 2.3-3.1 s)": ("cmu/10_05.bvh", 2.3, 3.1),
 }
 
 
@@ -35,6 +35,7 @@ def main() -> None:
     ap.add_argument("--algos", default="cmaes,xnes,pso")
     ap.add_argument("--basis", default="sigmoid")
     ap.add_argument("--params", type=int, default=8)
+    ap.add_argument("--only", default=None, help="run only the motions whose label contains this text")
     args = ap.parse_args()
     from mapping.retarget import map_capture
 
@@ -44,6 +45,8 @@ def main() -> None:
     print(f"{'motion':44s} {'algorithm':9s} {'evals':>6s} {'min.err':>8s} {'avg.err':>8s} {'stddev':>8s} "
           f"{'torso':>8s} {'joint':>8s} {'not fallen':>10s} {'wall s/run':>10s}")
     for label, (rel, start, end) in SEGMENTS.items():
+        if args.only and args.only not in label:
+            continue
         motion = map_capture(args.shared / "mocap" / rel, start=start, end=end)
         for algo in args.algos.split(","):
             res, walls = [], []

@@ -1,9 +1,10 @@
 """End to end on real captures: the mapped motion falls, CMA-ES (sigmoid, N = 8) makes it stand.
 
 Segments: CMU 05_14's arabesque (3.9-4.9 s: standing on the right leg, the left leg lifted high
-behind) and CMU 10_05's kick (2.35-3.0 s: the left foot planted, the right leg swinging back,
-kicking and landing; before 2.35 s the subject runs 2 m towards the ball). Each run stops at the
-first generation whose best candidate stands (within the 3000-evaluation budget).
+behind) and CMU 10_05's kick (2.3-3.1 s: the left foot planted, the right leg swinging back,
+kicking and landing, then both feet down; before 2.3 s the subject runs 2 m towards the ball).
+Each run stops at the first generation whose best candidate stands (within the 3000-evaluation
+budget).
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ from optim.run import OptimizationRun, RunConfig
 
 SEGMENTS = {
     "arabesque": ("cmu/05_14.bvh", 3.9, 4.9),
-    "kick": ("cmu/10_05.bvh", 2.35, 3.0),
+    "kick": ("cmu/10_05.bvh", 2.3, 3.1),
 }
 
 
