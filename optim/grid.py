@@ -316,7 +316,7 @@ def _file_digest(path: Path) -> str:
 
 def load_motions(spec: GridSpec) -> list[tuple[MotionEntry, Motion, str]]:
     """Load (map) every motion of the grid once: ``(entry, motion, file sha256)``; errors name ``motions[i]``."""
-    from workbench.commands._source import load_motion_source
+    from mapping.source import load_motion_source
 
     err = _Errors(spec.source)
     out = []

@@ -144,6 +144,26 @@ class Motion:
         """A copy with new angles (same frame count), other fields kept unless changed."""
         return replace(self, angles=angles, **changes)
 
+    def segment(self, start: float | None = None, end: float | None = None) -> "Motion":
+        """The frames with ``start <= t <= end`` (s from the first frame; None: the motion's own end),
+        with torso and skeleton sliced alike and the segment recorded in ``meta["segment"]``."""
+        t = self.times
+        lo = 0.0 if start is None else float(start)
+        hi = float(t[-1]) if end is None else float(end)
+        keep = np.flatnonzero((t >= lo - 1e-9) & (t <= hi + 1e-9))
+        if keep.size < 2:
+            raise MotionError(
+                f"motion {self.name!r}: the segment {lo:g}..{hi:g} s holds fewer than 2 frames (motion is {self.duration:.2f} s)"
+            )
+        sl = slice(int(keep[0]), int(keep[-1]) + 1)
+        return replace(
+            self,
+            angles=self.angles[sl],
+            torso=None if self.torso is None else self.torso[sl],
+            skeleton=None if self.skeleton is None else self.skeleton[sl],
+            meta={**self.meta, "segment": {"start": lo, "end": hi}},
+        )
+
     def out_of_range(self) -> dict[str, float]:
         """Per joint, the largest excursion beyond its range, rad (only joints that exceed)."""
         lo, hi = lower_limits(), upper_limits()

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["rpy_from_quat", "rpy_from_matrix", "tilt_from_quat"]
+__all__ = ["rpy_from_quat", "rpy_from_matrix"]
 
 
 def rpy_from_matrix(R: np.ndarray) -> np.ndarray:
@@ -38,11 +38,3 @@ def _quat_to_matrix(q: np.ndarray) -> np.ndarray:
 def rpy_from_quat(q: np.ndarray) -> np.ndarray:
     """(..., 4) MuJoCo quaternions (w, x, y, z) -> (..., 3) (roll, pitch, yaw), rad."""
     return rpy_from_matrix(_quat_to_matrix(q))
-
-
-def tilt_from_quat(q: np.ndarray) -> np.ndarray:
-    """(..., 4) quaternions -> angle between the torso's up axis and world z, rad."""
-    q = np.asarray(q, dtype=float)
-    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
-    w, x, y, _ = np.moveaxis(q, -1, 0)
-    return np.arccos(np.clip(1 - 2 * (x * x + y * y), -1.0, 1.0))

@@ -110,7 +110,7 @@ def test_robustness_command_records_the_share(tmp_path, capsys):
 @pytest.mark.slow
 def test_robust_optimisation_stays_up_more_often_on_the_arabesque(mocap_dir):
     pytest.importorskip("mapping.retarget")
-    from workbench.commands._source import load_motion_source
+    from mapping.source import load_motion_source
 
     m = load_motion_source(str(mocap_dir / "cmu" / "05_14.bvh"), start=3.9, end=4.9)
     cfg = RunConfig(basis="sigmoid", num_params=5, algorithm="cmaes", popsize=10, budget_evals=500, seed=1)

@@ -15,7 +15,7 @@ from optim.optimizer import OPTIMIZER_NAMES
 from optim.run import GenerationReport, RunConfig
 from optim.store import RunStore
 from sim.errors import WorkbenchError
-from workbench.commands._source import load_motion_source
+from mapping.source import load_motion_source
 
 
 def add_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> argparse.ArgumentParser:
