@@ -22,12 +22,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import numpy as np  # noqa: E402
 
-from optim.grid import load_grid  # noqa: E402
-from optim.grid_runner import run_grid  # noqa: E402
-from optim.store import RunStore  # noqa: E402
-from sim.joints import JOINT_NAMES  # noqa: E402
-from sim.model import load_model  # noqa: E402
-from sim.motion import Motion  # noqa: E402
+from nao_workbench.optim.experiments.grid import load_grid  # noqa: E402
+from nao_workbench.optim.experiments.grid_runner import run_grid  # noqa: E402
+from nao_workbench.optim.store import RunStore  # noqa: E402
+from nao_workbench.sim.joints import JOINT_NAMES  # noqa: E402
+from nao_workbench.sim.model import load_model  # noqa: E402
+from nao_workbench.sim.motion import Motion  # noqa: E402
 
 
 def write_grid(folder: Path, evals: int) -> Path:

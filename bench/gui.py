@@ -18,9 +18,9 @@ import numpy as np  # noqa: E402
 import viser  # noqa: E402
 
 from bench._common import _busy_jiffies  # noqa: E402
-from mapping.demo import demo_motion  # noqa: E402
-from workbench.scene import Scene  # noqa: E402
-from workbench.workspace import Workspace  # noqa: E402
+from nao_workbench.mapping.demo import demo_motion  # noqa: E402
+from nao_workbench.workbench.scene import Scene  # noqa: E402
+from nao_workbench.workbench.workspace import Workspace  # noqa: E402
 
 GOAL_MS = 5.0
 

@@ -20,10 +20,10 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from bench._common import timed  # noqa: E402
-from mapping import legs  # noqa: E402
-from mapping.capture import load_capture  # noqa: E402
-from mapping.retarget import MappingOptions, map_capture, map_skeleton  # noqa: E402
-from sim.motion import CONTROL_FPS  # noqa: E402
+from nao_workbench.mapping import legs  # noqa: E402
+from nao_workbench.mapping.capture import load_capture  # noqa: E402
+from nao_workbench.mapping.retarget import MappingOptions, map_capture, map_skeleton  # noqa: E402
+from nao_workbench.sim.motion import CONTROL_FPS  # noqa: E402
 
 SHARED = Path(os.environ.get("NAO_SHARED_DIR", Path(__file__).resolve().parents[2] / "shared"))
 CLIPS = (SHARED / "mocap" / "cmu" / "CMU_13_29.bvh", SHARED / "mocap" / "kinect-openni" / "2017-10-19-11-14-48.bvh")

@@ -17,9 +17,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 
 from bench.rollout import squat_motions  # noqa: E402
-from optim.run import OptimizationRun, RunConfig  # noqa: E402
-from sim.motion import Motion  # noqa: E402
-from sim.rollout import ReplayEngine  # noqa: E402
+from nao_workbench.optim.run import OptimizationRun, RunConfig  # noqa: E402
+from nao_workbench.sim.motion import Motion  # noqa: E402
+from nao_workbench.sim.rollout import ReplayEngine  # noqa: E402
 
 
 def main() -> None:
@@ -37,7 +37,7 @@ def main() -> None:
     print(f"5 s motion (+0.5 s settle, +0.5 s hold): {per_1000:.1f} wall s per 1000 evaluations "
           f"({1000 * run.problem.episode_time / per_1000:.0f} simulated s per wall s), {os.cpu_count()} cores")
 
-    from mapping.retarget import map_capture
+    from nao_workbench.mapping.retarget import map_capture
 
     arabesque = map_capture(args.shared / "mocap" / "cmu" / "05_14.bvh", start=3.9, end=4.9)
     first = {}

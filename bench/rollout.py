@@ -22,8 +22,8 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
 from bench._common import timed  # noqa: E402
-from sim.model import load_model, standing_qpos  # noqa: E402
-from sim.rollout import ReplayEngine  # noqa: E402
+from nao_workbench.sim.model import load_model, standing_qpos  # noqa: E402
+from nao_workbench.sim.rollout import ReplayEngine  # noqa: E402
 
 
 def squat_motions(n: int, frames: int, seed: int = 0) -> np.ndarray:

@@ -18,8 +18,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import numpy as np  # noqa: E402
 
-from optim.run import OptimizationRun, RunConfig  # noqa: E402
-from sim.rollout import ReplayEngine  # noqa: E402
+from nao_workbench.optim.run import OptimizationRun, RunConfig  # noqa: E402
+from nao_workbench.sim.rollout import ReplayEngine  # noqa: E402
 
 SEGMENTS = {
     "balance (CMU 05_14 arabesque, 3.9-4.9 s)": ("cmu/05_14.bvh", 3.9, 4.9),
@@ -37,7 +37,7 @@ def main() -> None:
     ap.add_argument("--params", type=int, default=8)
     ap.add_argument("--only", default=None, help="run only the motions whose label contains this text")
     args = ap.parse_args()
-    from mapping.retarget import map_capture
+    from nao_workbench.mapping.retarget import map_capture
 
     engine = ReplayEngine()
     print(f"basis {args.basis} N={args.params}, population 50, sigma0 0.06, budget {args.budget} evaluations, "

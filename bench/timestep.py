@@ -18,9 +18,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import numpy as np  # noqa: E402
 
 from bench.rollout import squat_motions  # noqa: E402
-from sim.joints import JOINT_NAMES  # noqa: E402
-from sim.model import load_model  # noqa: E402
-from sim.rollout import ReplayEngine  # noqa: E402
+from nao_workbench.sim.joints import JOINT_NAMES  # noqa: E402
+from nao_workbench.sim.model import load_model  # noqa: E402
+from nao_workbench.sim.rollout import ReplayEngine  # noqa: E402
 
 
 def motions() -> np.ndarray:

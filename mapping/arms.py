@@ -52,9 +52,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mapping.frames import bend_weight, joint_positions, nao_skeleton, nao_zero_pose_joints, to_body, unit
-from sim.errors import ModelError, WorkbenchError
-from sim.joints import JOINTS, NUM_JOINTS, joint_index
+from nao_workbench.mapping.frames import bend_weight, joint_positions, nao_skeleton, nao_zero_pose_joints, to_body, unit
+from nao_workbench.sim.errors import ModelError, WorkbenchError
+from nao_workbench.sim.joints import JOINTS, NUM_JOINTS, joint_index
 
 __all__ = ["ARM_SIDES", "ArmGeometry", "arm_angles", "arm_geometry", "map_arms"]
 

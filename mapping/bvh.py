@@ -39,9 +39,9 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from mapping.errors import CaptureError, where
-from mapping.preprocess import place_on_floor, unmirror
-from mapping.skeleton import (
+from nao_workbench.mapping.errors import CaptureError, where
+from nao_workbench.mapping.preprocess import place_on_floor, unmirror
+from nao_workbench.mapping.skeleton import (
     MIN_FRAMES,
     SKELETON_JOINTS,
     UNITS,

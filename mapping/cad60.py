@@ -25,9 +25,9 @@ from pathlib import Path
 
 import numpy as np
 
-from mapping.errors import CaptureError, where
-from mapping.preprocess import place_on_floor, unmirror
-from mapping.skeleton import MIN_FRAMES, SKELETON_JOINTS, Skeleton, Units, frames_on_grid, metres_per_unit
+from nao_workbench.mapping.errors import CaptureError, where
+from nao_workbench.mapping.preprocess import place_on_floor, unmirror
+from nao_workbench.mapping.skeleton import MIN_FRAMES, SKELETON_JOINTS, Skeleton, Units, frames_on_grid, metres_per_unit
 
 __all__ = ["CAD60_JOINTS", "CAD60_VALUES_PER_LINE", "CAD60_FPS", "cad60_columns", "read_cad60"]
 

@@ -18,13 +18,13 @@ import os
 from collections.abc import Mapping
 from pathlib import Path
 
-from mapping.bvh import JointSource, read_bvh
-from mapping.cad60 import CAD60_FPS, CAD60_VALUES_PER_LINE, read_cad60
-from mapping.errors import CaptureError
-from mapping.preprocess import MAX_GAP_S, PreprocessConfig, preprocess
-from mapping.skeleton import Skeleton, Units
-from mapping.tabular import read_csv, read_npz
-from sim.motion import CONTROL_FPS
+from nao_workbench.mapping.bvh import JointSource, read_bvh
+from nao_workbench.mapping.cad60 import CAD60_FPS, CAD60_VALUES_PER_LINE, read_cad60
+from nao_workbench.mapping.errors import CaptureError
+from nao_workbench.mapping.preprocess import MAX_GAP_S, PreprocessConfig, preprocess
+from nao_workbench.mapping.skeleton import Skeleton, Units
+from nao_workbench.mapping.tabular import read_csv, read_npz
+from nao_workbench.sim.motion import CONTROL_FPS
 
 __all__ = ["CAPTURE_FORMATS", "detect_format", "read_capture", "load_capture"]
 

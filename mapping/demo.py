@@ -27,8 +27,8 @@ from typing import Any
 
 import numpy as np
 
-from mapping.errors import CaptureError
-from mapping.skeleton import SKELETON_JOINTS, Skeleton
+from nao_workbench.mapping.errors import CaptureError
+from nao_workbench.mapping.skeleton import SKELETON_JOINTS, Skeleton
 
 __all__ = [
     "DEMO_FPS",
@@ -325,8 +325,8 @@ def demo_motion(name: str, *, start: float | None = None, end: float | None = No
 
     Returns a :class:`sim.motion.Motion` (via :func:`mapping.retarget.map_skeleton`).
     """
-    from mapping.preprocess import PreprocessConfig, preprocess
-    from mapping.retarget import MappingOptions, map_skeleton
+    from nao_workbench.mapping.preprocess import PreprocessConfig, preprocess
+    from nao_workbench.mapping.retarget import MappingOptions, map_skeleton
 
     skel = demo_skeleton(name, seed=seed)
     try:

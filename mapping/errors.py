@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 
-from sim.errors import WorkbenchError
+from nao_workbench.sim.errors import WorkbenchError
 
 __all__ = ["CaptureError", "where"]
 

@@ -44,12 +44,12 @@ from typing import NamedTuple
 import mujoco
 import numpy as np
 
-from mapping.errors import CaptureError
-from sim.errors import ModelError, WorkbenchError
-from sim.joints import NUM_JOINTS
-from sim.model import QPOS_JOINT0, load_model
-from sim.motion import SKELETON_JOINTS
-from sim.orientation import rpy_from_matrix
+from nao_workbench.mapping.errors import CaptureError
+from nao_workbench.sim.errors import ModelError, WorkbenchError
+from nao_workbench.sim.joints import NUM_JOINTS
+from nao_workbench.sim.model import QPOS_JOINT0, load_model
+from nao_workbench.sim.motion import SKELETON_JOINTS
+from nao_workbench.sim.orientation import rpy_from_matrix
 
 __all__ = [
     "LOWER_FRAME_MIN_TORSO_HEIGHT",

@@ -50,10 +50,10 @@ import mujoco
 import numpy as np
 from scipy.spatial import cKDTree
 
-from mapping.frames import axis_rotation, bend_weight, joint_positions, nao_zero_pose_joints, to_body, unit
-from sim.errors import ModelError, WorkbenchError
-from sim.joints import JOINTS, joint_index
-from sim.model import load_model
+from nao_workbench.mapping.frames import axis_rotation, bend_weight, joint_positions, nao_zero_pose_joints, to_body, unit
+from nao_workbench.sim.errors import ModelError, WorkbenchError
+from nao_workbench.sim.joints import JOINTS, joint_index
+from nao_workbench.sim.model import load_model
 
 __all__ = [
     "LEG_JOINT_SUFFIXES",

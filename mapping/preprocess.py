@@ -30,9 +30,9 @@ import numpy as np
 from scipy.interpolate import PchipInterpolator
 from scipy.signal import butter, sosfiltfilt
 
-from mapping.errors import CaptureError
-from mapping.skeleton import MIN_FRAMES, SKELETON_JOINTS, Skeleton
-from sim.motion import CONTROL_FPS
+from nao_workbench.mapping.errors import CaptureError
+from nao_workbench.mapping.skeleton import MIN_FRAMES, SKELETON_JOINTS, Skeleton
+from nao_workbench.sim.motion import CONTROL_FPS
 
 __all__ = [
     "MAX_GAP_S",

@@ -26,15 +26,15 @@ from typing import Any
 
 import numpy as np
 
-from mapping.arms import map_arms
-from mapping.capture import load_capture
-from mapping.frames import robot_torso_rotation, torso_orientation
-from mapping.legs import TABLE_STEP_DEG, map_legs
-from mapping.preprocess import resample
-from mapping.skeleton import Skeleton, Units
-from sim.errors import WorkbenchError
-from sim.joints import JOINT_NAMES, NUM_JOINTS, lower_limits, upper_limits
-from sim.motion import CONTROL_FPS, Motion
+from nao_workbench.mapping.arms import map_arms
+from nao_workbench.mapping.capture import load_capture
+from nao_workbench.mapping.frames import robot_torso_rotation, torso_orientation
+from nao_workbench.mapping.legs import TABLE_STEP_DEG, map_legs
+from nao_workbench.mapping.preprocess import resample
+from nao_workbench.mapping.skeleton import Skeleton, Units
+from nao_workbench.sim.errors import WorkbenchError
+from nao_workbench.sim.joints import JOINT_NAMES, NUM_JOINTS, lower_limits, upper_limits
+from nao_workbench.sim.motion import CONTROL_FPS, Motion
 
 __all__ = ["ClampReport", "MappingOptions", "clamp_to_ranges", "format_clamp_report", "map_capture", "map_positions", "map_skeleton"]
 

@@ -24,8 +24,8 @@ from typing import Any
 
 import numpy as np
 
-from mapping.errors import CaptureError
-from sim.motion import SKELETON_JOINTS
+from nao_workbench.mapping.errors import CaptureError
+from nao_workbench.sim.motion import SKELETON_JOINTS
 
 __all__ = [
     "Skeleton",

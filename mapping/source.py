@@ -6,8 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
-from sim.errors import MotionError, WorkbenchError
-from sim.motion import Motion
+from nao_workbench.sim.errors import MotionError, WorkbenchError
+from nao_workbench.sim.motion import Motion
 
 __all__ = ["is_motion_file", "load_motion_source"]
 
@@ -36,6 +36,6 @@ def load_motion_source(source: str | Path, *, start: float | None = None, end: f
             return m.segment(start, end)
         except MotionError as e:
             raise MotionError(f"{path}: {e}") from None
-    from mapping.retarget import map_capture
+    from nao_workbench.mapping.retarget import map_capture
 
     return map_capture(path, start=start, end=end)

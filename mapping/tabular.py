@@ -32,8 +32,8 @@ from typing import Literal
 
 import numpy as np
 
-from mapping.errors import CaptureError, where
-from mapping.skeleton import (
+from nao_workbench.mapping.errors import CaptureError, where
+from nao_workbench.mapping.skeleton import (
     MIN_FRAMES,
     NUM_SKELETON_JOINTS,
     SKELETON_JOINTS,
@@ -44,7 +44,7 @@ from mapping.skeleton import (
     metres_per_unit,
     y_up_to_z_up,
 )
-from sim.motion import atomic_write_bytes
+from nao_workbench.sim.motion import atomic_write_bytes
 
 __all__ = ["UpAxis", "CSV_POSITION_COLUMNS", "CSV_CONFIDENCE_COLUMNS", "read_csv", "read_npz", "write_csv", "write_npz"]
 

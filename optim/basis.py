@@ -38,8 +38,8 @@ from typing import Any, Literal, Sequence, get_args
 import numpy as np
 from numpy.polynomial import legendre
 
-from sim.errors import WorkbenchError
-from sim.joints import JOINT_NAMES, LEG_JOINTS, NUM_JOINTS, joint_indices
+from nao_workbench.sim.errors import WorkbenchError
+from nao_workbench.sim.joints import JOINT_NAMES, LEG_JOINTS, NUM_JOINTS, joint_indices
 
 __all__ = [
     "BasisError",

@@ -7,10 +7,10 @@ import threading
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from optim.run import GenerationReport, OptimizationRun, RunConfig, RunResult
-from optim.store import RunStore
-from sim.motion import Motion
-from sim.rollout import ReplayEngine
+from nao_workbench.optim.run import GenerationReport, OptimizationRun, RunConfig, RunResult
+from nao_workbench.optim.store import RunStore
+from nao_workbench.sim.motion import Motion
+from nao_workbench.sim.rollout import ReplayEngine
 
 __all__ = ["StoredRun", "start_stored_run"]
 

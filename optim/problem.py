@@ -11,12 +11,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from optim.basis import BasisSpec, TraceModel
-from sim.fitness import FitnessTerms, fitness
-from sim.joints import LEG_JOINTS
-from sim.motion import CONTROL_FPS, Motion
-from sim.rollout import AGENT_CYCLE, Replay, ReplayEngine
-from sim.errors import WorkbenchError
+from nao_workbench.optim.basis import BasisSpec, TraceModel
+from nao_workbench.sim.fitness import FitnessTerms, fitness
+from nao_workbench.sim.joints import LEG_JOINTS
+from nao_workbench.sim.motion import CONTROL_FPS, Motion
+from nao_workbench.sim.rollout import AGENT_CYCLE, Replay, ReplayEngine
+from nao_workbench.sim.errors import WorkbenchError
 
 __all__ = ["Evaluation", "StabilisationProblem"]
 

@@ -17,13 +17,13 @@ from typing import Any
 
 import numpy as np
 
-from optim.basis import BASIS_KINDS, BasisSpec
-from optim.optimizer import OPTIMIZER_NAMES, make_optimizer, options_class
-from optim.problem import StabilisationProblem
-from sim.errors import WorkbenchError
-from sim.joints import JOINT_NAMES, LEG_JOINTS
-from sim.motion import Motion
-from sim.rollout import Replay, ReplayEngine
+from nao_workbench.optim.basis import BASIS_KINDS, BasisSpec
+from nao_workbench.optim.optimizers import OPTIMIZER_NAMES, make_optimizer, options_class
+from nao_workbench.optim.problem import StabilisationProblem
+from nao_workbench.sim.errors import WorkbenchError
+from nao_workbench.sim.joints import JOINT_NAMES, LEG_JOINTS
+from nao_workbench.sim.motion import Motion
+from nao_workbench.sim.rollout import Replay, ReplayEngine
 
 __all__ = ["RunConfig", "GenerationReport", "RunResult", "OptimizationRun", "RunConfigError", "MAX_BUDGET"]
 

@@ -28,9 +28,9 @@ from typing import Any
 
 import numpy as np
 
-from optim.run import GenerationReport, RunConfig, RunResult
-from sim.errors import WorkbenchError
-from sim.motion import Motion
+from nao_workbench.optim.run import GenerationReport, RunConfig, RunResult
+from nao_workbench.sim.errors import WorkbenchError
+from nao_workbench.sim.motion import Motion
 
 __all__ = ["RunStore", "RunRecord", "StoreError", "LABELS", "RUN_STATUSES", "default_store_dir"]
 

@@ -15,9 +15,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sim.errors import MotionError
-from sim.joints import LEG_JOINTS, NUM_JOINTS, joint_indices
-from sim.rollout import Replay
+from nao_workbench.sim.errors import MotionError
+from nao_workbench.sim.joints import LEG_JOINTS, NUM_JOINTS, joint_indices
+from nao_workbench.sim.rollout import Replay
 
 __all__ = ["DIVERGED_PENALTY", "FitnessTerms", "fitness", "joint_error_per_frame", "torso_error_per_frame", "hold_extend"]
 

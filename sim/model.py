@@ -8,25 +8,26 @@ Joint ``i`` of :data:`sim.joints.JOINT_NAMES` is hinge ``i + 1`` of the model, i
 from __future__ import annotations
 
 import functools
+from importlib import resources
 from pathlib import Path
 
 import mujoco
 import numpy as np
 
-from sim.errors import ModelError
-from sim.joints import JOINT_NAMES, NUM_JOINTS, lower_limits, upper_limits
+from nao_workbench.sim.errors import ModelError
+from nao_workbench.sim.joints import JOINT_NAMES, NUM_JOINTS, lower_limits, upper_limits
 
 __all__ = [
     "MODEL_PATH",
     "AGENT_CYCLE",
     "STAND_HEIGHT",
     "load_model",
-    "model_info",
     "qpos_for_pose",
     "standing_qpos",
 ]
 
-MODEL_PATH = Path(__file__).resolve().parents[1] / "assets" / "nao" / "nao.xml"
+MODEL_PATH = Path(str(resources.files("nao_workbench.assets") / "nao" / "nao.xml"))
+"""The SimSpark Nao MJCF, package data of :mod:`nao_workbench.assets` (a real file in a wheel or a checkout)."""
 AGENT_CYCLE = 0.02
 """SimSpark agent cycle, s: one control update per cycle (50 Hz)."""
 STAND_HEIGHT = 0.385
@@ -51,13 +52,6 @@ def _load(path: str) -> mujoco.MjModel:
 def load_model(path: str | Path | None = None) -> mujoco.MjModel:
     """The Nao ``MjModel`` (cached; do not modify it: copy with ``copy.copy`` first)."""
     return _load(str(path or MODEL_PATH))
-
-
-def model_info(m: mujoco.MjModel | None = None) -> dict[str, float]:
-    """Key numbers of the model: total mass (kg), timestep (s), physics steps per agent cycle."""
-    m = m or load_model()
-    steps = AGENT_CYCLE / m.opt.timestep
-    return {"mass": float(m.body_subtreemass[1]), "timestep": float(m.opt.timestep), "steps_per_cycle": float(steps)}
 
 
 def qpos_for_pose(angles: np.ndarray, m: mujoco.MjModel | None = None) -> np.ndarray:

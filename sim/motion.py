@@ -19,8 +19,8 @@ from typing import Any
 
 import numpy as np
 
-from sim.errors import MotionError
-from sim.joints import JOINT_NAMES, NUM_JOINTS, lower_limits, upper_limits
+from nao_workbench.sim.errors import MotionError
+from nao_workbench.sim.joints import JOINT_NAMES, NUM_JOINTS, lower_limits, upper_limits
 
 __all__ = ["Motion", "SKELETON_JOINTS", "MOTION_FILE_VERSION", "CONTROL_FPS", "atomic_write_bytes"]
 
@@ -136,7 +136,7 @@ class Motion:
 
     def joint(self, name: str) -> np.ndarray:
         """(T,) trace of one joint, rad."""
-        from sim.joints import joint_index
+        from nao_workbench.sim.joints import joint_index
 
         return self.angles[:, joint_index(name)]
 

@@ -24,9 +24,9 @@ import mujoco
 import numpy as np
 from mujoco import batch as mjbatch
 
-from sim.joints import NUM_JOINTS
-from sim.model import AGENT_CYCLE
-from sim.rollout import EpisodeConfig, Replay, ReplayEngine, TorsoPush, check_targets
+from nao_workbench.sim.joints import NUM_JOINTS
+from nao_workbench.sim.model import AGENT_CYCLE
+from nao_workbench.sim.rollout import EpisodeConfig, Replay, ReplayEngine, TorsoPush, check_targets
 
 __all__ = ["PerturbationConfig", "Perturbations", "PerturbedReplayEngine", "sample_perturbations"]
 

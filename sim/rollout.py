@@ -33,10 +33,10 @@ import mujoco
 import numpy as np
 from mujoco import batch as mjbatch
 
-from sim.errors import MotionError
-from sim.joints import NUM_JOINTS, lower_limits, upper_limits
-from sim.model import AGENT_CYCLE, QPOS_JOINT0, QVEL_JOINT0, load_model, standing_qpos
-from sim.orientation import rpy_from_quat
+from nao_workbench.sim.errors import MotionError
+from nao_workbench.sim.joints import NUM_JOINTS, lower_limits, upper_limits
+from nao_workbench.sim.model import AGENT_CYCLE, QPOS_JOINT0, QVEL_JOINT0, load_model, standing_qpos
+from nao_workbench.sim.orientation import rpy_from_quat
 
 __all__ = ["ControllerConfig", "EpisodeConfig", "FallCriteria", "Replay", "ReplayEngine", "TorsoPush", "check_targets", "replay"]
 

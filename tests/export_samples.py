@@ -10,10 +10,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from sim.export import ExportInfo
-from sim.export.basis import basis_matrix
-from sim.joints import JOINT_NAMES, joint_index
-from sim.motion import Motion
+from nao_workbench.export import ExportInfo
+from nao_workbench.export.basis import basis_matrix
+from nao_workbench.sim.joints import JOINT_NAMES, joint_index
+from nao_workbench.sim.motion import Motion
 
 # export-formats.md §1.3, transcribed here on purpose (not imported from the exporter): the FC
 # Portugal slot-file joint indices and the five joints its files store negated.

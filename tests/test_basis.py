@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from numpy.polynomial import legendre
 
-from optim.basis import (
+from nao_workbench.optim.basis import (
     BASIS_KINDS,
     MAX_BASIS_PARAMS,
     BasisError,
@@ -24,8 +24,8 @@ from optim.basis import (
     sigmoid_centres,
     sigmoid_scale,
 )
-from sim.errors import WorkbenchError
-from sim.joints import JOINT_NAMES, LEG_JOINTS, NUM_JOINTS, joint_indices
+from nao_workbench.sim.errors import WorkbenchError
+from nao_workbench.sim.joints import JOINT_NAMES, LEG_JOINTS, NUM_JOINTS, joint_indices
 
 
 def smooth_traces(num_frames: int, num_traces: int, seed: int) -> np.ndarray:

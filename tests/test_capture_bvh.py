@@ -9,11 +9,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mapping.bvh import FAMILIES, forward_kinematics, parse_bvh, read_bvh
-from mapping.capture import load_capture
-from mapping.errors import CaptureError
-from mapping.preprocess import knee_bend_score, preprocess
-from mapping.skeleton import SKELETON_JOINTS, UNITS, Skeleton
+from nao_workbench.mapping.bvh import FAMILIES, forward_kinematics, parse_bvh, read_bvh
+from nao_workbench.mapping.capture import load_capture
+from nao_workbench.mapping.errors import CaptureError
+from nao_workbench.mapping.preprocess import knee_bend_score, preprocess
+from nao_workbench.mapping.skeleton import SKELETON_JOINTS, UNITS, Skeleton
 
 J = {name: k for k, name in enumerate(SKELETON_JOINTS)}
 

@@ -12,12 +12,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mapping.bvh import read_bvh
-from mapping.cad60 import CAD60_JOINTS, CAD60_VALUES_PER_LINE, cad60_columns, read_cad60
-from mapping.capture import load_capture
-from mapping.errors import CaptureError
-from mapping.preprocess import resample
-from mapping.skeleton import SKELETON_JOINTS, Skeleton
+from nao_workbench.mapping.bvh import read_bvh
+from nao_workbench.mapping.cad60 import CAD60_JOINTS, CAD60_VALUES_PER_LINE, cad60_columns, read_cad60
+from nao_workbench.mapping.capture import load_capture
+from nao_workbench.mapping.errors import CaptureError
+from nao_workbench.mapping.preprocess import resample
+from nao_workbench.mapping.skeleton import SKELETON_JOINTS, Skeleton
 
 J = {name: k for k, name in enumerate(SKELETON_JOINTS)}
 

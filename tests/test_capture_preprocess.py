@@ -9,9 +9,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from mapping.capture import CAPTURE_FORMATS, detect_format, load_capture
-from mapping.errors import CaptureError
-from mapping.preprocess import (
+from nao_workbench.mapping.capture import CAPTURE_FORMATS, detect_format, load_capture
+from nao_workbench.mapping.errors import CaptureError
+from nao_workbench.mapping.preprocess import (
     PreprocessConfig,
     fill_dropouts,
     knee_bend_score,
@@ -22,7 +22,7 @@ from mapping.preprocess import (
     trim,
     unmirror,
 )
-from mapping.skeleton import SKELETON_JOINTS, Skeleton, frame_rate, y_up_to_z_up
+from nao_workbench.mapping.skeleton import SKELETON_JOINTS, Skeleton, frame_rate, y_up_to_z_up
 
 J = {name: k for k, name in enumerate(SKELETON_JOINTS)}
 
@@ -261,7 +261,7 @@ def test_format_detection_by_content_then_extension(mocap_dir, tmp_path):
 
 
 def test_options_that_do_not_apply_are_refused(tmp_path, mocap_dir):
-    from mapping.tabular import write_csv
+    from nao_workbench.mapping.tabular import write_csv
 
     path = write_csv(tmp_path / "c.csv", skeleton_from_signal(np.zeros(5), 30.0))
     with pytest.raises(CaptureError, match="joint_map applies to BVH files only"):

@@ -7,10 +7,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mapping.capture import detect_format, load_capture
-from mapping.errors import CaptureError
-from mapping.skeleton import SKELETON_JOINTS, Skeleton
-from mapping.tabular import CSV_POSITION_COLUMNS, read_csv, read_npz, write_csv, write_npz
+from nao_workbench.mapping.capture import detect_format, load_capture
+from nao_workbench.mapping.errors import CaptureError
+from nao_workbench.mapping.skeleton import SKELETON_JOINTS, Skeleton
+from nao_workbench.mapping.tabular import CSV_POSITION_COLUMNS, read_csv, read_npz, write_csv, write_npz
 
 J = {name: k for k, name in enumerate(SKELETON_JOINTS)}
 

@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import pytest
 
-from mapping.retarget import map_capture
-from optim.run import OptimizationRun, RunConfig
+from nao_workbench.mapping.retarget import map_capture
+from nao_workbench.optim.run import OptimizationRun, RunConfig
 
 SEGMENTS = {
     "arabesque": ("cmu/05_14.bvh", 3.9, 4.9),

@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 from export_samples import LEG_PARAMETERS, synthetic_info, synthetic_motion
 
-from sim.export import ExportError, ExportInfo, ExportWarning, export_motion, read_basis
-from sim.export.basis import basis_input, basis_matrix
-from sim.joints import JOINT_NAMES
-from sim.motion import Motion
+from nao_workbench.export import ExportError, ExportInfo, ExportWarning, export_motion, read_basis
+from nao_workbench.export.basis import basis_input, basis_matrix
+from nao_workbench.sim.joints import JOINT_NAMES
+from nao_workbench.sim.motion import Motion
 
 
 def _export(tmp_path: Path, motion: Motion, info: ExportInfo) -> Path:
@@ -53,7 +53,7 @@ def test_python_expression_reproduces_the_self_check(tmp_path: Path):
 
 @pytest.mark.parametrize("kind", ["polynomial", "sigmoid"])
 def test_normalised_input_matches_the_optimiser_basis(kind: str):
-    from optim.basis import BasisSpec, design_matrix, sigmoid_centres, sigmoid_scale
+    from nao_workbench.optim.basis import BasisSpec, design_matrix, sigmoid_centres, sigmoid_scale
 
     n, frames = 6, 120
     ours = basis_matrix(

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 from export_samples import synthetic_info, synthetic_motion
 
-from sim.export import ExportError, ExportWarning, export_motion, read_dense_csv
-from sim.export.dense_csv import CSV_ANGLE_DECIMALS
-from sim.motion import Motion
+from nao_workbench.export import ExportError, ExportWarning, export_motion, read_dense_csv
+from nao_workbench.export.dense_csv import CSV_ANGLE_DECIMALS
+from nao_workbench.sim.motion import Motion
 
 SPEC_COMMENT = "# nao-motion-csv 1; time s; angles rad; joint convention NAOqi; rate 50 Hz; source motion-workbench"
 SPEC_HEADER = (

@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 from export_samples import synthetic_info, synthetic_motion
 
-from sim.export import EXPORT_FORMATS, ExportWarning, export_motion
+from nao_workbench.export import EXPORT_FORMATS, ExportWarning, export_motion
 
 GOLDEN = Path(__file__).resolve().parent / "golden" / "export"
 UPDATE = os.environ.get("NAO_UPDATE_GOLDEN") == "1"

@@ -15,12 +15,12 @@ from export_samples import synthetic_info, synthetic_motion
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from sim.export import ExportCfg, ExportWarning, KeyframeCfg, export_motion, read_naoqi
-from sim.export.h25_limits import h25_lower_limits, h25_upper_limits
-from sim.export.keyframes import evaluate_bezier_keys, hermite, reduce_trace
-from sim.export.naoqi import build_naoqi_keyframes
-from sim.joints import JOINT_NAMES, joint_index
-from sim.motion import Motion
+from nao_workbench.export import ExportCfg, ExportWarning, KeyframeCfg, export_motion, read_naoqi
+from nao_workbench.export.h25_limits import h25_lower_limits, h25_upper_limits
+from nao_workbench.export.keyframes import evaluate_bezier_keys, hermite, reduce_trace
+from nao_workbench.export.naoqi import build_naoqi_keyframes
+from nao_workbench.sim.joints import JOINT_NAMES, joint_index
+from nao_workbench.sim.motion import Motion
 
 
 def _reference_trace(m: Motion, policy: str = "left") -> np.ndarray:

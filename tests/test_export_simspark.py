@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 from export_samples import FCP_NEGATED, FCP_ORDER, synthetic_info, synthetic_motion
 
-from sim.export import ExportCfg, ExportError, ExportWarning, SimSparkCfg, export_motion, read_fcp, read_skl
-from sim.export.skl import parse_skl
-from sim.joints import JOINT_NAMES, JOINTS, joint_index, lower_limits, upper_limits
-from sim.motion import Motion
+from nao_workbench.export import ExportCfg, ExportError, ExportWarning, SimSparkCfg, export_motion, read_fcp, read_skl
+from nao_workbench.export.skl import parse_skl
+from nao_workbench.sim.joints import JOINT_NAMES, JOINTS, joint_index, lower_limits, upper_limits
+from nao_workbench.sim.motion import Motion
 
 PITCH = {
     "HeadPitch",

@@ -20,9 +20,9 @@ import pytest
 from export_samples import FCP_NEGATED, FCP_ORDER
 from simspark_fk import BODY_CENTRES, CHAINS, END_BODIES, HINGES, rotation, simspark_fk
 
-from sim.export import ExportWarning, export_motion
-from sim.joints import JOINTS, lower_limits, upper_limits
-from sim.motion import Motion
+from nao_workbench.export import ExportWarning, export_motion
+from nao_workbench.sim.joints import JOINTS, lower_limits, upper_limits
+from nao_workbench.sim.motion import Motion
 
 # export-formats.md §1.2 (UT macros); the FCP indices and flips (§1.3) are in export_samples.
 UT_PREFIX = {"H": "h", "LA": "la", "RA": "ra", "LL": "ll", "RL": "rl"}
@@ -168,7 +168,7 @@ def test_mapping_agrees_with_the_naoqi_axis_convention(tmp_path: Path, fmt: str,
 # ---------------------------------------------------------------------------------------------- MuJoCo model
 @pytest.mark.parametrize("fmt, parse", [("skl", parse_skl_poses), ("fcp", parse_fcp_poses)])
 def test_mujoco_model_puts_hands_feet_and_head_where_simspark_does(tmp_path: Path, fmt: str, parse):
-    from sim.model import load_model
+    from nao_workbench.sim.model import load_model
 
     model = load_model()
     data = mujoco.MjData(model)

@@ -18,9 +18,9 @@ import math
 import numpy as np
 import pytest
 
-from mapping.retarget import map_capture
-from optim.basis import BasisSpec, TraceModel
-from sim.joints import LEG_JOINTS, joint_indices
+from nao_workbench.mapping.retarget import map_capture
+from nao_workbench.optim.basis import BasisSpec, TraceModel
+from nao_workbench.sim.joints import LEG_JOINTS, joint_indices
 
 SEGMENTS = {  # file: (start s, end s, low-pass Hz, sigmoid N=8 bound deg)
     "cmu/05_14.bvh": (3.9, 4.9, None, 3.0),

@@ -11,15 +11,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from optim.grid import GridSpecError, expand_grid, load_grid, parse_grid
-from optim.grid_runner import execute_task, run_grid
-from optim.report import COLUMNS, write_report
-from optim.robustness import assess_run
-from optim.store import RunStore
-from sim.joints import JOINT_NAMES
-from sim.model import load_model
-from sim.motion import Motion
-from workbench.cli import main as cli
+from nao_workbench.optim.experiments.grid import GridSpecError, expand_grid, load_grid, parse_grid
+from nao_workbench.optim.experiments.grid_runner import execute_task, run_grid
+from nao_workbench.optim.experiments.report import COLUMNS, write_report
+from nao_workbench.optim.experiments.robustness import assess_run
+from nao_workbench.optim.store import RunStore
+from nao_workbench.sim.joints import JOINT_NAMES
+from nao_workbench.sim.model import load_model
+from nao_workbench.sim.motion import Motion
+from nao_workbench.workbench.cli import main as cli
 
 ALGOS = ["cmaes", "xnes", "pso"]
 

@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from mapping.capture import load_capture
-from mapping.retarget import MappingOptions, map_capture, map_skeleton, raw_joint_angles
-from sim.joints import JOINT_NAMES, lower_limits, upper_limits
-from sim.motion import CONTROL_FPS, SKELETON_JOINTS, Motion
+from nao_workbench.mapping.capture import load_capture
+from nao_workbench.mapping.retarget import MappingOptions, map_capture, map_skeleton, raw_joint_angles
+from nao_workbench.sim.joints import JOINT_NAMES, lower_limits, upper_limits
+from nao_workbench.sim.motion import CONTROL_FPS, SKELETON_JOINTS, Motion
 
 OPTION_SETS = {
     "paper": MappingOptions(),

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sim.joints import JOINT_NAMES
-from sim.motion import Motion
-from workbench.cli import main
+from nao_workbench.sim.joints import JOINT_NAMES
+from nao_workbench.sim.motion import Motion
+from nao_workbench.workbench.cli import main
 
 
 def test_map_writes_a_motion_file_and_prints_the_clamp_report(mocap_dir, tmp_path, capsys):

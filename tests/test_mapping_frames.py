@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from mapping import legs
-from mapping.arms import arm_angles, arm_geometry
-from mapping.errors import CaptureError
-from mapping.frames import (
+from nao_workbench.mapping import legs
+from nao_workbench.mapping.arms import arm_angles, arm_geometry
+from nao_workbench.mapping.errors import CaptureError
+from nao_workbench.mapping.frames import (
     lower_body_axes,
     lower_frame_uses_neck,
     nao_rest_frames,
@@ -21,11 +21,11 @@ from mapping.frames import (
     torso_orientation,
     upper_body_axes,
 )
-from mapping.retarget import MappingOptions, map_positions, map_skeleton
-from mapping.skeleton import Skeleton
-from sim.errors import WorkbenchError
-from sim.joints import JOINT_NAMES, NUM_JOINTS, lower_limits, upper_limits
-from sim.motion import SKELETON_JOINTS
+from nao_workbench.mapping.retarget import MappingOptions, map_positions, map_skeleton
+from nao_workbench.mapping.skeleton import Skeleton
+from nao_workbench.sim.errors import WorkbenchError
+from nao_workbench.sim.joints import JOINT_NAMES, NUM_JOINTS, lower_limits, upper_limits
+from nao_workbench.sim.motion import SKELETON_JOINTS
 
 J = SKELETON_JOINTS.index
 

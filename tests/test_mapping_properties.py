@@ -13,10 +13,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from mapping.capture import load_capture
-from mapping.frames import nao_skeleton
-from mapping.retarget import MappingOptions, map_positions
-from sim.joints import ARM_JOINTS, JOINT_NAMES, LEG_JOINTS, lower_limits, upper_limits
+from nao_workbench.mapping.capture import load_capture
+from nao_workbench.mapping.frames import nao_skeleton
+from nao_workbench.mapping.retarget import MappingOptions, map_positions
+from nao_workbench.sim.joints import ARM_JOINTS, JOINT_NAMES, LEG_JOINTS, lower_limits, upper_limits
 
 LIMB = np.array([JOINT_NAMES.index(n) for n in ARM_JOINTS + LEG_JOINTS if "Ankle" not in n])
 SETTINGS = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])

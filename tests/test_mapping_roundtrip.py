@@ -26,12 +26,12 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from mapping.frames import nao_skeleton, robot_torso_rotation, torso_orientation
-from mapping.legs import TABLE_STEP_DEG, leg_chain, leg_tables, plane_for
-from mapping.retarget import MappingOptions, map_positions
-from sim.joints import JOINT_NAMES, lower_limits, upper_limits
-from sim.model import QPOS_JOINT0, load_model
-from sim.orientation import rpy_from_quat
+from nao_workbench.mapping.frames import nao_skeleton, robot_torso_rotation, torso_orientation
+from nao_workbench.mapping.legs import TABLE_STEP_DEG, leg_chain, leg_tables, plane_for
+from nao_workbench.mapping.retarget import MappingOptions, map_positions
+from nao_workbench.sim.joints import JOINT_NAMES, lower_limits, upper_limits
+from nao_workbench.sim.model import QPOS_JOINT0, load_model
+from nao_workbench.sim.orientation import rpy_from_quat
 
 N_POSES = 400
 SHOULDER_SINGULAR_DEG = 85.0

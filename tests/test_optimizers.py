@@ -15,9 +15,9 @@ import os
 import numpy as np
 import pytest
 
-from optim.cmaes import CMAES, CMAESCfg
-from optim.optimizer import OPTIMIZER_NAMES, Optimizer, OptimizerError, make_optimizer, options_class
-from optim.pso import (
+from nao_workbench.optim.optimizers.cmaes import CMAES, CMAESCfg
+from nao_workbench.optim.optimizers import OPTIMIZER_NAMES, Optimizer, OptimizerError, make_optimizer, options_class
+from nao_workbench.optim.optimizers.pso import (
     C1,
     C2,
     CONSTRICTION,
@@ -28,7 +28,7 @@ from optim.pso import (
     ring_neighbours,
     velocity_update,
 )
-from optim.xnes import XNES, XNESCfg, default_learning_rate, default_popsize, utilities
+from nao_workbench.optim.optimizers.xnes import XNES, XNESCfg, default_learning_rate, default_popsize, utilities
 
 SEEDS = (1, 2, 3, 4, 5)
 TARGET = 1e-10

@@ -8,18 +8,18 @@ import time
 import numpy as np
 import pytest
 
-from optim.jobs import start_stored_run
-from optim.robust_problem import RobustProblem, RobustSpec, make_run
-from optim.robustness import assess_motion, stored_assessments
-from optim.problem import StabilisationProblem
-from optim.run import RunConfig
-from optim.store import RunStore
-from sim.joints import JOINT_NAMES
-from sim.model import load_model
-from sim.motion import Motion
-from sim.perturb import PerturbationConfig, Perturbations, PerturbedReplayEngine, sample_perturbations
-from sim.rollout import ReplayEngine
-from workbench.cli import main as cli
+from nao_workbench.optim.jobs import start_stored_run
+from nao_workbench.optim.experiments.robust_problem import RobustProblem, RobustSpec, make_run
+from nao_workbench.optim.experiments.robustness import assess_motion, stored_assessments
+from nao_workbench.optim.problem import StabilisationProblem
+from nao_workbench.optim.run import RunConfig
+from nao_workbench.optim.store import RunStore
+from nao_workbench.sim.joints import JOINT_NAMES
+from nao_workbench.sim.model import load_model
+from nao_workbench.sim.motion import Motion
+from nao_workbench.sim.perturb import PerturbationConfig, Perturbations, PerturbedReplayEngine, sample_perturbations
+from nao_workbench.sim.rollout import ReplayEngine
+from nao_workbench.workbench.cli import main as cli
 
 STAND = load_model().key_qpos[1][7:]
 NBODY = load_model().nbody
@@ -109,8 +109,8 @@ def test_robustness_command_records_the_share(tmp_path, capsys):
 
 @pytest.mark.slow
 def test_robust_optimisation_stays_up_more_often_on_the_arabesque(mocap_dir):
-    pytest.importorskip("mapping.retarget")
-    from mapping.source import load_motion_source
+    pytest.importorskip("nao_workbench.mapping.retarget")
+    from nao_workbench.mapping.source import load_motion_source
 
     m = load_motion_source(str(mocap_dir / "cmu" / "05_14.bvh"), start=3.9, end=4.9)
     cfg = RunConfig(basis="sigmoid", num_params=5, algorithm="cmaes", popsize=10, budget_evals=500, seed=1)

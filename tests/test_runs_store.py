@@ -14,15 +14,15 @@ import time
 import numpy as np
 import pytest
 
-from optim.basis import BasisError
-from optim.jobs import start_stored_run
-from optim.run import OptimizationRun, RunConfig, RunConfigError
-from optim.store import RunStore, StoreError
-from sim.errors import WorkbenchError
-from sim.joints import JOINT_NAMES
-from sim.model import load_model
-from sim.motion import Motion
-from workbench.cli import main as cli
+from nao_workbench.optim.basis import BasisError
+from nao_workbench.optim.jobs import start_stored_run
+from nao_workbench.optim.run import OptimizationRun, RunConfig, RunConfigError
+from nao_workbench.optim.store import RunStore, StoreError
+from nao_workbench.sim.errors import WorkbenchError
+from nao_workbench.sim.joints import JOINT_NAMES
+from nao_workbench.sim.model import load_model
+from nao_workbench.sim.motion import Motion
+from nao_workbench.workbench.cli import main as cli
 
 
 def lift_motion(frames: int = 100) -> Motion:
@@ -112,7 +112,7 @@ def test_killed_process_leaves_store_readable_and_run_marked_interrupted(tmp_pat
     lift_motion().save(tmp_path / "lift.npz")
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
     proc = subprocess.Popen(
-        [sys.executable, "-m", "workbench.cli", "optimize", str(tmp_path / "lift.npz"), "--params", "4", "--popsize", "8",
+        [sys.executable, "-m", "nao_workbench.workbench.cli", "optimize", str(tmp_path / "lift.npz"), "--params", "4", "--popsize", "8",
          "--budget", "100000", "--store", str(tmp_path / "store"), "--json"],
         env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
     )

@@ -11,8 +11,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from sim.joints import JOINT_NAMES, JOINTS, naoqi_to_simspark, simspark_to_naoqi
-from sim.model import MODEL_PATH, STAND_HEIGHT, load_model, standing_qpos
+from nao_workbench.sim.joints import JOINT_NAMES, JOINTS, naoqi_to_simspark, simspark_to_naoqi
+from nao_workbench.sim.model import MODEL_PATH, STAND_HEIGHT, load_model, standing_qpos
 
 # nao-model.md §1.3 ranges in SimSpark signs (deg): (right, left) where they differ.
 SIMSPARK_RANGES = {
@@ -105,7 +105,7 @@ def test_sign_conversion_round_trip():
 def test_forward_kinematics_matches_reference_numbers():
     """Hands, feet and head of random poses: MuJoCo model vs an independent FK from nao-model.md."""
     from simspark_fk import END_BODIES, simspark_fk
-    from sim.joints import lower_limits, upper_limits
+    from nao_workbench.sim.joints import lower_limits, upper_limits
 
     m = load_model()
     d = mujoco.MjData(m)

@@ -8,9 +8,9 @@ import json
 import numpy as np
 import pytest
 
-from sim.errors import MotionError
-from sim.joints import JOINT_NAMES
-from sim.motion import MOTION_FILE_VERSION, SKELETON_JOINTS, Motion
+from nao_workbench.sim.errors import MotionError
+from nao_workbench.sim.joints import JOINT_NAMES
+from nao_workbench.sim.motion import MOTION_FILE_VERSION, SKELETON_JOINTS, Motion
 
 
 def sample(frames: int = 40) -> Motion:

@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sim.errors import MotionError
-from sim.fitness import DIVERGED_PENALTY, fitness
-from sim.joints import JOINT_NAMES, joint_index, upper_limits
-from sim.model import load_model
-from sim.rollout import MAX_SPEED, ControllerConfig, EpisodeConfig, ReplayEngine
+from nao_workbench.sim.errors import MotionError
+from nao_workbench.sim.fitness import DIVERGED_PENALTY, fitness
+from nao_workbench.sim.joints import JOINT_NAMES, joint_index, upper_limits
+from nao_workbench.sim.model import load_model
+from nao_workbench.sim.rollout import MAX_SPEED, ControllerConfig, EpisodeConfig, ReplayEngine
 
 J = JOINT_NAMES.index
 WEIGHT = 4.6071 * 9.81
@@ -116,7 +116,7 @@ def test_unknown_joint_name_lists_valid_names():
 
 
 def test_divergence_is_penalised_not_raised(engine):
-    from sim.rollout import Replay
+    from nao_workbench.sim.rollout import Replay
 
     frames = np.zeros((30, 22))
     eng = ReplayEngine(model=_unstable_model())

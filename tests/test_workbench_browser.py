@@ -18,8 +18,8 @@ pytestmark = pytest.mark.browser
 
 playwright_sync = pytest.importorskip("playwright.sync_api")
 
-from sim.export import read_dense_csv  # noqa: E402
-from workbench.app import build_app  # noqa: E402
+from nao_workbench.export import read_dense_csv  # noqa: E402
+from nao_workbench.workbench.app import build_app  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 ARTIFACTS = REPO / "test-artifacts"

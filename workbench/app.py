@@ -18,18 +18,18 @@ from pathlib import Path
 import numpy as np
 import viser
 
-from optim.store import RunStore
-from sim.errors import WorkbenchError
-from sim.joints import LEG_JOINTS
-from sim.motion import Motion
-from sim.rollout import ReplayEngine
-from workbench.panels.motion import MotionPanel
-from workbench.panels.optimise import OptimisePanel
-from workbench.panels.results import ResultsPanel
-from workbench.panels.timeline import TimelinePanel
-from workbench.player import Player
-from workbench.scene import Scene, Track
-from workbench.workspace import UPLOAD_LIMIT, SourceSpec, Workspace
+from nao_workbench.optim.store import RunStore
+from nao_workbench.sim.errors import WorkbenchError
+from nao_workbench.sim.joints import LEG_JOINTS
+from nao_workbench.sim.motion import Motion
+from nao_workbench.sim.rollout import ReplayEngine
+from nao_workbench.workbench.panels.motion import MotionPanel
+from nao_workbench.workbench.panels.optimise import OptimisePanel
+from nao_workbench.workbench.panels.results import ResultsPanel
+from nao_workbench.workbench.panels.timeline import TimelinePanel
+from nao_workbench.workbench.player import Player
+from nao_workbench.workbench.scene import Scene, Track
+from nao_workbench.workbench.workspace import UPLOAD_LIMIT, SourceSpec, Workspace
 
 __all__ = ["App", "build_app", "DEFAULT_HOST", "DEFAULT_PORT", "default_captures_dir"]
 

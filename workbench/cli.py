@@ -12,7 +12,7 @@ import importlib
 import sys
 from collections.abc import Sequence
 
-from sim.errors import WorkbenchError
+from nao_workbench.sim.errors import WorkbenchError
 
 COMMANDS: tuple[str, ...] = ("demo", "map", "export", "optimize", "runs", "grid", "report", "robustness", "serve")
 """Subcommand modules under :mod:`workbench.commands`, in help order."""
@@ -26,7 +26,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for name in COMMANDS:
-        module = importlib.import_module(f"workbench.commands.{name}")
+        module = importlib.import_module(f"nao_workbench.workbench.commands.{name}")
         sp = module.add_parser(sub)
         sp.set_defaults(_run=module.run)
     return parser

@@ -6,7 +6,7 @@ import threading
 import time
 from collections.abc import Callable
 
-from workbench.scene import Scene, Track
+from nao_workbench.workbench.scene import Scene, Track
 
 __all__ = ["Player", "SPEEDS"]
 

@@ -16,8 +16,8 @@ import numpy as np
 import trimesh
 import viser
 
-from sim.model import load_model, qpos_for_pose
-from sim.motion import SKELETON_JOINTS
+from nao_workbench.sim.model import load_model, qpos_for_pose
+from nao_workbench.sim.motion import SKELETON_JOINTS
 
 __all__ = ["Track", "Scene", "body_poses", "drawn_bodies", "SKELETON_BONES", "skeleton_display_points"]
 

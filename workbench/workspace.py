@@ -15,14 +15,14 @@ from pathlib import Path
 
 import numpy as np
 
-from mapping.demo import DEMO_PREFIX, demo_motion, is_demo_source
-from optim.basis import BasisSpec, TraceModel
-from sim.errors import WorkbenchError
-from sim.fitness import joint_error_per_frame, torso_error_per_frame
-from sim.joints import LEG_JOINTS
-from sim.motion import Motion
-from sim.rollout import ReplayEngine
-from workbench.scene import Track
+from nao_workbench.mapping.demo import DEMO_PREFIX, demo_motion, is_demo_source
+from nao_workbench.optim.basis import BasisSpec, TraceModel
+from nao_workbench.sim.errors import WorkbenchError
+from nao_workbench.sim.fitness import joint_error_per_frame, torso_error_per_frame
+from nao_workbench.sim.joints import LEG_JOINTS
+from nao_workbench.sim.motion import Motion
+from nao_workbench.sim.rollout import ReplayEngine
+from nao_workbench.workbench.scene import Track
 
 __all__ = ["Workspace", "SourceSpec", "sanitise_filename", "CAPTURE_EXTENSIONS", "list_capture_files", "UPLOAD_LIMIT"]
 
@@ -77,7 +77,7 @@ class Workspace:
     # ------------------------------------------------------------------ motions
     def load(self, spec: SourceSpec) -> Motion:
         """Map the source to a 50 Hz motion (raises a WorkbenchError with a readable message)."""
-        from mapping.retarget import MappingOptions, map_capture
+        from nao_workbench.mapping.retarget import MappingOptions, map_capture
 
         if spec.start is not None and spec.end is not None and not spec.start < spec.end:
             raise WorkbenchError(f"empty segment: start ({spec.start:g} s) must be before end ({spec.end:g} s)")

@@ -7,9 +7,9 @@ import time
 
 import numpy as np
 
-from sim.joints import JOINT_NAMES
-from sim.model import load_model
-from sim.rollout import ReplayEngine
+from nao_workbench.sim.joints import JOINT_NAMES
+from nao_workbench.sim.model import load_model
+from nao_workbench.sim.rollout import ReplayEngine
 
 
 def add_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> argparse.ArgumentParser:
@@ -19,7 +19,7 @@ def add_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> ar
 
 
 def run(args: argparse.Namespace) -> int:
-    from sim.errors import WorkbenchError
+    from nao_workbench.sim.errors import WorkbenchError
 
     if not 0.1 <= args.seconds <= 60:
         raise WorkbenchError(f"--seconds must be within 0.1..60, got {args.seconds}")

@@ -7,9 +7,9 @@ import json
 import sys
 from pathlib import Path
 
-from optim.grid import expand_grid, load_grid
-from optim.grid_runner import GridProgress, format_progress, run_grid
-from optim.store import RunStore
+from nao_workbench.optim.experiments.grid import expand_grid, load_grid
+from nao_workbench.optim.experiments.grid_runner import GridProgress, format_progress, run_grid
+from nao_workbench.optim.store import RunStore
 
 
 def add_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> argparse.ArgumentParser:

@@ -4,7 +4,7 @@
 [--shared-hip-yaw-pitch] -o OUT``
 
 ``OUT.npz`` (or any other suffix): the project motion file (:meth:`sim.motion.Motion.save`).
-``OUT.csv``: the dense CSV of :mod:`sim.export.dense_csv` (a ``#`` comment line, then the header
+``OUT.csv``: the dense CSV of :mod:`export.dense_csv` (a ``#`` comment line, then the header
 ``time`` + the 22 NAOqi joint names, radians, 50 Hz, one line per frame) with its JSON sidecar
 ``OUT.csv.json`` (mapping options, clamp report). The clamp report is also printed.
 """
@@ -15,9 +15,9 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from mapping.retarget import MappingOptions, format_clamp_report, map_capture
-from mapping.skeleton import UNITS
-from sim.export import export_motion
+from nao_workbench.mapping.retarget import MappingOptions, format_clamp_report, map_capture
+from nao_workbench.mapping.skeleton import UNITS
+from nao_workbench.export import export_motion
 
 __all__ = ["add_parser", "run"]
 

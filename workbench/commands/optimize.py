@@ -9,13 +9,13 @@ import threading
 import time
 from pathlib import Path
 
-from optim.basis import BASIS_KINDS
-from optim.jobs import start_stored_run
-from optim.optimizer import OPTIMIZER_NAMES
-from optim.run import GenerationReport, RunConfig
-from optim.store import RunStore
-from sim.errors import WorkbenchError
-from mapping.source import load_motion_source
+from nao_workbench.optim.basis import BASIS_KINDS
+from nao_workbench.optim.jobs import start_stored_run
+from nao_workbench.optim.optimizers import OPTIMIZER_NAMES
+from nao_workbench.optim.run import GenerationReport, RunConfig
+from nao_workbench.optim.store import RunStore
+from nao_workbench.sim.errors import WorkbenchError
+from nao_workbench.mapping.source import load_motion_source
 
 
 def add_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> argparse.ArgumentParser:
@@ -49,7 +49,7 @@ def _progress(g: GenerationReport, budget: int, t0: float) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from sim.joints import ARM_JOINTS, LEG_JOINTS
+    from nao_workbench.sim.joints import ARM_JOINTS, LEG_JOINTS
 
     motion = load_motion_source(args.source, start=args.start, end=args.end)
     options = {}

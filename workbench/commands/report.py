@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from optim.report import write_report
-from optim.store import RunStore
+from nao_workbench.optim.experiments.report import write_report
+from nao_workbench.optim.store import RunStore
 
 
 def add_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> argparse.ArgumentParser:

@@ -6,10 +6,10 @@ import argparse
 import json
 from pathlib import Path
 
-from optim.robustness import assess_run
-from optim.store import RunStore
-from sim.errors import WorkbenchError
-from sim.perturb import PerturbationConfig
+from nao_workbench.optim.experiments.robustness import assess_run
+from nao_workbench.optim.store import RunStore
+from nao_workbench.sim.errors import WorkbenchError
+from nao_workbench.sim.perturb import PerturbationConfig
 
 
 def add_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> argparse.ArgumentParser:

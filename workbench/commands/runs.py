@@ -6,7 +6,7 @@ import argparse
 import json
 from pathlib import Path
 
-from optim.store import RunStore
+from nao_workbench.optim.store import RunStore
 
 
 def add_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> argparse.ArgumentParser:

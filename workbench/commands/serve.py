@@ -6,12 +6,12 @@ import argparse
 import threading
 from pathlib import Path
 
-from optim.store import default_store_dir
-from sim.errors import WorkbenchError
+from nao_workbench.optim.store import default_store_dir
+from nao_workbench.sim.errors import WorkbenchError
 
 
 def add_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> argparse.ArgumentParser:
-    from workbench.app import DEFAULT_HOST, DEFAULT_PORT
+    from nao_workbench.workbench.app import DEFAULT_HOST, DEFAULT_PORT
 
     p = sub.add_parser("serve", help="start the web workbench (3-D replay, optimisation, results) and print its URL")
     p.add_argument("captures", nargs="*", metavar="CAPTURE", help="capture files to offer (default: the demo motions)")
@@ -27,7 +27,7 @@ def add_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> ar
 def run(args: argparse.Namespace) -> int:
     import viser
 
-    from workbench.app import build_app, default_captures_dir
+    from nao_workbench.workbench.app import build_app, default_captures_dir
 
     if not 0 <= args.port <= 65535:
         raise WorkbenchError(f"--port must be within 0..65535, got {args.port}")

@@ -8,13 +8,13 @@ from typing import TYPE_CHECKING
 
 import viser
 
-from mapping.demo import DEMO_MOTIONS, DEMO_PREFIX
-from sim.errors import WorkbenchError
-from sim.motion import atomic_write_bytes
-from workbench.workspace import SourceSpec, list_capture_files, sanitise_filename
+from nao_workbench.mapping.demo import DEMO_MOTIONS, DEMO_PREFIX
+from nao_workbench.sim.errors import WorkbenchError
+from nao_workbench.sim.motion import atomic_write_bytes
+from nao_workbench.workbench.workspace import SourceSpec, list_capture_files, sanitise_filename
 
 if TYPE_CHECKING:
-    from workbench.app import App
+    from nao_workbench.workbench.app import App
 
 __all__ = ["MotionPanel"]
 
@@ -118,7 +118,7 @@ class MotionPanel:
         path = self.uploads_dir / name
         atomic_write_bytes(path, content)
         try:
-            from mapping.capture import load_capture
+            from nao_workbench.mapping.capture import load_capture
 
             load_capture(path)  # validate before offering it
         except WorkbenchError as e:

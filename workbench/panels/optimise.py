@@ -9,14 +9,14 @@ from typing import TYPE_CHECKING
 import numpy as np
 import viser
 
-from optim.basis import BASIS_KINDS, MAX_BASIS_PARAMS
-from optim.jobs import StoredRun, start_stored_run
-from optim.run import GenerationReport, RunConfig, RunResult
-from sim.errors import WorkbenchError
-from sim.joints import ARM_JOINTS, LEG_JOINTS
+from nao_workbench.optim.basis import BASIS_KINDS, MAX_BASIS_PARAMS
+from nao_workbench.optim.jobs import StoredRun, start_stored_run
+from nao_workbench.optim.run import GenerationReport, RunConfig, RunResult
+from nao_workbench.sim.errors import WorkbenchError
+from nao_workbench.sim.joints import ARM_JOINTS, LEG_JOINTS
 
 if TYPE_CHECKING:
-    from workbench.app import App
+    from nao_workbench.workbench.app import App
 
 __all__ = ["OptimisePanel", "ALGORITHMS"]
 

@@ -11,13 +11,13 @@ from typing import TYPE_CHECKING
 
 import viser
 
-from optim.exporting import export_info_from_record
-from optim.report import summarise
-from sim.errors import WorkbenchError
-from sim.export import EXPORT_FORMATS, ExportWarning, export_motion
+from nao_workbench.export.source import export_info_from_record
+from nao_workbench.optim.experiments.report import summarise
+from nao_workbench.sim.errors import WorkbenchError
+from nao_workbench.export import EXPORT_FORMATS, ExportWarning, export_motion
 
 if TYPE_CHECKING:
-    from workbench.app import App
+    from nao_workbench.workbench.app import App
 
 __all__ = ["ResultsPanel", "NO_RUNS", "LABEL_OPTIONS"]
 

@@ -8,10 +8,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 import viser
 
-from workbench.player import SPEEDS
+from nao_workbench.workbench.player import SPEEDS
 
 if TYPE_CHECKING:
-    from workbench.app import App
+    from nao_workbench.workbench.app import App
 
 __all__ = ["TimelinePanel", "SHOW_OPTIONS"]
 

@@ -15,11 +15,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from optim.problem import Evaluation, StabilisationProblem
-from optim.run import OptimizationRun, RunConfig
-from sim.fitness import FitnessTerms, fitness
-from sim.motion import Motion
-from sim.perturb import PerturbationConfig, PerturbedReplayEngine, sample_perturbations
+from nao_workbench.optim.problem import Evaluation, StabilisationProblem
+from nao_workbench.optim.run import OptimizationRun, RunConfig
+from nao_workbench.sim.fitness import FitnessTerms, fitness
+from nao_workbench.sim.motion import Motion
+from nao_workbench.sim.perturb import PerturbationConfig, PerturbedReplayEngine, sample_perturbations
 
 __all__ = ["RobustSpec", "RobustProblem", "make_run"]
 
@@ -129,7 +129,7 @@ def make_run(motion: Motion, config: RunConfig, robust: RobustSpec | None = None
 
     With a simulated-time budget the evaluation budget counts K episodes per evaluation.
     """
-    from sim.rollout import ReplayEngine
+    from nao_workbench.sim.rollout import ReplayEngine
 
     engine = ReplayEngine(nthread=nthread)
     if robust is None:

@@ -20,13 +20,13 @@ from pathlib import Path
 
 import numpy as np
 
-from sim.export._common import format_number, one_line, run_line
-from sim.export.config import ExportCfg
-from sim.export.errors import ExportError
-from sim.export.info import ExportInfo
-from sim.export.simspark import DEGREE_DECIMALS, simspark_trace, state_frames, targets_to_motion
-from sim.joints import JOINTS
-from sim.motion import Motion
+from nao_workbench.export._common import format_number, one_line, run_line
+from nao_workbench.export.config import ExportCfg
+from nao_workbench.export.errors import ExportError
+from nao_workbench.export.info import ExportInfo
+from nao_workbench.export.simspark import DEGREE_DECIMALS, simspark_trace, state_frames, targets_to_motion
+from nao_workbench.sim.joints import JOINTS
+from nao_workbench.sim.motion import Motion
 
 __all__ = ["render_skl", "parse_skl", "read_skl", "SklSkill", "effector_macro", "EFFECTOR_MACROS"]
 

@@ -13,7 +13,7 @@ import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 
-from optim.store import RunStore
+from nao_workbench.optim.store import RunStore
 
 __all__ = ["GridIndex"]
 

@@ -44,13 +44,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from optim.basis import BASIS_KINDS, BasisSpec
-from optim.optimizer import OPTIMIZER_NAMES, options_class
-from optim.robust_problem import RobustSpec
-from optim.run import MAX_BUDGET, RunConfig
-from sim.errors import WorkbenchError
-from sim.motion import Motion
-from sim.perturb import PerturbationConfig
+from nao_workbench.optim.basis import BASIS_KINDS, BasisSpec
+from nao_workbench.optim.optimizers import OPTIMIZER_NAMES, options_class
+from nao_workbench.optim.experiments.robust_problem import RobustSpec
+from nao_workbench.optim.run import MAX_BUDGET, RunConfig
+from nao_workbench.sim.errors import WorkbenchError
+from nao_workbench.sim.motion import Motion
+from nao_workbench.sim.perturb import PerturbationConfig
 
 __all__ = ["GridSpecError", "MotionEntry", "GridSpec", "GridTask", "load_grid", "parse_grid", "expand_grid", "load_motions"]
 
@@ -316,7 +316,7 @@ def _file_digest(path: Path) -> str:
 
 def load_motions(spec: GridSpec) -> list[tuple[MotionEntry, Motion, str]]:
     """Load (map) every motion of the grid once: ``(entry, motion, file sha256)``; errors name ``motions[i]``."""
-    from mapping.source import load_motion_source
+    from nao_workbench.mapping.source import load_motion_source
 
     err = _Errors(spec.source)
     out = []

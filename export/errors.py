@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from sim.errors import WorkbenchError
+from nao_workbench.sim.errors import WorkbenchError
 
 __all__ = ["ExportError", "ExportWarning"]
 

@@ -22,12 +22,12 @@ from typing import Any
 import numpy as np
 from scipy.special import expit
 
-from sim.export._common import EXPORT_FPS, json_text, motion_summary, resample, rounded
-from sim.export.config import ExportCfg
-from sim.export.errors import ExportError, ExportWarning
-from sim.export.info import BASIS_INPUTS, BASIS_KINDS, ExportInfo
-from sim.joints import JOINT_NAMES, lower_limits, upper_limits
-from sim.motion import Motion
+from nao_workbench.export._common import EXPORT_FPS, json_text, motion_summary, resample, rounded
+from nao_workbench.export.config import ExportCfg
+from nao_workbench.export.errors import ExportError, ExportWarning
+from nao_workbench.export.info import BASIS_INPUTS, BASIS_KINDS, ExportInfo
+from nao_workbench.sim.joints import JOINT_NAMES, lower_limits, upper_limits
+from nao_workbench.sim.motion import Motion
 
 __all__ = ["render_basis", "read_basis", "basis_matrix", "basis_input", "BASIS_TAG", "FORMULAS"]
 

@@ -4,7 +4,7 @@
 * The *driver* writes the store: it registers a run when it hands it to a worker, and writes the
   generations and the result when the worker returns them (workers never open the store, so a
   cluster needs no shared filesystem).
-* Resuming: each run has a deterministic grid key (:func:`optim.grid.grid_key`) recorded in the
+* Resuming: each run has a deterministic grid key (:func:`optim.experiments.grid.grid_key`) recorded in the
   store's ``grid_runs`` side table (:mod:`optim.grid_index`). A key whose run is ``finished`` is
   skipped; ``running`` (another live driver) is skipped; any other status (interrupted, failed,
   stopped, missing) runs again.
@@ -26,12 +26,12 @@ from dataclasses import dataclass
 from multiprocessing import get_context
 from typing import Any
 
-from optim.grid import GridSpec, GridTask, expand_grid
-from optim.grid_index import GridIndex
-from optim.robust_problem import make_run
-from optim.run import RunResult
-from optim.store import RunStore, StoreError
-from sim.errors import WorkbenchError
+from nao_workbench.optim.experiments.grid import GridSpec, GridTask, expand_grid
+from nao_workbench.optim.experiments.grid_index import GridIndex
+from nao_workbench.optim.experiments.robust_problem import make_run
+from nao_workbench.optim.run import RunResult
+from nao_workbench.optim.store import RunStore, StoreError
+from nao_workbench.sim.errors import WorkbenchError
 
 __all__ = ["GridProgress", "GridSummary", "execute_task", "plan_grid", "run_grid", "format_progress"]
 
@@ -184,8 +184,8 @@ def _warm_up() -> int:
     """Import the replay and optimiser modules and load the model on a worker; returns its pid."""
     import importlib
 
-    importlib.import_module("optim.run")
-    importlib.import_module("sim.model").load_model()
+    importlib.import_module("nao_workbench.optim.run")
+    importlib.import_module("nao_workbench.sim.model").load_model()
     return os.getpid()
 
 

@@ -10,8 +10,8 @@ from typing import Any
 
 import numpy as np
 
-from sim.export.errors import ExportError
-from sim.joints import JOINT_NAMES, NUM_JOINTS
+from nao_workbench.export.errors import ExportError
+from nao_workbench.sim.joints import JOINT_NAMES, NUM_JOINTS
 
 __all__ = ["ExportInfo", "LABELS", "BASIS_KINDS", "BASIS_INPUTS"]
 

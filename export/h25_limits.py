@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from sim.joints import JOINT_NAMES
+from nao_workbench.sim.joints import JOINT_NAMES
 
 __all__ = ["H25_V5_RANGES_DEG", "h25_lower_limits", "h25_upper_limits"]
 

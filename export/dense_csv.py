@@ -8,7 +8,7 @@ File layout (export-formats.md §3.1)::
 
 Columns follow NAOqi's "Body" order without wrists and hands; angles carry 6 decimals
 (1e-6 rad). The sidecar ``OUT.json`` (``OUT`` + ``.json``) holds units, rate, the motion's
-metadata and the run metadata (:class:`~sim.export.info.ExportInfo`).
+metadata and the run metadata (:class:`~export.info.ExportInfo`).
 """
 
 from __future__ import annotations
@@ -21,12 +21,12 @@ from typing import Any
 
 import numpy as np
 
-from sim.export._common import EXPORT_FPS, NAOQI_BODY_ORDER, format_number, json_text, motion_summary, resample
-from sim.export.config import ExportCfg
-from sim.export.errors import ExportError
-from sim.export.info import ExportInfo
-from sim.joints import JOINT_NAMES, joint_indices
-from sim.motion import Motion
+from nao_workbench.export._common import EXPORT_FPS, NAOQI_BODY_ORDER, format_number, json_text, motion_summary, resample
+from nao_workbench.export.config import ExportCfg
+from nao_workbench.export.errors import ExportError
+from nao_workbench.export.info import ExportInfo
+from nao_workbench.sim.joints import JOINT_NAMES, joint_indices
+from nao_workbench.sim.motion import Motion
 
 __all__ = ["render_dense_csv", "read_dense_csv", "CSV_TAG", "CSV_ANGLE_DECIMALS", "SIDECAR_SUFFIX"]
 

@@ -1,4 +1,4 @@
-"""The ask/tell optimiser contract shared by CMA-ES, xNES and PSO, and the registry.
+"""The ask/tell optimiser contract shared by CMA-ES, xNES and PSO (the registry is :mod:`.registry`).
 
 Every optimiser minimises. The caller owns evaluation::
 
@@ -28,15 +28,13 @@ from typing import Any, Callable, ClassVar, Literal, get_args
 
 import numpy as np
 
-from sim.errors import WorkbenchError
+from nao_workbench.sim.errors import WorkbenchError
 
 __all__ = [
     "OptimizerError",
     "OptimizerName",
     "OPTIMIZER_NAMES",
     "Optimizer",
-    "make_optimizer",
-    "options_class",
     "check_number",
 ]
 
@@ -321,60 +319,3 @@ class Optimizer(abc.ABC):
     @abc.abstractmethod
     def _tell(self, candidates: np.ndarray, costs: np.ndarray) -> None:
         """Update from (popsize, d) candidates and (popsize,) costs (NaN already mapped to +inf)."""
-
-
-def options_class(name: str) -> type:
-    """The frozen options dataclass of optimiser ``name``."""
-    return _registry(name)[1]
-
-
-def _registry(name: str) -> tuple[type[Optimizer], type]:
-    # Imported here: the algorithm modules import this one.
-    if name == "cmaes":
-        from optim.cmaes import CMAES, CMAESCfg
-
-        return CMAES, CMAESCfg
-    if name == "xnes":
-        from optim.xnes import XNES, XNESCfg
-
-        return XNES, XNESCfg
-    if name == "pso":
-        from optim.pso import PSO, PSOCfg
-
-        return PSO, PSOCfg
-    raise OptimizerError(f"unknown optimiser {name!r}; valid optimisers: {', '.join(OPTIMIZER_NAMES)}")
-
-
-def make_optimizer(
-    name: str,
-    x0: np.ndarray,
-    sigma0: float,
-    popsize: int | None = None,
-    seed: int = 0,
-    *,
-    lower: np.ndarray | float | None = None,
-    upper: np.ndarray | float | None = None,
-    **options: Any,
-) -> Optimizer:
-    """Build an optimiser by name.
-
-    Args:
-        name: one of :data:`OPTIMIZER_NAMES` (``"cmaes"``, ``"xnes"``, ``"pso"``).
-        x0: (d,) start mean, parameter units (the least-squares basis parameters).
-        sigma0: initial standard deviation, parameter units (paper: 0.06).
-        popsize: candidates per generation; None = the algorithm's default
-            (CMA-ES and xNES 4 + floor(3 ln d), PSO 50; the paper uses 50 for all three).
-        seed: seed of the optimiser's own random generator.
-        lower, upper: optional box bounds, scalars or (d,).
-        **options: fields of the algorithm's options dataclass
-            (:class:`optim.cmaes.CMAESCfg`, :class:`optim.xnes.XNESCfg`, :class:`optim.pso.PSOCfg`).
-    """
-    cls, cfg_cls = _registry(name)
-    valid = [f.name for f in dataclasses.fields(cfg_cls)]
-    unknown = sorted(set(options) - set(valid))
-    if unknown:
-        raise OptimizerError(
-            f"unknown option(s) {', '.join(unknown)} for optimiser {name!r}; valid options: {', '.join(valid)}"
-        )
-    cfg = cfg_cls(**options)
-    return cls(x0, sigma0, popsize=popsize, seed=seed, lower=lower, upper=upper, cfg=cfg)

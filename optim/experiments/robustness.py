@@ -14,11 +14,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from optim.store import RunStore
-from sim.errors import WorkbenchError
-from sim.fitness import fitness
-from sim.motion import Motion
-from sim.perturb import PerturbationConfig, PerturbedReplayEngine, sample_perturbations
+from nao_workbench.optim.store import RunStore
+from nao_workbench.sim.errors import WorkbenchError
+from nao_workbench.sim.fitness import fitness
+from nao_workbench.sim.motion import Motion
+from nao_workbench.sim.perturb import PerturbationConfig, PerturbedReplayEngine, sample_perturbations
 
 __all__ = ["RobustnessResult", "assess_motion", "assess_run", "stored_assessments"]
 

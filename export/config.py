@@ -6,7 +6,7 @@ import math
 import re
 from dataclasses import dataclass, field
 
-from sim.export.errors import ExportError
+from nao_workbench.export.errors import ExportError
 
 __all__ = ["ExportCfg", "KeyframeCfg", "SimSparkCfg", "HIP_YAW_PITCH_POLICIES"]
 

@@ -20,15 +20,15 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from sim.export.basis import read_basis, render_basis
-from sim.export.config import ExportCfg, KeyframeCfg, SimSparkCfg
-from sim.export.dense_csv import read_dense_csv, render_dense_csv
-from sim.export.errors import ExportError, ExportWarning
-from sim.export.fcp import read_fcp, render_fcp
-from sim.export.info import ExportInfo
-from sim.export.naoqi import read_naoqi, render_naoqi_json, render_naoqi_script
-from sim.export.skl import read_skl, render_skl
-from sim.motion import Motion, atomic_write_bytes
+from nao_workbench.export.basis import read_basis, render_basis
+from nao_workbench.export.config import ExportCfg, KeyframeCfg, SimSparkCfg
+from nao_workbench.export.dense_csv import read_dense_csv, render_dense_csv
+from nao_workbench.export.errors import ExportError, ExportWarning
+from nao_workbench.export.fcp import read_fcp, render_fcp
+from nao_workbench.export.info import ExportInfo
+from nao_workbench.export.naoqi import read_naoqi, render_naoqi_json, render_naoqi_script
+from nao_workbench.export.skl import read_skl, render_skl
+from nao_workbench.sim.motion import Motion, atomic_write_bytes
 
 __all__ = [
     "EXPORT_FORMATS",

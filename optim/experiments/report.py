@@ -22,10 +22,10 @@ from pathlib import Path
 
 import numpy as np
 
-from optim.grid_index import GridIndex
-from optim.robustness import stored_assessments
-from optim.store import RunRecord, RunStore
-from sim.errors import WorkbenchError
+from nao_workbench.optim.experiments.grid_index import GridIndex
+from nao_workbench.optim.experiments.robustness import stored_assessments
+from nao_workbench.optim.store import RunRecord, RunStore
+from nao_workbench.sim.errors import WorkbenchError
 
 __all__ = ["GroupRow", "Curve", "ReportFiles", "group_runs", "summarise", "table_rows", "learning_curves", "write_report", "COLUMNS"]
 

@@ -9,10 +9,10 @@ from typing import Any
 
 import numpy as np
 
-from sim.export.errors import ExportWarning
-from sim.export.info import ExportInfo
-from sim.joints import JOINT_NAMES
-from sim.motion import CONTROL_FPS, Motion
+from nao_workbench.export.errors import ExportWarning
+from nao_workbench.export.info import ExportInfo
+from nao_workbench.sim.joints import JOINT_NAMES
+from nao_workbench.sim.motion import CONTROL_FPS, Motion
 
 EXPORT_FPS = CONTROL_FPS
 """Rate of every dense export and of every reader's output, Hz (SimSpark's 20 ms cycle)."""

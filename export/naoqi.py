@@ -3,13 +3,13 @@
 Both carry the ``(names, times, keys)`` triple of ``ALMotion.angleInterpolationBezier`` and
 the plain key angles for ``ALMotion.angleInterpolation`` (export-formats.md §2.1-2.2):
 
-* keys come from :func:`sim.export.keyframes.reduce_trace` per joint with the bound
+* keys come from :func:`export.keyframes.reduce_trace` per joint with the bound
   :attr:`KeyframeCfg.max_error_deg` (default 0.5°) against the clamped 50 Hz trace, checked
   again after rounding by evaluating the written Bezier keys;
 * Bezier handles sit at 1/3 of the neighbouring interval, ``[3, dTime s, dAngle rad]``, left
   handle first; ``dAngle = slope * dTime`` makes the curve C¹ (the last key's right handle is
   ``[3, 0, 0]``);
-* angles are clamped to the real H25 V5 ranges (:mod:`sim.export.h25_limits`); what was clamped
+* angles are clamped to the real H25 V5 ranges (:mod:`export.h25_limits`); what was clamped
   is reported (per joint largest excursion) in the file and as an :class:`ExportWarning`;
 * the real robot drives both HipYawPitch joints with one motor: both joints get the same keys,
   LHipYawPitch's trace (policy ``"left"``, default) or the mean of the two (``"mean"``); if the
@@ -34,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from sim.export._common import (
+from nao_workbench.export._common import (
     EXPORT_FPS,
     NAOQI_BODY_ORDER,
     clamp_to_ranges,
@@ -47,13 +47,13 @@ from sim.export._common import (
     run_line,
     warn_clamped,
 )
-from sim.export.config import ExportCfg, KeyframeCfg
-from sim.export.errors import ExportError, ExportWarning
-from sim.export.h25_limits import H25_V5_RANGES_DEG, h25_lower_limits, h25_upper_limits
-from sim.export.info import ExportInfo
-from sim.export.keyframes import evaluate_bezier_keys, reduce_trace
-from sim.joints import JOINT_NAMES, joint_index
-from sim.motion import Motion
+from nao_workbench.export.config import ExportCfg, KeyframeCfg
+from nao_workbench.export.errors import ExportError, ExportWarning
+from nao_workbench.export.h25_limits import H25_V5_RANGES_DEG, h25_lower_limits, h25_upper_limits
+from nao_workbench.export.info import ExportInfo
+from nao_workbench.export.keyframes import evaluate_bezier_keys, reduce_trace
+from nao_workbench.sim.joints import JOINT_NAMES, joint_index
+from nao_workbench.sim.motion import Motion
 
 __all__ = [
     "NaoqiKeyframes",

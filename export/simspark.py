@@ -1,6 +1,6 @@
 """SimSpark side of the team exports: NAOqi rad -> SimSpark signs and degrees, ranges, speed cap, sampling.
 
-Shared by :mod:`sim.export.skl` (UT Austin Villa) and :mod:`sim.export.fcp` (FC Portugal).
+Shared by :mod:`export.skl` (UT Austin Villa) and :mod:`export.fcp` (FC Portugal).
 Signs and names come from :mod:`sim.joints` (``naoqi = sign * simspark``); angles are clamped
 to the SimSpark ranges of rcssserver3d 0.7 (the project ranges), and joints whose 50 Hz
 velocity exceeds SimSpark's hinge speed cap are reported.
@@ -15,10 +15,10 @@ from typing import Any
 
 import numpy as np
 
-from sim.export._common import EXPORT_FPS, clamp_to_ranges, resample, rounded, warn_clamped
-from sim.export.errors import ExportWarning
-from sim.joints import JOINT_NAMES, JOINTS, lower_limits, naoqi_to_simspark, simspark_to_naoqi, upper_limits
-from sim.motion import Motion
+from nao_workbench.export._common import EXPORT_FPS, clamp_to_ranges, resample, rounded, warn_clamped
+from nao_workbench.export.errors import ExportWarning
+from nao_workbench.sim.joints import JOINT_NAMES, JOINTS, lower_limits, naoqi_to_simspark, simspark_to_naoqi, upper_limits
+from nao_workbench.sim.motion import Motion
 
 __all__ = [
     "SIMSPARK_SPEED_CAP",

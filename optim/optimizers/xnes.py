@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from optim.optimizer import Optimizer, OptimizerError, check_number
+from nao_workbench.optim.optimizers.base import Optimizer, OptimizerError, check_number
 
 __all__ = [
     "XNESCfg",

@@ -27,7 +27,7 @@ from typing import Any, Literal, get_args
 
 import numpy as np
 
-from optim.optimizer import Optimizer, OptimizerError
+from nao_workbench.optim.optimizers.base import Optimizer, OptimizerError
 
 __all__ = [
     "PSOCfg",

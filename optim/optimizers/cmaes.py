@@ -18,7 +18,7 @@ from typing import Any
 import cma
 import numpy as np
 
-from optim.optimizer import Optimizer, OptimizerError
+from nao_workbench.optim.optimizers.base import Optimizer, OptimizerError
 
 __all__ = ["CMAESCfg", "CMAES", "MANAGED_PYCMA_OPTIONS"]
 
