@@ -8,7 +8,6 @@ and its fall flag.
 
 from __future__ import annotations
 
-import math
 import threading
 import time
 from collections.abc import Callable
@@ -17,23 +16,15 @@ from typing import Any
 
 import numpy as np
 
-from nao_workbench.optim.basis import BASIS_KINDS, BasisSpec
-from nao_workbench.optim.optimizers import OPTIMIZER_NAMES, make_optimizer, options_class
+from nao_workbench.optim.basis import BasisKind, BasisSpec
+from nao_workbench.optim.optimizers import OptimizerName, make_optimizer, options_class
+from nao_workbench.optim.settings import MAX_BUDGET, RUN_SETTINGS, RunConfigError
 from nao_workbench.optim.problem import StabilisationProblem
-from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.sim.joints import JOINT_NAMES, LEG_JOINTS
 from nao_workbench.sim.motion import Motion
 from nao_workbench.sim.rollout import Replay, ReplayEngine
 
 __all__ = ["RunConfig", "GenerationReport", "RunResult", "OptimizationRun", "RunConfigError", "MAX_BUDGET"]
-
-MAX_BUDGET = 10_000_000
-"""Upper bound on a run's evaluation budget (a sanity limit, ~months of CPU)."""
-
-
-class RunConfigError(WorkbenchError):
-    """A run setting is out of range; the message names the field and the valid values."""
-
 
 @dataclass(frozen=True)
 class RunConfig:
@@ -52,37 +43,25 @@ class RunConfig:
         options: algorithm options (fields of its options dataclass, e.g. ``{"adaptation_sampling": True}`` for xNES).
     """
 
-    basis: str = "sigmoid"
-    num_params: int = 8
-    algorithm: str = "cmaes"
-    popsize: int = 50
-    sigma0: float = 0.06
-    budget_evals: int | None = 3000
-    budget_sim_time: float | None = None
-    seed: int = 1
+    basis: BasisKind = RUN_SETTINGS["basis"].default
+    num_params: int = RUN_SETTINGS["num_params"].default
+    algorithm: OptimizerName = RUN_SETTINGS["algorithm"].default
+    popsize: int = RUN_SETTINGS["popsize"].default
+    sigma0: float = RUN_SETTINGS["sigma0"].default
+    budget_evals: int | None = RUN_SETTINGS["budget_evals"].default
+    budget_sim_time: float | None = RUN_SETTINGS["budget_sim_time"].default
+    seed: int = RUN_SETTINGS["seed"].default
     joints: tuple[str, ...] = LEG_JOINTS
     options: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        if self.basis not in BASIS_KINDS:
-            raise RunConfigError(f"basis {self.basis!r} is unknown; valid bases: {', '.join(BASIS_KINDS)}")
-        if self.algorithm not in OPTIMIZER_NAMES:
-            raise RunConfigError(f"algorithm {self.algorithm!r} is unknown; valid algorithms: {', '.join(OPTIMIZER_NAMES)}")
-        BasisSpec(self.basis, self.num_params)  # validates N
-        if isinstance(self.popsize, bool) or not isinstance(self.popsize, int) or not 2 <= self.popsize <= 1000:
-            raise RunConfigError(f"popsize must be an integer within 2..1000, got {self.popsize!r}")
-        if not (isinstance(self.sigma0, (int, float)) and math.isfinite(self.sigma0) and 0 < self.sigma0 <= 2):
-            raise RunConfigError(f"sigma0 must be within (0, 2], got {self.sigma0!r}")
+        for name, definition in RUN_SETTINGS.items():
+            value = getattr(self, name)
+            if value is not None or name not in ("budget_evals", "budget_sim_time"):
+                object.__setattr__(self, name, definition.check(value))
+        BasisSpec(self.basis, self.num_params)  # validates N for the basis
         if self.budget_evals is None and self.budget_sim_time is None:
             raise RunConfigError("give a budget: budget_evals (evaluations) or budget_sim_time (simulated seconds)")
-        if self.budget_evals is not None and (
-            isinstance(self.budget_evals, bool) or not isinstance(self.budget_evals, int) or not 1 <= self.budget_evals <= MAX_BUDGET
-        ):
-            raise RunConfigError(f"budget_evals must be an integer within 1..{MAX_BUDGET}, got {self.budget_evals!r}")
-        if self.budget_sim_time is not None and not (math.isfinite(self.budget_sim_time) and self.budget_sim_time > 0):
-            raise RunConfigError(f"budget_sim_time must be > 0 simulated seconds, got {self.budget_sim_time!r}")
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
-            raise RunConfigError(f"seed must be a non-negative integer, got {self.seed!r}")
         joints = tuple(self.joints)
         bad = [j for j in joints if j not in JOINT_NAMES]
         if bad or not joints:

@@ -64,7 +64,7 @@ GOOD = {"bases": ["sigmoid"], "num_params": [4], "algorithms": ["cmaes"], "seeds
     ({"budget": {"evals": -5}}, "grid.toml: budget.evals: must be an integer within 1..10000000, got -5"),
     ({"budget": {"sim_time": -1.0}}, "grid.toml: budget.sim_time: must be a positive number"),
     ({"budget": {"evals": 10, "sim_time": 5.0}}, "grid.toml: budget: give exactly one of evals"),
-    ({"seeds": [1, "2"]}, "grid.toml: seeds[1]: must be an integer >= 0, got '2'"),
+    ({"seeds": [1, "2"]}, "grid.toml: seeds[1]: must be an integer within 0..9223372036854775807, got '2'"),
     ({"popsize": 2.5}, "grid.toml: popsize: must be an integer within 2..1000, got 2.5"),
     ({"colour": "red"}, "grid.toml: colour: unknown key; valid keys:"),
     ({"motions": [{"path": "lean.npz", "strat": 1.0}]}, "grid.toml: motions[0].strat: unknown key; valid keys: end, name, path, start"),
@@ -72,7 +72,7 @@ GOOD = {"bases": ["sigmoid"], "num_params": [4], "algorithms": ["cmaes"], "seeds
     ({"options": {"xnes": {"adaptation": True}}}, "grid.toml: options.xnes.adaptation: unknown key"),
     ({"robust": {"replays": 0}}, "grid.toml: robust: robust replays must be an integer within 1..100"),
     ({"robust": {"replays": 2, "perturbation": {"push": 3}}}, "grid.toml: robust.perturbation.push: unknown key"),
-    ({"num_params": [0]}, "grid.toml: num_params[0]: must be an integer >= 1, got 0"),
+    ({"num_params": [0]}, "grid.toml: num_params[0]: must be an integer within 1..30, got 0"),
     ({"bases": "sigmoid"}, "grid.toml: bases: must be a list, got str"),
     ({"motions": [{"path": "lean.npz", "start": 2.0, "end": 1.0}]}, "grid.toml: motions[0].end: must be after start"),
 ])

@@ -29,7 +29,8 @@ from nao_workbench.workbench.panels.results import ResultsPanel
 from nao_workbench.workbench.panels.timeline import TimelinePanel
 from nao_workbench.workbench.player import Player
 from nao_workbench.workbench.scene import Scene, Track
-from nao_workbench.workbench.workspace import UPLOAD_LIMIT, SourceSpec, Workspace
+from nao_workbench.mapping.source import SourceSpec
+from nao_workbench.workbench.workspace import UPLOAD_LIMIT, Workspace
 
 __all__ = ["App", "build_app", "DEFAULT_HOST", "DEFAULT_PORT", "default_captures_dir"]
 

@@ -10,12 +10,11 @@ from __future__ import annotations
 import os
 import re
 import threading
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from nao_workbench.mapping.demo import DEMO_PREFIX, demo_motion, is_demo_source
+from nao_workbench.mapping.source import SourceSpec, load_source
 from nao_workbench.optim.basis import BasisSpec, TraceModel
 from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.sim.fitness import joint_error_per_frame, torso_error_per_frame
@@ -24,7 +23,7 @@ from nao_workbench.sim.motion import Motion
 from nao_workbench.sim.rollout import ReplayEngine
 from nao_workbench.workbench.scene import Track
 
-__all__ = ["Workspace", "SourceSpec", "sanitise_filename", "CAPTURE_EXTENSIONS", "list_capture_files", "UPLOAD_LIMIT"]
+__all__ = ["Workspace", "sanitise_filename", "CAPTURE_EXTENSIONS", "list_capture_files", "UPLOAD_LIMIT"]
 
 CAPTURE_EXTENSIONS = (".bvh", ".txt", ".csv", ".npz")
 UPLOAD_LIMIT = 20 * 1024 * 1024
@@ -51,19 +50,6 @@ def list_capture_files(root: Path | None, limit: int = 500) -> list[str]:
     return sorted(out)[:limit]
 
 
-@dataclass(frozen=True)
-class SourceSpec:
-    """What to load: a demo name (``demo:kick``) or a file path, the segment (s), the mapping
-    options, and a low-pass cut-off (Hz, None = off; the demos are always smoothed at 6 Hz)."""
-
-    source: str
-    start: float | None = None
-    end: float | None = None
-    sole_parallel: bool = False
-    shared_hip_yaw_pitch: bool = False
-    smooth_hz: float | None = None
-
-
 class Workspace:
     """The current motion and a cache of display tracks for it (thread-safe)."""
 
@@ -76,22 +62,8 @@ class Workspace:
 
     # ------------------------------------------------------------------ motions
     def load(self, spec: SourceSpec) -> Motion:
-        """Map the source to a 50 Hz motion (raises a WorkbenchError with a readable message)."""
-        from nao_workbench.mapping.retarget import MappingOptions, map_capture
-
-        if spec.start is not None and spec.end is not None and not spec.start < spec.end:
-            raise WorkbenchError(f"empty segment: start ({spec.start:g} s) must be before end ({spec.end:g} s)")
-        opts = MappingOptions(sole_parallel=spec.sole_parallel, shared_hip_yaw_pitch=spec.shared_hip_yaw_pitch)
-        if is_demo_source(spec.source):
-            motion = demo_motion(spec.source[len(DEMO_PREFIX):], start=spec.start, end=spec.end, options=opts)
-        else:
-            path = Path(spec.source)
-            if not path.is_file():
-                raise WorkbenchError(f"{path.name}: no such capture file")
-            motion = map_capture(path, start=spec.start, end=spec.end, options=opts, smooth_hz=spec.smooth_hz)
-        if motion.num_frames < 2:
-            raise WorkbenchError(f"{spec.source}: the segment holds fewer than 2 frames")
-        return motion
+        """The motion ``spec`` names (:func:`mapping.source.load_source`; a WorkbenchError with a readable message)."""
+        return load_source(spec)
 
     def set_motion(self, motion: Motion, spec: SourceSpec | None = None) -> None:
         with self._lock:

@@ -47,7 +47,8 @@ from typing import Any
 from nao_workbench.optim.basis import BASIS_KINDS, BasisSpec
 from nao_workbench.optim.optimizers import OPTIMIZER_NAMES, options_class
 from nao_workbench.optim.experiments.robust_problem import RobustSpec
-from nao_workbench.optim.run import MAX_BUDGET, RunConfig
+from nao_workbench.optim.run import RunConfig
+from nao_workbench.optim.settings import RUN_SETTINGS
 from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.sim.motion import Motion
 from nao_workbench.sim.perturb import PerturbationConfig
@@ -133,6 +134,19 @@ def _is_num(v: Any) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
+_LIST_SETTING = {"num_params": "num_params", "seeds": "seed"}
+"""The run setting that checks each element of a list of numbers."""
+
+
+def _setting(err: _Errors, field: str, name: str, value: Any) -> Any:
+    """``value`` checked against run setting ``name`` (:data:`RUN_SETTINGS`); a problem is recorded under ``field``."""
+    problem = RUN_SETTINGS[name].problem(value)
+    if problem is not None:
+        err.add(field, problem)
+        return None
+    return value
+
+
 def _unknown(err: _Errors, where: str, table: dict, valid: set[str]) -> None:
     for k in sorted(set(table) - valid):
         err.add(f"{where}{k}" if where else k, f"unknown key; valid keys: {', '.join(sorted(valid))}")
@@ -159,8 +173,8 @@ def _list(err: _Errors, doc: dict, key: str, kind: str, choices: tuple[str, ...]
                 err.add(f, f"{x!r} is unknown; valid: {', '.join(choices)}")
             else:
                 out.append(x)
-        elif not _is_int(x) or x < (1 if key == "num_params" else 0):
-            err.add(f, f"must be an integer >= {1 if key == 'num_params' else 0}, got {x!r}")
+        elif (problem := RUN_SETTINGS[_LIST_SETTING[key]].problem(x)) is not None:
+            err.add(f, problem)
         else:
             out.append(x)
     if len(set(out)) != len(out):
@@ -223,12 +237,8 @@ def parse_grid(doc: dict[str, Any], *, file: str = "grid.toml", base_dir: Path |
                 BasisSpec(b, n)
             except WorkbenchError as e:
                 err.add(f"num_params[{i}]", f"{b}: {e}")
-    popsize = doc.get("popsize", 50)
-    if not _is_int(popsize) or not 2 <= popsize <= 1000:
-        err.add("popsize", f"must be an integer within 2..1000, got {popsize!r}")
-    sigma0 = doc.get("sigma0", 0.06)
-    if not _is_num(sigma0) or not 0 < sigma0 <= 2:
-        err.add("sigma0", f"must be a number within (0, 2], got {sigma0!r}")
+    popsize = _setting(err, "popsize", "popsize", doc.get("popsize", RUN_SETTINGS["popsize"].default))
+    sigma0 = _setting(err, "sigma0", "sigma0", doc.get("sigma0", RUN_SETTINGS["sigma0"].default))
     evals = sim_time = None
     budget = doc.get("budget")
     if not isinstance(budget, dict):
@@ -238,13 +248,9 @@ def parse_grid(doc: dict[str, Any], *, file: str = "grid.toml", base_dir: Path |
         if ("evals" in budget) == ("sim_time" in budget):
             err.add("budget", "give exactly one of evals (evaluations) or sim_time (simulated seconds)")
         elif "evals" in budget:
-            evals = budget["evals"]
-            if not _is_int(evals) or not 1 <= evals <= MAX_BUDGET:
-                err.add("budget.evals", f"must be an integer within 1..{MAX_BUDGET}, got {evals!r}")
+            evals = _setting(err, "budget.evals", "budget_evals", budget["evals"])
         else:
-            sim_time = budget["sim_time"]
-            if not _is_num(sim_time) or sim_time <= 0:
-                err.add("budget.sim_time", f"must be a positive number of simulated seconds, got {sim_time!r}")
+            sim_time = _setting(err, "budget.sim_time", "budget_sim_time", budget["sim_time"])
     options: dict[str, dict[str, Any]] = {}
     opts = doc.get("options", {})
     if not isinstance(opts, dict):

@@ -15,8 +15,10 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from nao_workbench.mapping.retarget import MappingOptions, format_clamp_report, map_capture
-from nao_workbench.mapping.skeleton import UNITS
+from nao_workbench.mapping.retarget import format_clamp_report
+from nao_workbench.mapping.source import is_motion_file, load_source
+from nao_workbench.sim.errors import WorkbenchError
+from nao_workbench.workbench.commands._args import add_source_arguments, source_spec
 from nao_workbench.export import export_motion
 
 __all__ = ["add_parser", "run"]
@@ -29,35 +31,17 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
         help="map a capture (BVH, CAD-60, CSV, NPZ) to Nao joint angles at 50 Hz",
         description="Map a human motion capture to the Nao's 22 joint angles (paper section 2) and write a motion file or CSV.",
     )
-    p.add_argument("capture", type=Path, metavar="CAPTURE", help="capture file: .bvh, CAD-60 .txt, .csv or .npz")
-    p.add_argument("--start", type=float, default=None, metavar="S", help="first time to keep, s in the file's clock")
-    p.add_argument("--end", type=float, default=None, metavar="S", help="last time to keep, s in the file's clock")
-    p.add_argument(
-        "--units", default=None, metavar="U",
-        help=f"length unit of the file: {', '.join(UNITS)} or metres per unit (default: detected / the format's)",
-    )
-    p.add_argument("--smooth", type=float, default=None, metavar="HZ", help="low-pass cut-off before mapping, Hz (Kinect: 6)")
-    p.add_argument("--sole-parallel", action="store_true", help="ankles that keep the soles parallel to the ground (default: ankles 0)")
-    p.add_argument("--shared-hip-yaw-pitch", action="store_true", help="one HipYawPitch for both legs (the mean), as the real Nao")
+    add_source_arguments(p, positional="capture", help="capture file: .bvh, CAD-60 .txt, .csv or .npz")
     p.add_argument("-o", "--output", required=True, type=Path, metavar="OUT", help="OUT.npz (motion file) or OUT.csv (dense CSV)")
     return p
 
 
-def _units(text: str | None) -> str | float | None:
-    if text is None:
-        return None
-    try:
-        return float(text)
-    except ValueError:
-        return text
-
-
 def run(args: argparse.Namespace) -> int:
     """Map the capture, write OUT, print the clamp report."""
-    options = MappingOptions(sole_parallel=args.sole_parallel, shared_hip_yaw_pitch=args.shared_hip_yaw_pitch)
-    motion = map_capture(
-        args.capture, start=args.start, end=args.end, options=options, units=_units(args.units), smooth_hz=args.smooth
-    )
+    spec = source_spec(args, "capture")
+    if is_motion_file(Path(spec.source)):
+        raise WorkbenchError(f"{spec.source}: is a motion file (mapped already); map takes a capture or demo:NAME")
+    motion = load_source(spec)
     out: Path = args.output
     if out.suffix.lower() == ".csv":
         import warnings

@@ -9,28 +9,18 @@ import threading
 import time
 from pathlib import Path
 
-from nao_workbench.optim.basis import BASIS_KINDS
 from nao_workbench.optim.jobs import start_stored_run
-from nao_workbench.optim.optimizers import OPTIMIZER_NAMES
 from nao_workbench.optim.run import GenerationReport, RunConfig
 from nao_workbench.optim.store import RunStore
 from nao_workbench.sim.errors import WorkbenchError
-from nao_workbench.mapping.source import load_motion_source
+from nao_workbench.mapping.source import load_source
+from nao_workbench.workbench.commands._args import add_run_arguments, add_source_arguments, run_settings, source_spec
 
 
 def add_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> argparse.ArgumentParser:
     p = sub.add_parser("optimize", help="optimise the leg traces of a capture or motion until it stands")
-    p.add_argument("source", metavar="CAPTURE_OR_MOTION", help="a capture (.bvh, .csv, .npz positions, CAD-60 .txt) or a project motion (.npz)")
-    p.add_argument("--start", type=float, default=None, help="segment start, s")
-    p.add_argument("--end", type=float, default=None, help="segment end, s")
-    p.add_argument("--basis", default="sigmoid", choices=BASIS_KINDS)
-    p.add_argument("--params", type=int, default=8, help="basis parameters per trace, N (default 8)")
-    p.add_argument("--algo", default="cmaes", choices=OPTIMIZER_NAMES)
-    p.add_argument("--budget", type=int, default=3000, help="evaluations (default 3000)")
-    p.add_argument("--sim-hours", type=float, default=None, help="budget in simulated hours instead of evaluations")
-    p.add_argument("--popsize", type=int, default=50)
-    p.add_argument("--sigma0", type=float, default=0.06)
-    p.add_argument("--seed", type=int, default=1)
+    add_source_arguments(p, help="a capture (.bvh, .csv, .npz positions, CAD-60 .txt), a project motion (.npz) or demo:NAME")
+    add_run_arguments(p)
     p.add_argument("--arms", action="store_true", help="optimise the arm traces too")
     p.add_argument("--adaptation-sampling", choices=("on", "off"), default=None, help="xNES variant (default: the xNES default)")
     p.add_argument("--store", type=Path, default=None, help="run store folder (default ~/.local/share/nao-workbench/store)")
@@ -51,18 +41,13 @@ def _progress(g: GenerationReport, budget: int, t0: float) -> None:
 def run(args: argparse.Namespace) -> int:
     from nao_workbench.sim.joints import ARM_JOINTS, LEG_JOINTS
 
-    motion = load_motion_source(args.source, start=args.start, end=args.end)
+    motion = load_source(source_spec(args))
     options = {}
     if args.adaptation_sampling is not None:
-        if args.algo != "xnes":
+        if args.algorithm != "xnes":
             raise WorkbenchError("--adaptation-sampling applies to --algo xnes only")
         options["adaptation_sampling"] = args.adaptation_sampling == "on"
-    config = RunConfig(
-        basis=args.basis, num_params=args.params, algorithm=args.algo, popsize=args.popsize, sigma0=args.sigma0,
-        budget_evals=None if args.sim_hours else args.budget,
-        budget_sim_time=args.sim_hours * 3600 if args.sim_hours else None,
-        seed=args.seed, joints=LEG_JOINTS + (ARM_JOINTS if args.arms else ()), options=options,
-    )
+    config = RunConfig(**run_settings(args), joints=LEG_JOINTS + (ARM_JOINTS if args.arms else ()), options=options)
     store = RunStore(args.store)
     job = start_stored_run(store, motion, config)
     t0 = time.perf_counter()

@@ -11,7 +11,9 @@ import viser
 from nao_workbench.mapping.demo import DEMO_MOTIONS, DEMO_PREFIX
 from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.sim.motion import atomic_write_bytes
-from nao_workbench.workbench.workspace import SourceSpec, list_capture_files, sanitise_filename
+from nao_workbench.mapping.retarget import MappingOptions
+from nao_workbench.mapping.source import SourceSpec
+from nao_workbench.workbench.workspace import list_capture_files, sanitise_filename
 
 if TYPE_CHECKING:
     from nao_workbench.workbench.app import App
@@ -71,7 +73,7 @@ class MotionPanel:
             raise WorkbenchError(f"low-pass cut-off must be within 0..25 Hz (0 = off), got {smooth:g}")
         return SourceSpec(
             source=self._paths[label], start=start if start > 0 else None, end=end if end > 0 else None,
-            sole_parallel=bool(self.sole.value), shared_hip_yaw_pitch=bool(self.shared.value),
+            mapping=MappingOptions(sole_parallel=bool(self.sole.value), shared_hip_yaw_pitch=bool(self.shared.value)),
             smooth_hz=smooth or None,
         )
 

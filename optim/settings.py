@@ -1,0 +1,126 @@
+"""The run settings, each defined once: default, valid range or choices, unit and help text.
+
+:class:`nao_workbench.optim.run.RunConfig` validates against these definitions, and the command
+line (``optimize``), the web app's optimisation panel and grid specs derive their arguments,
+widgets and checks from them, so a default or a range cannot differ between them.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Literal
+
+from nao_workbench.optim.basis import BASIS_KINDS, MAX_BASIS_PARAMS
+from nao_workbench.optim.optimizers import OPTIMIZER_NAMES
+from nao_workbench.sim.errors import WorkbenchError
+
+__all__ = ["MAX_BUDGET", "MAX_SEED", "RUN_SETTINGS", "RunConfigError", "Setting", "setting"]
+
+MAX_BUDGET = 10_000_000
+"""Upper bound on a run's evaluation budget (a sanity limit, ~months of CPU)."""
+MAX_SEED = 2**63 - 1
+"""Largest seed (SQLite stores integers as signed 64-bit)."""
+
+
+class RunConfigError(WorkbenchError):
+    """A run setting is out of range; the message names the field and the valid values."""
+
+
+@dataclass(frozen=True)
+class Setting:
+    """One run setting.
+
+    Attributes:
+        name: the :class:`RunConfig` field.
+        label: the web app's label.
+        kind: ``"int"``, ``"float"`` or ``"choice"``.
+        default: the default value.
+        help: one line for the command line and the web app (units included).
+        low, high: inclusive bounds of a number (None: unbounded).
+        low_open: the lower bound itself is not allowed (``low < value``).
+        choices: valid values of a ``"choice"`` setting.
+        plural: what the choices are called in messages (``valid algorithms: ...``).
+        step: the web app's increment.
+    """
+
+    name: str
+    label: str
+    kind: Literal["int", "float", "choice"]
+    default: Any
+    help: str
+    low: float | None = None
+    high: float | None = None
+    low_open: bool = False
+    choices: tuple[str, ...] = ()
+    plural: str = "values"
+    step: float = 1
+
+    def describe_range(self) -> str:
+        """The valid values as text, e.g. ``an integer within 2..1000``."""
+        if self.kind == "choice":
+            return f"one of: {', '.join(self.choices)}"
+        noun = "an integer" if self.kind == "int" else "a number"
+        lo, hi = _number(self.low), _number(self.high)
+        if self.low == 0 and self.low_open and self.high is None:
+            return f"a positive {noun[2:].lstrip()}"
+        if self.low is not None and self.high is not None:
+            return f"{noun} within ({lo}, {hi}]" if self.low_open else f"{noun} within {lo}..{hi}"
+        if self.low is not None:
+            return f"{noun} {'>' if self.low_open else '>='} {lo}"
+        return noun
+
+    def problem(self, value: Any) -> str | None:
+        """What is wrong with ``value`` (e.g. ``must be an integer within 2..1000, got 0``), or None if it is valid."""
+        if self.kind == "choice":
+            return None if value in self.choices else f"{value!r} is unknown; valid {self.plural}: {', '.join(self.choices)}"
+        ok = not isinstance(value, bool) and isinstance(value, int if self.kind == "int" else (int, float))
+        ok = ok and math.isfinite(value)
+        ok = ok and (self.low is None or (value > self.low if self.low_open else value >= self.low))
+        ok = ok and (self.high is None or value <= self.high)
+        return None if ok else f"must be {self.describe_range()}, got {value!r}"
+
+    def check(self, value: Any, where: str | None = None) -> Any:
+        """``value`` if valid (as int or float), else :class:`RunConfigError` naming ``where`` (default: the setting)."""
+        problem = self.problem(value)
+        if problem is not None:
+            raise RunConfigError(f"{where or self.name} {problem}")
+        if self.kind == "choice":
+            return value
+        return int(value) if self.kind == "int" else float(value)
+
+
+def _number(x: float | None) -> str:
+    """``x`` as written in messages: integers in full (``10000000``), other numbers with ``%g``."""
+    if x is None:
+        return ""
+    return str(int(x)) if float(x).is_integer() else f"{x:g}"
+
+
+RUN_SETTINGS: dict[str, Setting] = {
+    s.name: s
+    for s in (
+        Setting("basis", "Basis", "choice", "sigmoid", "basis functions of the joint-trace models",
+                choices=BASIS_KINDS, plural="bases"),
+        Setting("num_params", "Parameters per trace N", "int", 8, "basis parameters per joint trace, N",
+                low=1, high=MAX_BASIS_PARAMS),
+        Setting("algorithm", "Algorithm", "choice", "cmaes", "optimiser", choices=OPTIMIZER_NAMES, plural="algorithms"),
+        Setting("popsize", "Population", "int", 50, "candidates per generation (the paper: 50)", low=2, high=1000),
+        Setting("sigma0", "sigma0", "float", 0.06, "initial standard deviation of the parameters (the paper: 0.06)",
+                low=0.0, high=2.0, low_open=True, step=0.01),
+        Setting("budget_evals", "Budget (evaluations)", "int", 3000, "evaluation budget of a run", low=1, high=MAX_BUDGET),
+        Setting("budget_sim_time", "Budget (simulated s)", "float", None,
+                "budget in simulated seconds instead of evaluations (the paper: 5 h = 18000 s)",
+                low=0.0, low_open=True, step=60),
+        Setting("seed", "Seed", "int", 1, "seed of the optimiser's random generator", low=0, high=MAX_SEED),
+    )
+}
+"""Every run setting by :class:`RunConfig` field name."""
+
+
+def setting(name: str) -> Setting:
+    """The definition of run setting ``name``."""
+    try:
+        return RUN_SETTINGS[name]
+    except KeyError:
+        raise RunConfigError(f"unknown run setting {name!r}; valid: {', '.join(RUN_SETTINGS)}") from None
