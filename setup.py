@@ -3,10 +3,10 @@
 The folders stay where the project card puts them (``sim/``, ``mapping/``, ``optim/``, ``export/``,
 ``workbench/``, ``assets/``); each becomes ``nao_workbench.<folder>`` in a wheel and in an editable
 install, with every sub-package found by :func:`setuptools.find_packages` (none can be forgotten)
-and the robot model as package data. Metadata lives in ``pyproject.toml``.
+and the robot models (``assets/<robot>/``) as package data. Metadata lives in ``pyproject.toml``.
 """
 
-from setuptools import find_packages, setup
+from setuptools import find_namespace_packages, find_packages, setup
 
 NAMESPACE = "nao_workbench"
 FOLDERS = ("sim", "mapping", "optim", "export", "workbench", "assets")
@@ -16,10 +16,12 @@ package_dir: dict[str, str] = {}
 for folder in FOLDERS:
     package_dir[f"{NAMESPACE}.{folder}"] = folder
     packages.append(f"{NAMESPACE}.{folder}")
-    packages += [f"{NAMESPACE}.{folder}.{sub}" for sub in find_packages(folder)]
+    # assets/ holds data folders (one per robot model), which are packages of data only
+    find = find_namespace_packages if folder == "assets" else find_packages
+    packages += [f"{NAMESPACE}.{folder}.{sub}" for sub in find(folder, exclude=["*__pycache__*"])]
 
 setup(
     packages=packages,
     package_dir=package_dir,
-    package_data={f"{NAMESPACE}.assets": ["nao/*.xml", "nao/*.md", "nao/*.py"]},
+    package_data={f"{NAMESPACE}.assets.nao": ["*.xml", "*.md"]},
 )

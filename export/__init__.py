@@ -62,6 +62,7 @@ class ExportFormat:
         render: pure function (motion, info, cfg) -> {suffix added to the output path: file text}.
         suffixes: the keys ``render`` returns ("" = the output path itself), known before rendering.
         read: reader of the main file back to a `Motion`, or None.
+        extension: the main file's usual extension (``".csv"``), for default and download file names.
     """
 
     name: str
@@ -69,6 +70,11 @@ class ExportFormat:
     render: Renderer
     suffixes: tuple[str, ...]
     read: Callable[[Path], Motion] | None
+    extension: str
+
+    def file_name(self, stem: str) -> str:
+        """``stem`` with this format's extension (``kick`` -> ``kick.skl``)."""
+        return stem + self.extension
 
 
 EXPORT_FORMATS: dict[str, ExportFormat] = {
@@ -80,9 +86,10 @@ EXPORT_FORMATS: dict[str, ExportFormat] = {
             render_dense_csv,
             ("", ".json"),
             read_dense_csv,
+            ".csv",
         ),
         ExportFormat(
-            "naoqi", "NAOqi keyframes (names/times/keys) as JSON, real H25 ranges", render_naoqi_json, ("",), read_naoqi
+            "naoqi", "NAOqi keyframes (names/times/keys) as JSON, real H25 ranges", render_naoqi_json, ("",), read_naoqi, ".json"
         ),
         ExportFormat(
             "naoqi-py",
@@ -90,11 +97,12 @@ EXPORT_FORMATS: dict[str, ExportFormat] = {
             render_naoqi_script,
             ("",),
             read_naoqi,
+            ".py",
         ),
-        ExportFormat("skl", "UT Austin Villa skill file (SimSpark effectors, deg)", render_skl, ("",), read_skl),
-        ExportFormat("fcp", "FC Portugal slot behaviour XML (FCP indices and signs, deg)", render_fcp, ("",), read_fcp),
+        ExportFormat("skl", "UT Austin Villa skill file (SimSpark effectors, deg)", render_skl, ("",), read_skl, ".skl"),
+        ExportFormat("fcp", "FC Portugal slot behaviour XML (FCP indices and signs, deg)", render_fcp, ("",), read_fcp, ".xml"),
         ExportFormat(
-            "basis", "basis functions + parameters per joint (JSON) with a self-check", render_basis, ("",), read_basis
+            "basis", "basis functions + parameters per joint (JSON) with a self-check", render_basis, ("",), read_basis, ".json"
         ),
     )
 }

@@ -11,6 +11,7 @@ import numpy as np
 
 from nao_workbench.export.errors import ExportWarning
 from nao_workbench.export.info import ExportInfo
+from nao_workbench.sim import joints
 from nao_workbench.sim.joints import JOINT_NAMES
 from nao_workbench.sim.motion import CONTROL_FPS, Motion
 
@@ -98,27 +99,20 @@ def resample(motion: Motion, fps: float = EXPORT_FPS) -> Motion:
     return Motion(angles=angles, fps=fps, name=motion.name, source=motion.source, meta=meta)
 
 
-def clamp_to_ranges(
+def clamp_for_export(
     angles: np.ndarray, lower: np.ndarray, upper: np.ndarray, names: tuple[str, ...] = JOINT_NAMES
 ) -> tuple[np.ndarray, dict[str, dict[str, float | int]]]:
-    """Clamp (T, J) angles (rad) to [lower, upper] per joint.
-
-    Returns:
-        The clamped angles and, per joint that was clamped, ``max_excursion_rad`` and
-        ``max_excursion_deg`` (largest distance beyond the range) and ``frames`` (how many frames).
-    """
-    clamped = np.clip(angles, lower, upper)
-    excursion = np.abs(angles - clamped)
-    report: dict[str, dict[str, float | int]] = {}
-    for j, name in enumerate(names):
-        worst = float(excursion[:, j].max())
-        if worst > 1e-12:
-            report[name] = {
-                "max_excursion_rad": rounded(worst, 6),
-                "max_excursion_deg": rounded(math.degrees(worst), 3),
-                "frames": int(np.count_nonzero(excursion[:, j] > 1e-12)),
-            }
-    return clamped, report
+    """:func:`sim.joints.clamp_to_ranges` with the report rounded as the export files write it
+    (``max_excursion_rad`` to 1e-6 rad, ``max_excursion_deg`` to 1e-3 deg, ``frames``)."""
+    clamped, report = joints.clamp_to_ranges(angles, lower, upper, names)
+    return clamped, {
+        name: {
+            "max_excursion_rad": rounded(r["max_excursion_rad"], 6),
+            "max_excursion_deg": rounded(r["max_excursion_deg"], 3),
+            "frames": int(r["frames"]),
+        }
+        for name, r in report.items()
+    }
 
 
 def warn_clamped(report: dict[str, dict[str, float | int]], what: str) -> None:

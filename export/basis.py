@@ -20,12 +20,12 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from scipy.special import expit
 
 from nao_workbench.export._common import EXPORT_FPS, json_text, motion_summary, resample, rounded
 from nao_workbench.export.config import ExportCfg
 from nao_workbench.export.errors import ExportError, ExportWarning
-from nao_workbench.export.info import BASIS_INPUTS, BASIS_KINDS, ExportInfo
+from nao_workbench.export.info import BASIS_INPUTS, ExportInfo
+from nao_workbench.optim.basis import BASIS_KINDS, BasisError, basis_functions
 from nao_workbench.sim.joints import JOINT_NAMES, lower_limits, upper_limits
 from nao_workbench.sim.motion import Motion
 
@@ -67,16 +67,16 @@ def basis_input(num_frames: int, kind: str) -> np.ndarray:
 def basis_matrix(
     kind: str, n: int, x: np.ndarray, *, mu: tuple[float, ...] | None = None, s: float | None = None
 ) -> np.ndarray:
-    """(len(x), N) basis functions phi_0..phi_{N-1} at x (``mu``: N - 1 sigmoid centres, ``s``: scale)."""
-    x = np.asarray(x, dtype=float)
-    if kind == "polynomial":
-        return np.stack([x**i for i in range(n)], axis=1)
-    if kind == "sigmoid":
-        if mu is None or s is None or len(mu) != n - 1 or not s > 0:
-            raise ExportError(f"sigmoid basis needs N - 1 = {n - 1} centres mu and a scale s > 0")
-        cols = [np.ones_like(x)] + [expit((x - mu[i - 1]) / s) for i in range(1, n)]
-        return np.stack(cols, axis=1)
-    raise ExportError(f"unknown basis kind {kind!r}; valid: {', '.join(BASIS_KINDS)}")
+    """(len(x), N) basis functions phi_0..phi_{N-1} at x (``mu``: N - 1 sigmoid centres, ``s``: scale).
+
+    The one implementation is :func:`optim.basis.basis_functions`; an exported sigmoid basis names its centres and scale.
+    """
+    if kind == "sigmoid" and (mu is None or s is None):
+        raise ExportError(f"sigmoid basis needs N - 1 = {n - 1} centres mu and a scale s > 0")
+    try:
+        return basis_functions(kind, n, x, centres=mu, scale=s)
+    except BasisError as e:
+        raise ExportError(str(e)) from None
 
 
 def _require_basis(info: ExportInfo | None) -> ExportInfo:

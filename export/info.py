@@ -11,15 +11,13 @@ from typing import Any
 import numpy as np
 
 from nao_workbench.export.errors import ExportError
+from nao_workbench.optim.basis import BASIS_KINDS
 from nao_workbench.sim.joints import JOINT_NAMES, NUM_JOINTS
 
 __all__ = ["ExportInfo", "LABELS", "BASIS_KINDS", "BASIS_INPUTS"]
 
 LABELS: tuple[str, ...] = ("success", "failure")
 """Human labels of a run; ``None`` means unlabelled."""
-
-BASIS_KINDS: tuple[str, ...] = ("polynomial", "sigmoid")
-"""Basis function families of the paper (§3.1): ``x**j`` and ``sigma((x - mu_j) / s)``."""
 
 BASIS_INPUTS: tuple[str, ...] = ("normalised", "frame")
 """What the basis input ``x`` is for frame k of T: ``"normalised"`` = 2 k / (T - 1) - 1 in [-1, 1]

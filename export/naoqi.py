@@ -37,7 +37,7 @@ import numpy as np
 from nao_workbench.export._common import (
     EXPORT_FPS,
     NAOQI_BODY_ORDER,
-    clamp_to_ranges,
+    clamp_for_export,
     format_number,
     json_text,
     motion_summary,
@@ -124,7 +124,7 @@ def build_naoqi_keyframes(motion: Motion, cfg: KeyframeCfg) -> NaoqiKeyframes:
     """Reduce, clamp and round a motion into NAOqi Bezier keys (see the module docstring); warns on clamping."""
     m = resample(motion, EXPORT_FPS)
     angles, hyp_report = _hip_yaw_pitch(m.angles, cfg)
-    clamped, clamp_report = clamp_to_ranges(angles, h25_lower_limits(), h25_upper_limits())
+    clamped, clamp_report = clamp_for_export(angles, h25_lower_limits(), h25_upper_limits())
     warn_clamped(clamp_report, "the real NAO H25 V5 ranges")
     fps, lead = m.fps, cfg.lead_in_s
     frame_times = lead + np.arange(m.num_frames) / fps

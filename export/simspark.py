@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from nao_workbench.export._common import EXPORT_FPS, clamp_to_ranges, resample, rounded, warn_clamped
+from nao_workbench.export._common import EXPORT_FPS, clamp_for_export, resample, rounded, warn_clamped
 from nao_workbench.export.errors import ExportWarning
 from nao_workbench.sim.joints import JOINT_NAMES, JOINTS, lower_limits, naoqi_to_simspark, simspark_to_naoqi, upper_limits
 from nao_workbench.sim.motion import Motion
@@ -54,7 +54,7 @@ class SimSparkTrace:
 def simspark_trace(motion: Motion) -> SimSparkTrace:
     """Resample to 50 Hz, clamp to the SimSpark ranges and convert to SimSpark degrees; warns on clamping and speed."""
     m = resample(motion, EXPORT_FPS)
-    clamped, clamp_report = clamp_to_ranges(m.angles, lower_limits(), upper_limits())
+    clamped, clamp_report = clamp_for_export(m.angles, lower_limits(), upper_limits())
     warn_clamped(clamp_report, "the SimSpark joint ranges")
     speed = np.abs(np.diff(clamped, axis=0)) * m.fps if m.num_frames > 1 else np.zeros((1, len(JOINTS)))
     over: dict[str, float] = {}

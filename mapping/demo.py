@@ -36,7 +36,6 @@ __all__ = [
     "DemoMotion",
     "demo_skeleton",
     "demo_motion",
-    "demo_names",
     "is_demo_source",
     "DEMO_PREFIX",
 ]
@@ -81,10 +80,6 @@ DEMO_MOTIONS: dict[str, DemoMotion] = {
     )
 }
 """The demos by name."""
-
-
-def demo_names() -> tuple[str, ...]:
-    return tuple(DEMO_MOTIONS)
 
 
 def is_demo_source(source: str) -> bool:

@@ -33,15 +33,13 @@ from nao_workbench.mapping.legs import TABLE_STEP_DEG, map_legs
 from nao_workbench.mapping.preprocess import resample
 from nao_workbench.mapping.skeleton import Skeleton, Units
 from nao_workbench.sim.errors import WorkbenchError
-from nao_workbench.sim.joints import JOINT_NAMES, NUM_JOINTS, lower_limits, upper_limits
+from nao_workbench.sim.joints import JOINT_NAMES, NUM_JOINTS, ClampReport, clamp_to_ranges
 from nao_workbench.sim.motion import CONTROL_FPS, Motion
 
-__all__ = ["ClampReport", "MappingOptions", "clamp_to_ranges", "format_clamp_report", "map_capture", "map_positions", "map_skeleton"]
+__all__ = ["MappingOptions", "format_clamp_report", "map_capture", "map_positions", "map_skeleton"]
 
-ClampReport = dict[str, dict[str, float]]
 """Per NAOqi joint: ``max_rad`` (largest excursion beyond the range, rad) and ``share`` (of frames clamped, 0..1)."""
 
-_CLAMP_TOL = 1e-9  # rad: excursions below this are rounding, not clamping
 
 
 TORSO_FRAMES = ("upper", "lower")
@@ -87,25 +85,12 @@ class MappingOptions:
             raise WorkbenchError(f"MappingOptions.torso_frame {self.torso_frame!r} is invalid; valid: {', '.join(TORSO_FRAMES)}")
 
 
-def clamp_to_ranges(angles: np.ndarray) -> tuple[np.ndarray, ClampReport]:
-    """Clip (T, 22) angles (rad) to the joint ranges; report per joint how much was clipped."""
-    a = np.asarray(angles, dtype=float)
-    lo, hi = lower_limits(), upper_limits()
-    excursion = np.maximum(np.maximum(lo - a, a - hi), 0.0)
-    clamped = excursion > _CLAMP_TOL
-    report = {
-        name: {"max_rad": float(excursion[:, j].max(initial=0.0)) if clamped[:, j].any() else 0.0, "share": float(clamped[:, j].mean())}
-        for j, name in enumerate(JOINT_NAMES)
-    }
-    return np.clip(a, lo, hi), report
-
-
 def format_clamp_report(report: ClampReport, misfit: dict[str, dict[str, float]] | None = None) -> str:
     """Human-readable lines: the clamped joints (deg, % of frames), or a line saying none was."""
     rows = [(n, r) for n, r in report.items() if r["share"] > 0]
     lines = ["clamped to the joint ranges:" if rows else "clamped to the joint ranges: none"]
     for name, r in rows:
-        lines.append(f"  {name:16s} max {math.degrees(r['max_rad']):7.2f} deg beyond range, {100 * r['share']:5.1f} % of frames")
+        lines.append(f"  {name:16s} max {r['max_excursion_deg']:7.2f} deg beyond range, {100 * r['share']:5.1f} % of frames")
     for side, m in (misfit or {}).items():
         lines.append(
             f"  {side} leg plane: max {math.degrees(m['max_rad']):6.2f} deg from the nearest reachable plane,"

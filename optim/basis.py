@@ -45,6 +45,7 @@ __all__ = [
     "BasisError",
     "BasisKind",
     "BASIS_KINDS",
+    "basis_functions",
     "MAX_BASIS_PARAMS",
     "MIN_FRAMES",
     "BasisSpec",
@@ -140,6 +141,34 @@ def _logistic(a: np.ndarray) -> np.ndarray:
     return 0.5 * (1.0 + np.tanh(0.5 * a))
 
 
+def basis_functions(
+    kind: str, num_params: int, x: np.ndarray, *, centres: Sequence[float] | None = None, scale: float | None = None
+) -> np.ndarray:
+    """phi_0..phi_{N-1} at the inputs ``x``; shape (len(x), N), dimensionless.
+
+    ``centres`` (N - 1 values) and ``scale`` of a sigmoid basis default to :func:`sigmoid_centres` and
+    :func:`sigmoid_scale` on the normalised input; an exported file may name others (another input).
+
+    Raises:
+        BasisError: unknown kind, or sigmoid centres/scale of the wrong size or sign.
+    """
+    if kind not in BASIS_KINDS:
+        raise BasisError(f"unknown basis kind {kind!r}; valid kinds: {', '.join(BASIS_KINDS)}")
+    x = np.asarray(x, dtype=float)
+    n = int(num_params)
+    if kind == "polynomial":
+        return np.vander(x, n, increasing=True)
+    mu = sigmoid_centres(n) if centres is None else np.asarray(centres, dtype=float)
+    s = (sigmoid_scale(n) if n > 1 else 1.0) if scale is None else scale
+    if mu.shape != (n - 1,) or not (isinstance(s, (int, float, np.floating)) and s > 0):
+        raise BasisError(f"a sigmoid basis with N = {n} needs N - 1 = {n - 1} centres mu and a scale s > 0")
+    phi = np.empty((x.size, n))
+    phi[:, 0] = 1.0
+    if n > 1:
+        phi[:, 1:] = _logistic((x[:, None] - mu[None, :]) / s)
+    return phi
+
+
 def design_matrix(spec: BasisSpec, num_frames: int) -> np.ndarray:
     """Design matrix Phi, Phi[t, j] = phi_j(x(t)); shape (T, N), dimensionless.
 
@@ -147,15 +176,7 @@ def design_matrix(spec: BasisSpec, num_frames: int) -> np.ndarray:
         BasisError: T < 2 or T < N.
     """
     t = _check_num_frames(spec, num_frames)
-    x = normalised_input(t)
-    n = spec.num_params
-    if spec.kind == "polynomial":
-        return np.vander(x, n, increasing=True)
-    phi = np.empty((t, n))
-    phi[:, 0] = 1.0
-    if n > 1:
-        phi[:, 1:] = _logistic((x[:, None] - sigmoid_centres(n)[None, :]) / sigmoid_scale(n))
-    return phi
+    return basis_functions(spec.kind, spec.num_params, normalised_input(t))
 
 
 def condition_number(spec: BasisSpec, num_frames: int) -> float:

@@ -28,6 +28,9 @@ __all__ = [
     "upper_limits",
     "naoqi_to_simspark",
     "simspark_to_naoqi",
+    "ClampReport",
+    "CLAMP_TOLERANCE",
+    "clamp_to_ranges",
 ]
 
 
@@ -124,3 +127,42 @@ def naoqi_to_simspark(angles: np.ndarray) -> np.ndarray:
 def simspark_to_naoqi(angles: np.ndarray) -> np.ndarray:
     """Convert (..., 22) SimSpark-signed angles to NAOqi signs (same unit)."""
     return np.asarray(angles, dtype=float) * _SIGN
+
+
+ClampReport = dict[str, dict[str, float]]
+"""Per clamped joint: ``max_excursion_rad`` and ``max_excursion_deg`` (largest distance beyond the
+range), ``frames`` (how many frames were clamped) and ``share`` (that many as a share of all frames).
+Joints that needed no clamping are absent."""
+
+CLAMP_TOLERANCE = 1e-9
+"""Excursions below this, rad, are rounding, not clamping."""
+
+
+def clamp_to_ranges(
+    angles: np.ndarray,
+    lower: np.ndarray | None = None,
+    upper: np.ndarray | None = None,
+    names: tuple[str, ...] = JOINT_NAMES,
+) -> tuple[np.ndarray, ClampReport]:
+    """Clamp (T, J) angles (rad) to [lower, upper] per joint (default: the simulated Nao's ranges).
+
+    The one clamp of the project: the mapping (simulated ranges) and the exporters (SimSpark or
+    the real Nao's ranges) report what they clamped in the same :data:`ClampReport` form.
+    """
+    a = np.asarray(angles, dtype=float)
+    lo = lower_limits() if lower is None else np.asarray(lower, dtype=float)
+    hi = upper_limits() if upper is None else np.asarray(upper, dtype=float)
+    clamped = np.clip(a, lo, hi)
+    excursion = np.abs(a - clamped)
+    report: ClampReport = {}
+    for k, name in enumerate(names):
+        over = excursion[:, k] > CLAMP_TOLERANCE
+        if over.any():
+            worst = float(excursion[:, k].max())
+            report[name] = {
+                "max_excursion_rad": worst,
+                "max_excursion_deg": math.degrees(worst),
+                "frames": int(np.count_nonzero(over)),
+                "share": float(over.mean()),
+            }
+    return clamped, report

@@ -38,7 +38,7 @@ from nao_workbench.sim.joints import NUM_JOINTS, lower_limits, upper_limits
 from nao_workbench.sim.model import AGENT_CYCLE, QPOS_JOINT0, QVEL_JOINT0, load_model, standing_qpos
 from nao_workbench.sim.orientation import rpy_from_quat
 
-__all__ = ["ControllerConfig", "EpisodeConfig", "FallCriteria", "Replay", "ReplayEngine", "TorsoPush", "check_targets", "replay"]
+__all__ = ["ControllerConfig", "EpisodeConfig", "FallCriteria", "Replay", "ReplayEngine", "TorsoPush", "check_targets"]
 
 MAX_SPEED = 6.1395
 """SimSpark hinge speed clamp, rad/s."""
@@ -456,8 +456,3 @@ class ReplayEngine:
             max_joint_speed=out_speed if diagnostics else None,
             max_torque=out_torque if diagnostics else None,
         )
-
-
-def replay(targets: np.ndarray, config: EpisodeConfig | None = None, *, nthread: int = 0) -> Replay:
-    """One-shot batched replay (builds a :class:`ReplayEngine`; reuse one for repeated calls)."""
-    return ReplayEngine(config, nthread=nthread).replay(targets)

@@ -40,8 +40,8 @@ def test_every_capture_maps_in_range(skeletons, option_set):
         assert motion.out_of_range() == {}, name
         assert motion.skeleton.shape == (skeleton.num_frames, len(SKELETON_JOINTS), 3)
         report = motion.meta["mapping"]["clamp"]
-        assert set(report) == set(JOINT_NAMES)
-        assert all(0.0 <= r["share"] <= 1.0 and r["max_rad"] >= 0.0 for r in report.values())
+        assert set(report) <= set(JOINT_NAMES)
+        assert all(0.0 < r["share"] <= 1.0 and r["max_excursion_rad"] > 0.0 for r in report.values())
         if OPTION_SETS[option_set].shared_hip_yaw_pitch:
             assert np.array_equal(motion.joint("LHipYawPitch"), motion.joint("RHipYawPitch"))
 
@@ -53,8 +53,10 @@ def test_clamp_report_measures_the_raw_excursion(skeletons):
     lo, hi = lower_limits(), upper_limits()
     for j, name in enumerate(JOINT_NAMES):
         over = np.maximum(np.maximum(lo[j] - raw[:, j], raw[:, j] - hi[j]), 0.0)
-        assert report[name]["max_rad"] == pytest.approx(over.max(), abs=1e-12)
-        assert report[name]["share"] == pytest.approx(float((over > 1e-9).mean()))
+        r = report.get(name, {"max_excursion_rad": 0.0, "share": 0.0})  # joints never clamped are absent
+        assert (over > 1e-9).any() == (name in report)
+        assert r["max_excursion_rad"] == pytest.approx(over.max() if name in report else 0.0, abs=1e-12)
+        assert r["share"] == pytest.approx(float((over > 1e-9).mean()))
 
 
 def _window(motion: Motion, t0: float, t1: float) -> np.ndarray:
@@ -104,7 +106,7 @@ def test_arabesque_left_hip_extends_back_on_a_standing_right_leg(mocap_dir):
     assert np.mean(raw[peak, i("LHipPitch")]) > math.radians(40)  # far backwards (positive = back)
     assert np.all(motion.joint("LHipPitch")[peak] == upper_limits()[i("LHipPitch")])
     assert raw[hold, i("LHipPitch")].mean() > raw[hold, i("RHipPitch")].mean() + math.radians(30)
-    assert motion.meta["mapping"]["clamp"]["LHipPitch"]["max_rad"] > math.radians(20)
+    assert motion.meta["mapping"]["clamp"]["LHipPitch"]["max_excursion_rad"] > math.radians(20)
     # the right leg stands: nearly straight knee, thigh under the pelvis
     assert np.mean(motion.joint("RKneePitch")[peak]) < math.radians(15)
     assert np.all(np.abs(motion.joint("RHipPitch")[peak]) < math.radians(15))

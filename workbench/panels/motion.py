@@ -98,7 +98,7 @@ class MotionPanel:
         seg = m.meta.get("segment", {}) or {}
         mapping = m.meta.get("mapping", {}) if isinstance(m.meta.get("mapping"), dict) else {}
         clamp = mapping.get("clamp", {}) if isinstance(mapping.get("clamp"), dict) else {}
-        clamped = ", ".join(sorted(j for j, r in clamp.items() if isinstance(r, dict) and r.get("max_rad", 0) > 1e-6)) or "none"
+        clamped = ", ".join(sorted(j for j, r in clamp.items() if isinstance(r, dict) and r.get("max_excursion_rad", 0) > 1e-6)) or "none"
         span = ""
         if "first_frame_s" in seg:
             span = f"; capture time {seg['first_frame_s']:.2f}–{seg['last_frame_s']:.2f} s"

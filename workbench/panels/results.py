@@ -14,7 +14,7 @@ import viser
 from nao_workbench.export.source import export_info_from_record
 from nao_workbench.optim.experiments.report import summarise
 from nao_workbench.sim.errors import WorkbenchError
-from nao_workbench.export import EXPORT_FORMATS, ExportWarning, export_motion
+from nao_workbench.export import EXPORT_FORMATS, ExportWarning, export_motion, get_format
 
 if TYPE_CHECKING:
     from nao_workbench.workbench.app import App
@@ -23,7 +23,6 @@ __all__ = ["ResultsPanel", "NO_RUNS", "LABEL_OPTIONS"]
 
 NO_RUNS = "(no runs)"
 LABEL_OPTIONS = ("unlabelled", "success", "failure")
-_EXT = {"csv": ".csv", "naoqi": ".json", "naoqi-py": ".py", "skl": ".skl", "fcp": ".xml", "basis": ".json"}
 
 
 def _f(v: float | None, digits: int = 4) -> str:
@@ -159,7 +158,7 @@ class ResultsPanel:
             raise WorkbenchError(f"run {run_id} has no result to export yet (status {rec.status})")
         motion = self.app.store.load_motion(run_id, "best")
         info = export_info_from_record(rec)
-        name = f"{run_id}{_EXT.get(fmt, '.txt')}"
+        name = get_format(fmt).file_name(run_id)
         with tempfile.TemporaryDirectory(prefix="nao-export-") as tmp, warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", ExportWarning)
             paths = export_motion(motion, fmt, Path(tmp) / name, info=info, force=True)
