@@ -436,10 +436,10 @@ class TraceModel:
         # traces are bitwise the same alone or in any population (a single big GEMM is not:
         # BLAS may round differently for different row counts, seen here for 1 vs 2 rows).
         theta = np.ascontiguousarray(pop).reshape(p, len(self.joints), self.spec.num_params)
-        optimised = np.matmul(theta, self._design_t)
+        optimized = np.matmul(theta, self._design_t)
         out = np.empty((p, self.num_frames, NUM_JOINTS))
         out[:] = self.base_traces
-        out[:, :, self.joint_idx] = optimised.transpose(0, 2, 1)
+        out[:, :, self.joint_idx] = optimized.transpose(0, 2, 1)
         return out
 
     def traces(self, vector: np.ndarray | None = None) -> np.ndarray:

@@ -52,7 +52,7 @@ def test_python_expression_reproduces_the_self_check(tmp_path: Path):
 
 
 @pytest.mark.parametrize("kind", ["polynomial", "sigmoid"])
-def test_normalised_input_matches_the_optimiser_basis(kind: str):
+def test_normalised_input_matches_the_optimizer_basis(kind: str):
     from nao_workbench.optim.basis import BasisSpec, design_matrix, sigmoid_centres, sigmoid_scale
 
     n, frames = 6, 120

@@ -402,7 +402,7 @@ def test_xnes_box_rule_gives_infeasible_candidates_infinite_cost() -> None:
 # -- errors ----------------------------------------------------------------------------------
 
 
-def test_unknown_optimiser_lists_valid_names() -> None:
+def test_unknown_optimizer_lists_valid_names() -> None:
     with pytest.raises(OptimizerError, match="valid optimisers: cmaes, xnes, pso"):
         make_optimizer("nelder-mead", np.ones(3), 0.06)
 

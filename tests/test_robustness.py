@@ -108,7 +108,7 @@ def test_robustness_command_records_the_share(tmp_path, capsys):
 
 
 @pytest.mark.slow
-def test_robust_optimisation_stays_up_more_often_on_the_arabesque(mocap_dir):
+def test_robust_optimization_stays_up_more_often_on_the_arabesque(mocap_dir):
     pytest.importorskip("nao_workbench.mapping.retarget")
     from nao_workbench.mapping.source import load_motion_source
 
