@@ -6,7 +6,11 @@ Prints, measured in one run (interleaved repeats, best of each):
   controller in between (the physics limit of this workload); (b) standing still, one C loop;
 * the batched evaluator's physics steps/s on all cores, 50 candidates of a 5 s motion plus the
   0.5 s settle and 0.5 s hold;
-* parallel efficiency = batched / (raw (a) x cores), against the goal of 0.85;
+* the machine's measured limit: ``nproc`` independent single-threaded ``mj_step`` loops of the same
+  episodes run at once in separate processes (their aggregate steps/s);
+* two efficiency figures: batched / (raw (a) x cores), the classic one that assumes the cores scale
+  perfectly, and batched / measured aggregate (goal >= 0.9), which tells a slow evaluator from a
+  machine whose vCPUs do not scale (on a shared 2-vCPU VM two processes may deliver ~1.3x one);
 * simulated seconds per wall second.
 """
 
@@ -19,30 +23,10 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import mujoco  # noqa: E402
-import numpy as np  # noqa: E402
 
-from bench._common import timed  # noqa: E402
+from bench._common import independent_aggregate, raw_mj_step_episodes, squat_episodes, timed  # noqa: E402
 from nao_workbench.sim.model import load_model, standing_qpos  # noqa: E402
 from nao_workbench.sim.rollout import ReplayEngine  # noqa: E402
-
-
-def squat_motions(n: int, frames: int, seed: int = 0) -> np.ndarray:
-    """(n, frames, 22) gentle squats and arm swings around the stand pose (none falls)."""
-    m = load_model()
-    stand = m.key_qpos[m.key("stand").id][7:]
-    rng = np.random.default_rng(seed)
-    t = np.arange(frames) / 50.0
-    out = np.tile(stand, (n, frames, 1))
-    for i in range(n):
-        a, w = rng.uniform(0.1, 0.3), rng.uniform(1.0, 3.0)
-        s = a * (1 - np.cos(w * t))
-        for side in (10, 16):
-            out[i, :, side + 2] -= s
-            out[i, :, side + 3] += 2 * s
-            out[i, :, side + 4] -= s
-        out[i, :, 2] += 1.2 * np.sin(w * t)
-        out[i, :, 6] += 1.2 * np.sin(w * t + 1)
-    return out
 
 
 def main() -> None:
@@ -60,19 +44,10 @@ def main() -> None:
     n_same = 6  # squat episodes replayed one at a time
 
     def raw_same() -> None:
-        cfg = engine.config
-        for i in range(n_same):
-            mujoco.mj_resetData(m, d)
-            d.qpos[:] = standing_qpos(m)
-            pending = np.zeros(m.nu)
-            for k in range(cycles):
-                frame = min(max(k - cfg.settle_cycles, 0), motions.shape[1] - 1)
-                d.ctrl[:] = pending
-                pending = np.clip(cfg.controller.gain * (motions[i, frame] - d.qpos[7:]), -6.1395, 6.1395)
-                mujoco.mj_step(m, d, nstep=engine.physics_steps_per_frame)
+        raw_mj_step_episodes(motions[:n_same], engine.config.settle_cycles, engine.config.hold_cycles)
 
     engine = ReplayEngine(nthread=0)
-    motions = squat_motions(50, 250)
+    motions = squat_episodes(50, 250)
     cycles = engine.episode_cycles(250)
     steps = 50 * cycles * engine.physics_steps_per_frame
     engine.replay(motions)  # warm-up (builds the batch)
@@ -86,6 +61,10 @@ def main() -> None:
         same_t, same_load = min(same_t, t), max(same_load, load)
         t, load = timed(lambda: engine.replay(motions), repeats=1)
         batch_t, batch_load = min(batch_t, t), max(batch_load, load)
+    aggregate = single = 0.0
+    for _ in range(3):  # best of 3: the other tenants' load comes and goes
+        a, s1 = independent_aggregate(cores)
+        aggregate, single = max(aggregate, a), max(single, s1)
     raw_rate = nstep / raw_t
     same_rate = n_same * cycles * engine.physics_steps_per_frame / same_t
     batch_rate = steps / batch_t
@@ -96,7 +75,10 @@ def main() -> None:
     print(f"raw mj_step, 1 thread, standing:  {raw_rate:10.0f} steps/s   (other load {raw_load:.2f} cores)")
     print(f"batched evaluator, all cores:     {batch_rate:10.0f} steps/s   (50 x {cycles * 0.02:.1f} s episodes in {batch_t:.3f} s; other load {batch_load:.2f} cores)")
     print(f"batched / raw (same squats):      {batch_rate / same_rate:10.2f}")
-    print(f"parallel efficiency:              {eff:10.2f}   (goal >= 0.85)")
+    print(f"{cores} independent mj_step processes: {aggregate:9.0f} steps/s together, {single:.0f} one alone:"
+          f" measured parallel factor {aggregate / single:.2f} (of {cores})")
+    print(f"efficiency vs cores x single:     {eff:10.2f}   (assumes the cores scale perfectly)")
+    print(f"efficiency vs measured aggregate: {batch_rate / aggregate:10.2f}   (goal >= 0.9)")
     print(f"simulated seconds per wall second:{sim_s / batch_t:10.1f}")
 
 
