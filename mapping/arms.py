@@ -106,7 +106,8 @@ def arm_geometry(side: str) -> ArmGeometry:
         raise ModelError(f"{side} forearm {forearm.round(4).tolist()} is not along x at the zero pose; the arm mapping assumes it is")
     roll = JOINTS[joint_index(side + "ElbowRoll")]
     bend_sign = float(np.sign(roll.lower + roll.upper))
-    return ArmGeometry(side, tuple(map(float, el - sh)), tuple(map(float, forearm)), bend_sign)
+    upper_arm = (float(el[0] - sh[0]), float(el[1] - sh[1]), float(el[2] - sh[2]))
+    return ArmGeometry(side, upper_arm, (float(forearm[0]), float(forearm[1]), float(forearm[2])), bend_sign)
 
 
 def _rot_y(a: np.ndarray) -> np.ndarray:

@@ -227,7 +227,7 @@ class _RayBackend:
 
     def wait(self) -> list[tuple[int, RunResult | None, BaseException | None]]:
         ready, _ = self._ray.wait(list(self._refs), num_returns=1)
-        out = []
+        out: list[tuple[int, RunResult | None, BaseException | None]] = []
         for ref in ready:
             h = self._refs.pop(ref)
             try:
@@ -279,7 +279,8 @@ def run_grid(
             backend: Any = (_RayBackend(ray, workers, executor, max_retries) if ray
                             else _LocalBackend(workers or os.cpu_count() or 1, executor, max_retries))
             t0 = time.perf_counter()
-            pending, inflight = deque(todo), {}
+            pending: deque[Any] = deque(todo)
+            inflight: dict[Any, Any] = {}
             failed: list[tuple[str, str, str]] = []
             done = evals = 0
             try:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -20,7 +21,7 @@ def options_class(name: str) -> type:
     return _registry(name)[1]
 
 
-def _registry(name: str) -> tuple[type[Optimizer], type]:
+def _registry(name: str) -> tuple[Callable[..., Optimizer], type]:
     if name == "cmaes":
         return CMAES, CMAESCfg
     if name == "xnes":
