@@ -1,8 +1,10 @@
-"""Load the SimSpark Nao MJCF (``assets/nao/nao.xml``) and name its parts.
+"""Load a Nao MJCF (default the SimSpark Nao, ``assets/nao/nao.xml``; see :mod:`sim.robots`) and name its parts.
 
-The model frame is x forward, y left, z up; the torso centre is the free body's origin.
-Joint ``i`` of :data:`sim.joints.JOINT_NAMES` is hinge ``i + 1`` of the model, its qpos is
-``qpos[7 + i]`` and its actuator is actuator ``i``.
+The model frame is x forward, y left, z up; the torso (SimSpark: the torso box centre; H25: the
+Aldebaran "Torso" point) is the free body's origin. Joint ``i`` of :data:`sim.joints.JOINT_NAMES`
+is hinge ``i + 1`` of the model and its qpos is ``qpos[7 + i]``. On the SimSpark Nao its actuator
+is actuator ``i``; a robot with coupled joints (the H25's RHipYawPitch) has no actuator for the
+follower (:func:`actuated_joints`).
 """
 
 from __future__ import annotations
@@ -15,13 +17,17 @@ import mujoco
 import numpy as np
 
 from nao_workbench.sim.errors import ModelError
-from nao_workbench.sim.joints import JOINT_NAMES, NUM_JOINTS, lower_limits, upper_limits
+from nao_workbench.sim.joints import JOINT_NAMES, NUM_JOINTS
+from nao_workbench.sim.robots import ROBOTS, RobotProfile
+from nao_workbench.sim.robots import robot as robot_profile
 
 __all__ = [
     "MODEL_PATH",
     "AGENT_CYCLE",
     "STAND_HEIGHT",
     "load_model",
+    "robot_of_model",
+    "actuated_joints",
     "qpos_for_pose",
     "standing_qpos",
 ]
@@ -37,31 +43,53 @@ QPOS_JOINT0 = 7  # qpos index of the first hinge (after the free joint)
 QVEL_JOINT0 = 6
 
 
-@functools.lru_cache(maxsize=4)
-def _load(path: str) -> mujoco.MjModel:
+@functools.lru_cache(maxsize=8)
+def _load(path: str, num_actuators: int) -> mujoco.MjModel:
     try:
         m = mujoco.MjModel.from_xml_path(path)
     except (ValueError, OSError) as e:
         raise ModelError(f"{path}: cannot load the Nao model: {e}") from None
     names = tuple(m.joint(i + 1).name for i in range(m.njnt - 1))
-    if names != JOINT_NAMES or m.nu != NUM_JOINTS:
+    if names != JOINT_NAMES:
         raise ModelError(f"{path}: joints {names} do not match the 22 NAOqi joints {JOINT_NAMES}")
+    if m.nu != num_actuators:
+        raise ModelError(f"{path}: {m.nu} actuators, the robot profile expects {num_actuators}")
     return m
 
 
-def load_model(path: str | Path | None = None) -> mujoco.MjModel:
-    """The Nao ``MjModel`` (cached; do not modify it: copy with ``copy.copy`` first)."""
-    return _load(str(path or MODEL_PATH))
+def load_model(path: str | Path | None = None, robot: "str | RobotProfile | None" = None) -> mujoco.MjModel:
+    """The Nao ``MjModel`` of a robot profile (default ``"simspark"``), or of the MJCF at ``path``.
+
+    Cached; do not modify it: copy with ``copy.copy`` first. ``path`` replaces the profile's file
+    (the profile still decides the expected actuators).
+    """
+    profile = robot_profile(robot)
+    return _load(str(path or profile.model_path), profile.num_actuators)
+
+
+def robot_of_model(m: mujoco.MjModel) -> RobotProfile:
+    """The robot profile a model was built for, by its ``<mujoco model=...>`` name (unknown: ``"simspark"``)."""
+    name = m.names[: m.names.index(b"\0")].decode() if m.names else ""
+    for profile in ROBOTS.values():
+        if profile.mjcf_model == name:
+            return profile
+    return robot_profile()
+
+
+def actuated_joints(m: mujoco.MjModel) -> np.ndarray:
+    """(nu,) index in :data:`sim.joints.JOINT_NAMES` of the joint each actuator drives."""
+    return m.actuator_trnid[:, 0] - 1
 
 
 def qpos_for_pose(angles: np.ndarray, m: mujoco.MjModel | None = None) -> np.ndarray:
     """Full qpos (nq,) with the torso upright, the given 22 joint angles, and the lower sole on the ground.
 
-    Angles outside the joint ranges are clipped. The torso is placed at x = y = 0 with
+    Angles outside the model's joint ranges are clipped. The torso is placed at x = y = 0 with
     identity orientation and lifted so that the lowest foot-box corner touches z = 0.
     """
     m = m or load_model()
-    a = np.clip(np.asarray(angles, dtype=float), lower_limits(), upper_limits())
+    lo, hi = m.jnt_range[1 : NUM_JOINTS + 1].T
+    a = np.clip(np.asarray(angles, dtype=float), lo, hi)
     d = mujoco.MjData(m)
     d.qpos[:] = 0.0
     d.qpos[3] = 1.0
@@ -81,5 +109,5 @@ def qpos_for_pose(angles: np.ndarray, m: mujoco.MjModel | None = None) -> np.nda
 
 
 def standing_qpos(m: mujoco.MjModel | None = None) -> np.ndarray:
-    """qpos of the zero pose standing on the ground (torso centre at 0.385 m)."""
+    """qpos of the zero pose (clipped into the ranges) standing on the ground (SimSpark: torso centre at 0.385 m)."""
     return qpos_for_pose(np.zeros(NUM_JOINTS), m)

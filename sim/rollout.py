@@ -15,6 +15,13 @@ cycle (one cycle of delay). Hinge velocity servos are the model's actuators (10 
 drag ``F = -c v, tau = -c w`` (c = 0.01) is computed per cycle, as SimSpark's one 20 ms ODE step
 does, and applied as generalized forces.
 
+Position controller (``ControllerConfig.kind == "position"``, the real Nao H25, :mod:`sim.robots`):
+the commanded angle ``s`` moves toward the target by at most ``v_max_j * 20 ms`` per cycle
+(``s += clip(q_target - s, +-v_max_j h)``), and the model's position servos track it. The model's
+actuators are MuJoCo ``intvelocity`` servos, whose set-point integrates the commanded rate
+``(s_k - s_{k-1}) / h``: within a cycle the set-point ramps linearly instead of jumping, as the
+real robot's interpolation does, so a step command never drives a joint faster than its limit.
+
 Recorded per frame of motion + hold (after the cycle's physics): joint angles, torso position and
 orientation, foot contact forces. Targets outside the joint ranges are clipped and the largest
 excursion is reported per candidate (``Replay.target_clip``).
@@ -34,11 +41,30 @@ import numpy as np
 from mujoco import batch as mjbatch
 
 from nao_workbench.sim.errors import MotionError
-from nao_workbench.sim.joints import NUM_JOINTS, lower_limits, upper_limits
-from nao_workbench.sim.model import AGENT_CYCLE, QPOS_JOINT0, QVEL_JOINT0, load_model, standing_qpos
+from nao_workbench.sim.joints import NUM_JOINTS
+from nao_workbench.sim.model import (
+    AGENT_CYCLE,
+    QPOS_JOINT0,
+    QVEL_JOINT0,
+    actuated_joints,
+    load_model,
+    robot_of_model,
+    standing_qpos,
+)
 from nao_workbench.sim.orientation import rpy_from_quat
+from nao_workbench.sim.robots import ControllerKind, RobotProfile
+from nao_workbench.sim.robots import robot as robot_profile
 
-__all__ = ["ControllerConfig", "EpisodeConfig", "FallCriteria", "Replay", "ReplayEngine", "TorsoPush", "check_targets"]
+__all__ = [
+    "ControllerConfig",
+    "EpisodeConfig",
+    "FallCriteria",
+    "Replay",
+    "ReplayEngine",
+    "TorsoPush",
+    "check_targets",
+    "episode_config",
+]
 
 MAX_SPEED = 6.1395
 """SimSpark hinge speed clamp, rad/s."""
@@ -49,22 +75,28 @@ class ControllerConfig:
     """The agent's joint controller.
 
     Attributes:
-        gain: K of ``v = K (q_target - q)``, 1/s. With one cycle of delay the discrete loop
-            ``z^2 - z + K h = 0`` (h = 0.02 s) has real poles for ``K h <= 0.25``; 10 /s (K h = 0.2)
+        kind: ``"velocity"`` (SimSpark's velocity servos, the default) or ``"position"`` (speed-limited
+            commanded angles tracked by position servos, the real H25); it must match the model's actuators.
+        gain: K of ``v = K (q_target - q)``, 1/s (velocity kind). With one cycle of delay the discrete
+            loop ``z^2 - z + K h = 0`` (h = 0.02 s) has real poles for ``K h <= 0.25``; 10 /s (K h = 0.2)
             tracks without overshoot.
-        max_speed: speed clamp, rad/s.
+        max_speed: speed clamp, rad/s: one value for every joint or 22 (one per joint).
         delay_cycles: cycles between reading q and the command taking effect (SimSpark: 1).
     """
 
+    kind: ControllerKind = "velocity"
     gain: float = 10.0
-    max_speed: float = MAX_SPEED
+    max_speed: float | tuple[float, ...] = MAX_SPEED
     delay_cycles: int = 1
 
     def __post_init__(self) -> None:
+        if self.kind not in ("velocity", "position"):
+            raise ValueError(f"controller kind must be one of velocity, position; got {self.kind!r}")
         if not (self.gain > 0 and math.isfinite(self.gain)):
             raise ValueError(f"controller gain must be > 0, got {self.gain}")
-        if not self.max_speed > 0:
-            raise ValueError(f"controller max_speed must be > 0 rad/s, got {self.max_speed}")
+        speeds = np.atleast_1d(np.asarray(self.max_speed, dtype=float))
+        if speeds.shape not in ((1,), (NUM_JOINTS,)) or not np.all(speeds > 0) or not np.all(np.isfinite(speeds)):
+            raise ValueError(f"controller max_speed must be one or {NUM_JOINTS} finite values > 0 rad/s, got {self.max_speed}")
         if self.delay_cycles not in (0, 1, 2, 3):
             raise ValueError(f"controller delay_cycles must be 0..3, got {self.delay_cycles}")
 
@@ -114,6 +146,22 @@ class EpisodeConfig:
     def hold_cycles(self) -> int:
         """Number of 20 ms hold cycles."""
         return int(round(self.hold_time / AGENT_CYCLE))
+
+
+def episode_config(robot: "str | RobotProfile | None" = None, **protocol: float) -> EpisodeConfig:
+    """The episode of a robot profile (default ``"simspark"``: equal to ``EpisodeConfig()``).
+
+    The robot fixes the controller kind and speed limits, the fall thresholds and the drag;
+    ``protocol`` sets ``settle_time`` and ``hold_time``.
+    """
+    p = robot_profile(robot)
+    speeds = p.speed_limits if len(set(p.speed_limits)) > 1 else p.speed_limits[0]
+    return EpisodeConfig(
+        drag=p.drag,
+        controller=ControllerConfig(kind=p.controller, max_speed=speeds),
+        fall=FallCriteria(max_tilt=p.fall_max_tilt, min_height=p.fall_min_height),
+        **protocol,
+    )
 
 
 @dataclass(frozen=True, eq=False)
@@ -265,9 +313,25 @@ class ReplayEngine:
     engine; a lock serialises accidental concurrent use.
     """
 
-    def __init__(self, config: EpisodeConfig | None = None, *, nthread: int = 0, model: mujoco.MjModel | None = None):
-        self.config = config or EpisodeConfig()
-        self.model = model or load_model()
+    def __init__(
+        self,
+        config: EpisodeConfig | None = None,
+        *,
+        nthread: int = 0,
+        model: mujoco.MjModel | None = None,
+        robot: "str | RobotProfile | None" = None,
+    ):
+        """``robot`` picks the profile (default: the one ``model`` was built for, else ``"simspark"``);
+        ``model`` replaces the profile's model; ``config`` defaults to :func:`episode_config` of the robot."""
+        self.robot = robot_profile(robot) if robot is not None or model is None else robot_of_model(model)
+        self.config = config or episode_config(self.robot)
+        self.model = model or load_model(robot=self.robot)
+        kind, na = self.config.controller.kind, self.model.na
+        if (kind == "position") != (na == self.model.nu and na > 0):
+            raise ValueError(
+                f"controller kind {kind!r} does not fit the model of robot {self.robot.name!r} "
+                f"({'position' if na else 'velocity'} servos); use episode_config({self.robot.name!r})"
+            )
         if isinstance(nthread, bool) or not isinstance(nthread, int) or nthread < 0:
             raise ValueError(f"nthread must be 0 (all CPUs) or a positive number of threads, got {nthread!r}")
         self.nthread = nthread
@@ -280,7 +344,9 @@ class ReplayEngine:
         self._batches: dict[tuple[int, int], mjbatch.Batch] = {}
         self._lock = threading.Lock()
         self._q0 = standing_qpos(self.model)
-        self._lo, self._hi = lower_limits(), upper_limits()
+        self._lo, self._hi = self.robot.lower_limits(), self.robot.upper_limits()
+        cols = actuated_joints(self.model)
+        self._act_joints = None if np.array_equal(cols, np.arange(NUM_JOINTS)) else cols
         m = self.model
         self._sensor = {
             name: slice(m.sensor(name).adr[0], m.sensor(name).adr[0] + m.sensor(name).dim[0])
@@ -387,7 +453,14 @@ class ReplayEngine:
         ring = int(delays.max(initial=0)) + 1
         history = np.zeros((ring, B, NUM_JOINTS))  # history[k % ring]: the command computed in cycle k
         rows = np.arange(B)
-        K, vmax, drag = cfg.controller.gain, cfg.controller.max_speed, cfg.drag
+        K, drag = cfg.controller.gain, cfg.drag
+        vmax = np.broadcast_to(np.asarray(cfg.controller.max_speed, dtype=float), (NUM_JOINTS,))
+        act_joints = slice(None) if self._act_joints is None else self._act_joints
+        position = cfg.controller.kind == "position"
+        if position:  # the commanded angles start at the start pose; the servos' set-points with them
+            setpoint = np.repeat(self._q0[None, QPOS_JOINT0:], B, axis=0)
+            step_max = vmax * AGENT_CYCLE
+            b.bind("act")[:] = setpoint[:, act_joints]
         cos_max_tilt, min_h = math.cos(cfg.fall.max_tilt), cfg.fall.min_height
         feet = np.array([self._sensor["l_foot_force"].start, self._sensor["r_foot_force"].start])
         torso = self._torso
@@ -400,10 +473,17 @@ class ReplayEngine:
         for k in range(S + T + H):
             frame = min(max(k - S, 0), T - 1)
             command = history[k % ring]
-            np.subtract(clipped[:, frame], joints_q, out=command)
-            command *= K
-            np.clip(command, -vmax, vmax, out=command)
-            ctrl[:] = history[(k - delays) % ring, rows]  # slots not yet written hold zeros
+            if position:  # rate of the commanded angle, which moves at most v_max h per cycle
+                np.subtract(clipped[:, frame], setpoint, out=command)
+                np.clip(command, -step_max, step_max, out=command)
+                setpoint += command
+                command /= AGENT_CYCLE
+            else:
+                np.subtract(clipped[:, frame], joints_q, out=command)
+                command *= K
+                np.clip(command, -vmax, vmax, out=command)
+            applied = history[(k - delays) % ring, rows]  # slots not yet written hold zeros
+            ctrl[:] = applied if self._act_joints is None else applied[:, self._act_joints]
             if drag > 0:
                 _drag_generalized(cvel, cdof, xipos, subtree_com, self._ancestry, drag, qfrc)
             if push is not None:
@@ -417,7 +497,7 @@ class ReplayEngine:
                         b.step(ids=ids, nstep=1, stage=mujoco.mjtStage.mjSTAGE_VEL)
                         if k >= S:
                             np.maximum(out_speed[:, f], np.abs(qvel[:, QVEL_JOINT0:]), out=out_speed[:, f])
-                            np.maximum(out_torque[:, f], np.abs(act_force), out=out_torque[:, f])
+                            out_torque[:, f, act_joints] = np.maximum(out_torque[:, f, act_joints], np.abs(act_force))
                 else:
                     b.step(ids=ids, nstep=self.substeps, stage=mujoco.mjtStage.mjSTAGE_VEL)
             # divergence: non-finite or runaway state (NaN fails the comparison); freeze the last good state

@@ -1,0 +1,162 @@
+"""Robot profiles: which Nao a motion is simulated on, and what differs between them.
+
+Two robots share the 22 NAOqi joints (names, order, signs): ``"simspark"``, the RoboCup 3D
+Simulation League Nao of the paper (the default; nao-model.md §1), and ``"nao-h25"``, the real
+Nao H25 V5 (nao-model.md §2). A :class:`RobotProfile` holds what the rest of the project needs
+to know about one of them: its MJCF (package data of :mod:`nao_workbench.assets`), joint ranges,
+joint controller (SimSpark's velocity servos or the H25's speed-limited position servos), motor
+limits, fall thresholds and stand height. Choose one with :func:`robot`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+
+from nao_workbench.sim.h25_joints import (
+    H25_COUPLED_JOINTS,
+    H25_SPEED_LIMITS,
+    H25_STALL_TORQUES,
+    h25_lower_limits,
+    h25_upper_limits,
+)
+from nao_workbench.sim.joints import NUM_JOINTS, lower_limits, upper_limits
+
+__all__ = ["ControllerKind", "RobotProfile", "ROBOTS", "DEFAULT_ROBOT", "robot", "robot_names"]
+
+ControllerKind = Literal["velocity", "position"]
+"""``"velocity"``: the agent commands joint speeds (SimSpark's hinge motors); ``"position"``: the
+agent commands joint angles, moved toward the target at most at each joint's speed limit and
+tracked by position servos (the real Nao's motor boards)."""
+
+
+@dataclass(frozen=True)
+class RobotProfile:
+    """One simulated robot.
+
+    Attributes:
+        name: profile name (``"simspark"`` or ``"nao-h25"``).
+        description: one line for listings and reports.
+        model_folder: folder of :mod:`nao_workbench.assets` holding the MJCF.
+        model_file: the MJCF's file name in that folder.
+        mjcf_model: the ``<mujoco model=...>`` name, which identifies a loaded model's robot.
+        lower: (22,) lower joint limits, rad, NAOqi signs, :data:`sim.joints.JOINT_NAMES` order.
+        upper: (22,) upper joint limits, rad.
+        controller: joint controller kind (:data:`ControllerKind`).
+        speed_limits: (22,) largest joint speed the controller commands, rad/s.
+        torque_limits: (22,) motor torque cap, N m.
+        coupled_joints: (follower, leader) joint pairs driven by one motor (the follower has none).
+        fall_min_height: lowest torso-origin height before a replay counts as a fall, m.
+        fall_max_tilt: largest torso tilt from the vertical before it counts as a fall, rad.
+        stand_height: torso-origin height above the ground in the zero pose, m.
+        drag: body drag coefficient of the simulator, N s/m and N m s/rad (SimSpark: 0.01).
+    """
+
+    name: str
+    description: str
+    model_folder: str
+    model_file: str
+    mjcf_model: str
+    lower: tuple[float, ...]
+    upper: tuple[float, ...]
+    controller: ControllerKind
+    speed_limits: tuple[float, ...]
+    torque_limits: tuple[float, ...]
+    coupled_joints: tuple[tuple[str, str], ...]
+    fall_min_height: float
+    fall_max_tilt: float
+    stand_height: float
+    drag: float
+
+    def __post_init__(self) -> None:
+        for field_name in ("lower", "upper", "speed_limits", "torque_limits"):
+            if len(getattr(self, field_name)) != NUM_JOINTS:
+                raise ValueError(f"robot {self.name!r}: {field_name} needs {NUM_JOINTS} values")
+
+    @property
+    def model_path(self) -> Path:
+        """The MJCF file (a real file in a wheel or a checkout)."""
+        return Path(str(resources.files("nao_workbench.assets") / self.model_folder / self.model_file))
+
+    @property
+    def num_actuators(self) -> int:
+        """Motors of the model: one per joint except the coupled followers."""
+        return NUM_JOINTS - len(self.coupled_joints)
+
+    def lower_limits(self) -> np.ndarray:
+        """(22,) lower joint limits, rad."""
+        return np.array(self.lower)
+
+    def upper_limits(self) -> np.ndarray:
+        """(22,) upper joint limits, rad."""
+        return np.array(self.upper)
+
+
+SIMSPARK_MAX_SPEED = 6.1395
+"""SimSpark hinge speed clamp, rad/s (nao-model.md §1.4)."""
+
+ROBOTS: dict[str, RobotProfile] = {
+    "simspark": RobotProfile(
+        name="simspark",
+        description="SimSpark Nao (RoboCup 3D Simulation League, rcssserver3d 0.7), the paper's robot",
+        model_folder="nao",
+        model_file="nao.xml",
+        mjcf_model="simspark_nao",
+        lower=tuple(float(v) for v in lower_limits()),
+        upper=tuple(float(v) for v in upper_limits()),
+        controller="velocity",
+        speed_limits=(SIMSPARK_MAX_SPEED,) * NUM_JOINTS,
+        torque_limits=(10.0,) * NUM_JOINTS,
+        coupled_joints=(),
+        fall_min_height=0.20,  # torso centre; it stands at 0.385, a deep squat stays above 0.25
+        fall_max_tilt=math.radians(60.0),
+        stand_height=0.385,
+        drag=0.01,
+    ),
+    "nao-h25": RobotProfile(
+        name="nao-h25",
+        description="real Nao H25 V5 (5.305 kg, position servos with per-joint speed limits, one HipYawPitch motor)",
+        model_folder="nao-h25",
+        model_file="nao_h25.xml",
+        mjcf_model="nao_h25_v5",
+        lower=tuple(float(v) for v in h25_lower_limits()),
+        upper=tuple(float(v) for v in h25_upper_limits()),
+        controller="position",
+        speed_limits=H25_SPEED_LIMITS,
+        torque_limits=H25_STALL_TORQUES,
+        coupled_joints=H25_COUPLED_JOINTS,
+        # the Torso point stands at 0.33309; SimSpark's 0.20 of 0.385 scaled to it (0.52 of the stand)
+        fall_min_height=0.17,
+        fall_max_tilt=math.radians(60.0),
+        stand_height=0.33309,
+        drag=0.0,  # no simulator drag: the real robot feels air drag only (negligible)
+    ),
+}
+"""Every robot profile by name."""
+
+DEFAULT_ROBOT = "simspark"
+"""The paper's robot."""
+
+
+def robot_names() -> tuple[str, ...]:
+    """The valid profile names."""
+    return tuple(ROBOTS)
+
+
+def robot(name: "str | RobotProfile | None" = None) -> RobotProfile:
+    """The profile called ``name`` (default :data:`DEFAULT_ROBOT`); a profile passes through.
+
+    Raises ``ValueError`` listing the valid names for an unknown one.
+    """
+    if isinstance(name, RobotProfile):
+        return name
+    key = DEFAULT_ROBOT if name is None else name
+    try:
+        return ROBOTS[key]
+    except (KeyError, TypeError):
+        raise ValueError(f"unknown robot {name!r}; valid robots: {', '.join(ROBOTS)}") from None
