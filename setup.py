@@ -20,8 +20,11 @@ for folder in FOLDERS:
     find = find_namespace_packages if folder == "assets" else find_packages
     packages += [f"{NAMESPACE}.{folder}.{sub}" for sub in find(folder, exclude=["*__pycache__*"])]
 
+# every robot model folder (assets/nao, assets/nao-h25, ...; a folder name need not be an identifier)
+# ships its MJCF and README
+robot_folders = sorted(p for p in packages if p.startswith(f"{NAMESPACE}.assets."))
 setup(
     packages=packages,
     package_dir=package_dir,
-    package_data={f"{NAMESPACE}.assets.nao": ["*.xml", "*.md"]},
+    package_data={folder: ["*.xml", "*.md"] for folder in robot_folders},
 )
