@@ -143,8 +143,8 @@ def test_forward_kinematics_matches_the_reference_offsets(model):
                   f"{side}_hand": ("site", f"{side}_hand"), f"{side}_knee": ("body", f"{side}_tibia"),
                   f"{side}_ankle": ("body", f"{side}_ankle"), f"{side}_sole": ("site", f"{side}_sole_point")}
     worst = 0.0
-    for q in poses:
-        q = q.copy()
+    for pose in poses:
+        q = pose.copy()
         q[J("RHipYawPitch")] = q[J("LHipYawPitch")]  # one motor
         d.qpos[:] = 0
         d.qpos[3] = 1
@@ -248,6 +248,6 @@ def test_step_command_never_exceeds_the_speed_limit(engine):
     assert r.max_joint_speed[yaw, :, J("HeadYaw")].max() > 0.98 * limits[J("HeadYaw")]  # the limit is reached
     assert np.all(r.max_torque.max(axis=(0, 1)) <= np.array(H25.torque_limits) + 1e-9)
     final = r.joint_angles[np.arange(len(steps)), -1, [J(n) for n, _ in steps]]
-    target = np.array([b[-1, J(n)] for b, (n, _) in zip(batch, steps)])
+    target = np.array([b[-1, J(n)] for b, (n, _) in zip(batch, steps, strict=True)])
     arms = [i for i, (n, _) in enumerate(steps) if n in JOINT_NAMES[:10]]
     assert np.abs(final - target)[arms].max() < 0.03  # head and arms reach the step (legs may topple the robot)

@@ -259,7 +259,7 @@ def actuator_xml(name: str) -> str:
 def act_of(qpos: str) -> str:
     """The actuator set-points (activations) of a keyframe: its joint angles without the coupled joint."""
     angles = [float(v) for v in qpos.split()[7:]]
-    return fmt([a for n, a in zip(JOINT_NAMES, angles) if n != COUPLED])
+    return fmt([a for n, a in zip(JOINT_NAMES, angles, strict=True) if n != COUPLED])
 
 
 def zero_angles() -> list[float]:
