@@ -6,7 +6,9 @@ Formats (:data:`CAPTURE_FORMATS`), told apart by content first and extension sec
 * Cornell CAD-60 skeleton text (``.txt`` whose lines hold 171 comma-separated values):
   :func:`mapping.cad60.read_cad60`;
 * CSV of 15 joint positions (``.csv``, or a ``time,...`` header): :func:`mapping.tabular.read_csv`;
-* NPZ of 15 joint positions (``.npz``, a zip archive): :func:`mapping.tabular.read_npz`.
+* NPZ of 15 joint positions (``.npz``, a zip archive): :func:`mapping.tabular.read_npz`;
+* a video (``.mp4``, ``.mov``, ``.avi``, ``.webm``, ...) or a folder of frame images, by pose
+  estimation (the ``video`` extra): :func:`mapping.video.read_video`, :func:`mapping.video.load_video`.
 
 Then :func:`mapping.preprocess.preprocess`: trim to [start, end], fill short dropouts, optional
 low-pass, PCHIP resampling to ``fps``.
@@ -24,6 +26,7 @@ from nao_workbench.mapping.errors import CaptureError
 from nao_workbench.mapping.preprocess import MAX_GAP_S, PreprocessConfig, preprocess
 from nao_workbench.mapping.skeleton import Skeleton, Units
 from nao_workbench.mapping.tabular import read_csv, read_npz
+from nao_workbench.mapping.video import VIDEO_EXTENSIONS, VIDEO_FORMATS, load_video, looks_like_video, read_video
 from nao_workbench.sim.motion import CONTROL_FPS
 
 __all__ = ["CAPTURE_FORMATS", "detect_format", "read_capture", "load_capture"]
@@ -33,6 +36,7 @@ CAPTURE_FORMATS: dict[str, str] = {
     "cad60": "Cornell CAD-60 skeleton text (.txt)",
     "csv": "CSV of 15 joint positions (.csv)",
     "npz": "NPZ of 15 joint positions (.npz)",
+    **VIDEO_FORMATS,
 }
 """Supported capture formats: name -> description."""
 
@@ -42,6 +46,8 @@ _SUPPORTED = "; ".join(CAPTURE_FORMATS.values())
 def detect_format(path: str | os.PathLike[str]) -> str:
     """The format name (a key of :data:`CAPTURE_FORMATS`) of a capture file, from its first bytes and extension."""
     origin = os.fspath(path)
+    if Path(path).is_dir():
+        return "images"
     try:
         with open(path, "rb") as f:
             head = f.read(8192)
@@ -50,6 +56,8 @@ def detect_format(path: str | os.PathLike[str]) -> str:
     ext = Path(path).suffix.lower()
     if head.startswith(b"PK"):
         return "npz"
+    if looks_like_video(head) or (ext in VIDEO_EXTENSIONS and not head.lstrip().startswith(b"HIERARCHY")):
+        return "video"
     text = head.decode("utf-8", errors="replace").lstrip("\ufeff")
     first = next((line.strip() for line in text.splitlines() if line.strip() and not line.startswith("#")), "")
     if first.upper().startswith("HIERARCHY"):
@@ -89,8 +97,14 @@ def read_capture(
     origin = os.fspath(path)
     if joint_map is not None and fmt != "bvh":
         raise CaptureError(f"{origin}: joint_map applies to BVH files only; this is {CAPTURE_FORMATS[fmt]}")
-    if source_fps is not None and fmt != "cad60":
-        raise CaptureError(f"{origin}: source_fps applies to CAD-60 files only (the others store their frame rate)")
+    if source_fps is not None and fmt not in ("cad60", *VIDEO_FORMATS):
+        raise CaptureError(
+            f"{origin}: source_fps applies to CAD-60 files, videos and image folders only (the others store their frame rate)"
+        )
+    if fmt in VIDEO_FORMATS:
+        if units is not None:
+            raise CaptureError(f"{origin}: units do not apply to a video (its pose estimate is in metres)")
+        return read_video(path, source_fps=source_fps)
     if fmt == "bvh":
         return read_bvh(path, units=units, joint_map=joint_map)
     if fmt == "cad60":
@@ -115,10 +129,11 @@ def load_capture(
     """Read a capture file and return it as a ``fps`` (50 Hz) skeleton: m, z up, no NaN.
 
     Args:
-        path: BVH, CAD-60 text, CSV or NPZ file (:data:`CAPTURE_FORMATS`).
+        path: BVH, CAD-60 text, CSV or NPZ file, video or image folder (:data:`CAPTURE_FORMATS`).
         units, joint_map, source_fps: as :func:`read_capture`.
         start, end: time window to keep, s in the file's clock (frame k at k frame periods).
-        smooth_hz: low-pass cut-off, Hz (6 is the usual choice for Kinect data), or None.
+        smooth_hz: low-pass cut-off, Hz (6 is the usual choice for Kinect data), or None
+            (off; for a video: :data:`mapping.video.VIDEO_SMOOTH_HZ`).
         fps: output frame rate, Hz.
         max_gap_s: longest dropout filled by interpolation, s; longer ones are errors.
 
@@ -128,5 +143,7 @@ def load_capture(
         config = PreprocessConfig(start=start, end=end, smooth_hz=smooth_hz, fps=fps, max_gap_s=max_gap_s)
     except CaptureError as e:
         raise CaptureError(f"{os.fspath(path)}: {e}") from None
+    if units is None and joint_map is None and detect_format(path) in VIDEO_FORMATS:  # video: its own pose pass
+        return load_video(path, start=start, end=end, smooth_hz=smooth_hz, fps=fps, max_gap_s=max_gap_s, source_fps=source_fps)
     raw = read_capture(path, units=units, joint_map=joint_map, source_fps=source_fps)
     return preprocess(raw, config)

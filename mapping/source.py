@@ -13,6 +13,7 @@ import numpy as np
 from nao_workbench.mapping.demo import DEMO_PREFIX, demo_motion, is_demo_source
 from nao_workbench.mapping.retarget import MappingOptions, map_capture
 from nao_workbench.mapping.skeleton import Units
+from nao_workbench.mapping.video import IMAGE_EXTENSIONS
 from nao_workbench.sim.errors import MotionError, WorkbenchError
 from nao_workbench.sim.motion import Motion
 
@@ -25,7 +26,8 @@ class SourceSpec:
 
     Attributes:
         source: ``demo:<name>`` (:data:`mapping.demo.DEMO_MOTIONS`), a project motion file (``.npz``
-            with a motion header) or a capture file (BVH, CAD-60 text, CSV, NPZ positions).
+            with a motion header), a capture file (BVH, CAD-60 text, CSV, NPZ positions) or a video
+            (file or folder of frame images; the ``video`` extra).
         start, end: the segment, s in the source's clock (None: from the start / to the end).
         units: length unit of a capture file (None: detected or the format's default).
         smooth_hz: low-pass cut-off before mapping, Hz (None: off; the demos are always smoothed at 6 Hz).
@@ -76,8 +78,8 @@ def load_source(spec: SourceSpec) -> Motion:
         path = Path(spec.source)
         if not path.exists():
             raise WorkbenchError(f"{path}: no such file")
-        if path.is_dir():
-            raise WorkbenchError(f"{path}: is a folder; give a capture or motion file")
+        if path.is_dir() and not any(p.suffix.lower() in IMAGE_EXTENSIONS for p in path.iterdir()):
+            raise WorkbenchError(f"{path}: is a folder with no frame images; give a capture or motion file, or video frames")
         if is_motion_file(path):
             motion = Motion.load(path)
             if spec.start is not None or spec.end is not None:
