@@ -81,7 +81,8 @@ def load_entry(folder: Path, key: str) -> dict[str, np.ndarray] | None:
 def store_entry(folder: Path, key: str, arrays: Mapping[str, np.ndarray]) -> Path | None:
     """Store ``arrays`` under ``key`` atomically; returns the path, or None if the folder is not writable."""
     buffer = io.BytesIO()
-    np.savez_compressed(buffer, **arrays)
+    named: dict[str, Any] = dict(arrays)
+    np.savez_compressed(buffer, **named)
     path = folder / f"{key}.npz"
     try:
         atomic_write_bytes(path, buffer.getvalue())

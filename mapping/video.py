@@ -192,7 +192,9 @@ def _open_frames(path: Path, cv2: Any, fps: float | None) -> _Frames:
         raise CaptureError(f"{origin}: the file is empty")
     capture = cv2.VideoCapture(origin)
     if not capture.isOpened():
-        raise CaptureError(f"{origin}: not a video OpenCV can decode (unknown container, or the file is damaged)")
+        raise CaptureError(
+            f"{origin}: not a video OpenCV can decode (not a video, an unknown container, or a truncated or damaged file)"
+        )
     width = int(capture.get(cv2.CAP_PROP_FRAME_WIDTH))
     height = int(capture.get(cv2.CAP_PROP_FRAME_HEIGHT))
     stored_fps = float(capture.get(cv2.CAP_PROP_FPS) or 0.0)
@@ -408,7 +410,7 @@ def pose_track(
         progress: show progress on stderr.
 
     Raises :class:`CaptureError` naming the file: the extra is missing, the file is empty, not a
-    video, or yields fewer than two frames.
+    video, truncated (fewer frames decode than it states), or yields fewer than two frames.
     """
     path = Path(path)
     origin = str(path)
@@ -438,10 +440,15 @@ def pose_track(
         raise CaptureError(f"{origin}: no frame could be decoded; the file is truncated, damaged or not a video")
     if decoded < MIN_FRAMES:
         raise CaptureError(f"{origin}: only {decoded} frame could be decoded; a capture needs at least {MIN_FRAMES}")
+    stated = frames.count if settings.max_frames is None or frames.count is None else min(frames.count, settings.max_frames)
+    if stated is not None and decoded < stated - max(2, stated // 100):
+        raise CaptureError(
+            f"{origin}: only {decoded} of the {stated} frames the file states could be decoded;"
+            " the video is truncated or damaged"
+        )
     if use_cache and not cached:
         pose_cache.store_entry(folder, key, {"world": world, "image": image})
     found = int(np.all(np.isfinite(world), axis=(1, 2)).sum())
-    stated = frames.count if settings.max_frames is None or frames.count is None else min(frames.count, settings.max_frames)
     meta = {
         "frames_stated": stated,
         "frames_decoded": decoded,
@@ -452,8 +459,6 @@ def pose_track(
         "pass_s": round(seconds, 3),
         "pass_fps": None if cached else round(decoded / max(seconds, 1e-9), 2),
     }
-    if stated is not None and decoded < stated - 1:
-        meta["truncated"] = f"decoded {decoded} of the {stated} frames the file states; it may be truncated"
     return PoseTrack(world, image, frames.fps, frames.width, frames.height, origin, meta)
 
 
@@ -567,7 +572,8 @@ def load_video(
     use_cache: bool = True,
     progress: bool = True,
 ) -> Skeleton:
-    """:func:`read_video`, then trim, fill dropouts, low-pass and resample to ``fps`` (50 Hz): m, z up, no NaN.
+    """:func:`read_video`, then trim, fill dropouts, low-pass, resample to ``fps`` (50 Hz) and stand each frame
+    on the floor again: m, z up, no NaN.
 
     ``smooth_hz`` None means :data:`VIDEO_SMOOTH_HZ` (capped at 0.4 x the video's frame rate);
     the other arguments are those of :func:`mapping.capture.load_capture` and :func:`pose_track`.
@@ -583,7 +589,9 @@ def load_video(
     )  # fmt: skip
     cutoff = min(VIDEO_SMOOTH_HZ, 0.4 * raw.fps) if smooth_hz is None else smooth_hz
     config = PreprocessConfig(start=start, end=end, smooth_hz=cutoff, fps=fps, max_gap_s=max_gap_s)
-    return preprocess(raw, config)
+    out = preprocess(raw, config)
+    positions, floor = stand_on_floor(out.positions)  # again: the low-pass moves the ankles a little
+    return out.replaced(positions=positions, meta={"floor": floor})
 
 
 # -------------------------------------------------------------------------------------- viewer
