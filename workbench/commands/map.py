@@ -28,10 +28,10 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
     """Register the ``map`` subcommand."""
     p = sub.add_parser(
         "map",
-        help="map a capture (BVH, CAD-60, CSV, NPZ) to Nao joint angles at 50 Hz",
+        help="map a capture (BVH, CAD-60, CSV, NPZ, video) to Nao joint angles at 50 Hz",
         description="Map a human motion capture to the Nao's 22 joint angles (paper section 2) and write a motion file or CSV.",
     )
-    add_source_arguments(p, positional="capture", help="capture file: .bvh, CAD-60 .txt, .csv or .npz")
+    add_source_arguments(p, positional="capture", help="capture file: .bvh, CAD-60 .txt, .csv, .npz, or a video (.mp4, .mov, .avi, .webm; the video extra)")
     p.add_argument("-o", "--output", required=True, type=Path, metavar="OUT", help="OUT.npz (motion file) or OUT.csv (dense CSV)")
     return p
 
