@@ -31,16 +31,25 @@ from __future__ import annotations
 import math
 import os
 import re
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
-from itertools import chain
-from pathlib import Path
 
 import numpy as np
 from scipy.spatial.transform import Rotation
 
 from mapping.errors import CaptureError, where
 from mapping.preprocess import place_on_floor, unmirror
+from sim.limits import (
+    MAX_BVH_DEPTH,
+    MAX_BVH_FRAME_JOINTS,
+    MAX_BVH_JOINTS,
+    MAX_DURATION_S,
+    MAX_INPUT_BYTES,
+    MAX_SOURCE_FRAMES,
+    check_frame_period,
+    read_bounded,
+)
 from mapping.skeleton import (
     MIN_FRAMES,
     SKELETON_JOINTS,
@@ -245,8 +254,37 @@ class _Tokens:
 _CHANNELS_BY_UPPER = {c.upper(): c for c in CHANNEL_NAMES}
 
 
-def _parse_joint(tokens: _Tokens, name: str, parent: int, line: int, joints: list[BvhJoint], column: int) -> int:
+class _Names:
+    """Joint names seen so far (duplicates are errors) and End Sites per joint, in constant time per joint."""
+
+    def __init__(self) -> None:
+        self.joints: set[str] = set()
+        self.sites: dict[str, int] = {}
+
+
+def _check_rotation_axes(tokens: _Tokens, name: str, channels: list[str], line: int) -> None:
+    """Rotation channels form intrinsic Euler groups of three; an axis may not repeat within a group in a row."""
+    axes = "".join(ch[0] for ch in channels if ch.endswith("rotation"))
+    for s in range(0, len(axes), 3):
+        group = axes[s : s + 3]
+        if any(a == b for a, b in zip(group, group[1:])):
+            raise tokens.fail(
+                f"joint {name!r}: rotation channels {' '.join(c + 'rotation' for c in group)} repeat an axis in a row;"
+                " each group of three must be an Euler sequence such as Zrotation Xrotation Yrotation",
+                line,
+            )
+
+
+def _parse_joint(
+    tokens: _Tokens, name: str, parent: int, line: int, joints: list[BvhJoint], column: int,
+    names: _Names | None = None, depth: int = 1,
+) -> int:
     """Parse ``{ OFFSET .. CHANNELS .. children }`` of one joint; returns the next free column."""
+    names = _Names() if names is None else names
+    if depth > MAX_BVH_DEPTH:
+        raise tokens.fail(f"joint {name[:60]!r} is nested {depth} deep; at most {MAX_BVH_DEPTH} levels are read", line)
+    if len(joints) >= MAX_BVH_JOINTS:
+        raise tokens.fail(f"more than {MAX_BVH_JOINTS} joints and End Sites in the hierarchy", line)
     tokens.expect("{")
     tokens.expect("OFFSET")
     x, y, z = (tokens.number(f"OFFSET {axis} of joint {name!r}") for axis in "xyz")
@@ -266,8 +304,10 @@ def _parse_joint(tokens: _Tokens, name: str, parent: int, line: int, joints: lis
                     tok_line,
                 )
             channels.append(canon)
-    if any(j.name == name for j in joints):
-        raise tokens.fail(f"joint name {name!r} appears twice in the hierarchy", line)
+    _check_rotation_axes(tokens, name, channels, line)
+    if name in names.joints:
+        raise tokens.fail(f"joint name {name[:60]!r} appears twice in the hierarchy", line)
+    names.joints.add(name)
     me = len(joints)
     joints.append(BvhJoint(name, parent, (x, y, z), tuple(channels), column, line))
     column += len(channels)
@@ -280,15 +320,18 @@ def _parse_joint(tokens: _Tokens, name: str, parent: int, line: int, joints: lis
             child = tokens.rest_of_line(tok_line)
             if not child:
                 raise tokens.fail("JOINT without a name", tok_line)
-            column = _parse_joint(tokens, child, me, tok_line, joints, column)
+            column = _parse_joint(tokens, child, me, tok_line, joints, column, names, depth + 1)
         elif word == "END":
             tokens.expect("Site")
             tokens.expect("{")
             tokens.expect("OFFSET")
             ex, ey, ez = (tokens.number(f"End Site OFFSET {axis} of joint {name!r}") for axis in "xyz")
             tokens.expect("}")
+            if len(joints) >= MAX_BVH_JOINTS:
+                raise tokens.fail(f"more than {MAX_BVH_JOINTS} joints and End Sites in the hierarchy", tok_line)
             site = f"{name} End Site"
-            count = sum(j.name.startswith(site) for j in joints)
+            count = names.sites.get(name, 0)
+            names.sites[name] = count + 1
             site = site if count == 0 else f"{site} {count + 1}"  # a second End Site of the same joint
             joints.append(BvhJoint(site, me, (ex, ey, ez), (), column, tok_line))
         else:
@@ -321,6 +364,7 @@ def parse_bvh(text: str, *, origin: str = "<text>") -> BvhClip:
 
     tokens = _Tokens(lines[first + 1 : motion], first + 2, origin)
     joints: list[BvhJoint] = []
+    names = _Names()
     column = 0
     while tokens.peek() is not None:
         tok, line = tokens.take("ROOT")
@@ -329,7 +373,7 @@ def parse_bvh(text: str, *, origin: str = "<text>") -> BvhClip:
         name = tokens.rest_of_line(line)
         if not name:
             raise tokens.fail("ROOT without a name", line)
-        column = _parse_joint(tokens, name, -1, line, joints, column)
+        column = _parse_joint(tokens, name, -1, line, joints, column, names)
     if not joints:
         raise CaptureError(f"{where(origin, motion + 1)}: the HIERARCHY section has no ROOT joint")
     num_channels = column
@@ -354,6 +398,11 @@ def parse_bvh(text: str, *, origin: str = "<text>") -> BvhClip:
         ) from None
     if declared < 0:
         raise CaptureError(f"{where(origin, frames_at + 1)}: frame count {declared} is negative")
+    if declared > MAX_SOURCE_FRAMES or declared * len(joints) > MAX_BVH_FRAME_JOINTS:
+        raise CaptureError(
+            f"{where(origin, frames_at + 1)}: {declared} frames of {len(joints)} joints; at most {MAX_SOURCE_FRAMES}"
+            f" frames and {MAX_BVH_FRAME_JOINTS} frames x joints are read"
+        )
     m = _FRAME_TIME_RE.match(time_text)
     if m is None:
         raise CaptureError(f"{where(origin, time_at + 1)}: expected 'Frame Time: <seconds>', found {time_text[:40]!r}")
@@ -363,32 +412,50 @@ def parse_bvh(text: str, *, origin: str = "<text>") -> BvhClip:
         frame_time = float("nan")
     if not (math.isfinite(frame_time) and frame_time > 0):
         raise CaptureError(
-            f"{where(origin, time_at + 1)}: frame time must be a positive number of seconds, found {m.group(1)!r}"
+            f"{where(origin, time_at + 1)}: frame time must be a positive number of seconds, found {m.group(1)[:40]!r}"
+        )
+    check_frame_period(frame_time, what=where(origin, time_at + 1), error=CaptureError)
+    if (declared - 1) * frame_time > MAX_DURATION_S:
+        raise CaptureError(
+            f"{where(origin, frames_at + 1)}: {declared} frames of {frame_time:g} s last"
+            f" {(declared - 1) * frame_time:.6g} s; at most {MAX_DURATION_S:g} s are read"
         )
 
     first_data = time_at + 1
-    rows = [(first_data + k, line.split()) for k, line in enumerate(lines[first_data:])]
-    rows = [(k, words) for k, words in rows if words]
-    for k, words in rows:
-        if len(words) != num_channels:
+    data = [k for k in range(first_data, len(lines)) if lines[k].strip()]  # indexes of the motion lines
+    for k in data:
+        count = len(lines[k].split())
+        if count != num_channels:
             raise CaptureError(
-                f"{where(origin, k + 1)}: motion line has {len(words)} values, the hierarchy declares"
-                f" {num_channels} channels{' (file truncated?)' if k == rows[-1][0] else ''}"
+                f"{where(origin, k + 1)}: motion line has {count} values, the hierarchy declares"
+                f" {num_channels} channels{' (file truncated?)' if k == data[-1] else ''}"
             )
-    if len(rows) != declared:
+    if len(data) != declared:
         raise CaptureError(
-            f"{where(origin, frames_at + 1)}: 'Frames: {declared}' disagrees with the {len(rows)} motion lines"
-            f" in the file{' (file truncated?)' if len(rows) < declared else ''}"
+            f"{where(origin, frames_at + 1)}: 'Frames: {declared}' disagrees with the {len(data)} motion lines"
+            f" in the file{' (file truncated?)' if len(data) < declared else ''}"
         )
-    try:
-        values = np.array(list(chain.from_iterable(words for _, words in rows)), dtype=float)
-    except ValueError:
-        raise _bad_number(rows, origin) from None
-    values = values.reshape(len(rows), num_channels)
+    values = _numbers(" ".join(lines[k] for k in data), len(data) * num_channels)
+    if values is None:
+        raise _bad_number([(k, lines[k].split()) for k in data], origin)
+    values = values.reshape(len(data), num_channels)
     if not np.all(np.isfinite(values)):
         row = int(np.argwhere(~np.isfinite(values))[0, 0])
-        raise CaptureError(f"{where(origin, rows[row][0] + 1)}: motion line has a NaN or infinite value")
+        raise CaptureError(f"{where(origin, data[row] + 1)}: motion line has a NaN or infinite value")
     return BvhClip(tuple(joints), frame_time, values, origin)
+
+
+def _numbers(text: str, count: int) -> np.ndarray | None:
+    """The ``count`` whitespace-separated numbers of ``text`` as floats, or None if some token is not a number."""
+    if count == 0:
+        return np.zeros(0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", DeprecationWarning)  # numpy warns when it stops at a token it cannot read
+        try:
+            values = np.fromstring(text, dtype=float, sep=" ")
+        except (DeprecationWarning, ValueError):
+            return None
+    return values if values.size == count else None
 
 
 def _bad_number(rows: list[tuple[int, list[str]]], origin: str) -> CaptureError:
@@ -587,12 +654,9 @@ def read_bvh(
     mirroring check (:func:`mapping.preprocess.unmirror`).
     """
     origin = os.fspath(path)
+    raw = read_bounded(path, limit=MAX_INPUT_BYTES, error=CaptureError)
     try:
-        raw = Path(path).read_bytes()
-    except OSError as e:
-        raise CaptureError(f"{origin}: cannot read file: {e.strerror or e}") from None
-    try:
-        text = raw.decode("utf-8")
+        text = raw.decode("utf-8-sig")  # a UTF-8 byte order mark is allowed
     except UnicodeDecodeError:
         text = raw.decode("latin-1")
     clip = parse_bvh(text, origin=origin)

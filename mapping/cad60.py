@@ -21,12 +21,12 @@ Mirrored recordings are un-mirrored and the floor is placed as for BVH files
 from __future__ import annotations
 
 import os
-from pathlib import Path
 
 import numpy as np
 
 from mapping.errors import CaptureError, where
 from mapping.preprocess import place_on_floor, unmirror
+from sim.limits import MAX_INPUT_BYTES, MAX_SOURCE_FRAMES, check_frame_rate, read_bounded
 from mapping.skeleton import MIN_FRAMES, SKELETON_JOINTS, Skeleton, Units, frames_on_grid, metres_per_unit
 
 __all__ = ["CAD60_JOINTS", "CAD60_VALUES_PER_LINE", "CAD60_FPS", "cad60_columns", "read_cad60"]
@@ -76,12 +76,10 @@ def read_cad60(path: str | os.PathLike[str], *, units: Units = None, fps: float 
         fps: frame rate, Hz (the files do not store one).
     """
     origin = os.fspath(path)
-    if not (isinstance(fps, (int, float)) and np.isfinite(fps) and fps > 0):
+    if isinstance(fps, bool) or not (isinstance(fps, (int, float)) and np.isfinite(fps) and fps > 0):
         raise CaptureError(f"{origin}: fps must be a positive number of frames per second, got {fps!r}")
-    try:
-        text = Path(path).read_text(encoding="utf-8", errors="replace")
-    except OSError as e:
-        raise CaptureError(f"{origin}: cannot read file: {e.strerror or e}") from None
+    check_frame_rate(fps, what=f"{origin}: fps", error=CaptureError)
+    text = read_bounded(path, limit=MAX_INPUT_BYTES, error=CaptureError).decode("utf-8-sig", errors="replace")
     rows: list[tuple[int, list[str]]] = []
     end_line = None
     for k, line in enumerate(text.splitlines()):
@@ -128,6 +126,11 @@ def read_cad60(path: str | os.PathLike[str], *, units: Units = None, fps: float 
     if np.any(frame != np.round(frame)) or np.any(frame < 0):
         r = int(np.argmax((frame != np.round(frame)) | (frame < 0)))
         raise CaptureError(f"{where(origin, lines[r])}: frame number {frame[r]!r} is not a whole number")
+    if frame[-1] - frame[0] >= MAX_SOURCE_FRAMES:
+        raise CaptureError(
+            f"{where(origin, lines[-1])}: frame numbers {frame[0]:.0f}..{frame[-1]:.0f} span more than"
+            f" {MAX_SOURCE_FRAMES} frames"
+        )
     steps = np.diff(frame)
     if np.any(steps <= 0):
         r = int(np.argmax(steps <= 0)) + 1

@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from mapping.errors import CaptureError
+from sim.limits import MAX_SOURCE_FRAMES, check_duration, check_frame_rate, check_frames
 from sim.motion import SKELETON_JOINTS
 
 __all__ = [
@@ -116,6 +117,11 @@ def frames_on_grid(
             f"{origin}: frame numbers must increase; frame {int(frame_index[k])} follows {int(frame_index[k - 1])}"
         )
     count = int(frame_index[-1] - frame_index[0]) + 1 if len(frame_index) else 0
+    if count > MAX_SOURCE_FRAMES:
+        raise CaptureError(
+            f"{origin}: frame numbers {int(frame_index[0])}..{int(frame_index[-1])} span {count} frames;"
+            f" at most {MAX_SOURCE_FRAMES} are read"
+        )
     inserted = count - len(frame_index)
     if inserted == 0:
         return positions, confidence, 0
@@ -165,6 +171,14 @@ class Skeleton:
 
     def __post_init__(self) -> None:
         src = self.source
+        if isinstance(self.fps, bool) or not (
+            isinstance(self.fps, (int, float, np.number)) and math.isfinite(self.fps) and self.fps > 0
+        ):
+            raise CaptureError(f"{src}: fps must be a positive number, got {self.fps!r}")
+        check_frame_rate(self.fps, what=str(src), error=CaptureError)
+        frames = int(np.shape(self.positions)[0]) if np.ndim(self.positions) else 0
+        check_frames(frames, what=str(src), error=CaptureError)
+        check_duration(frames, float(self.fps), what=str(src), error=CaptureError)
         try:
             p = np.array(self.positions, dtype=float, copy=True)
         except (TypeError, ValueError) as e:

@@ -26,13 +26,14 @@ from __future__ import annotations
 import io
 import math
 import os
-import zipfile
 from pathlib import Path
 from typing import Literal
 
 import numpy as np
 
 from mapping.errors import CaptureError, where
+from sim.bounded_npz import load_npz
+from sim.limits import MAX_INPUT_BYTES, MAX_SOURCE_FRAMES, check_frame_period, check_frame_rate, read_bounded
 from mapping.skeleton import (
     MIN_FRAMES,
     NUM_SKELETON_JOINTS,
@@ -109,7 +110,13 @@ def _grid(times: np.ndarray, origin: str, line_of: list[int] | None = None) -> t
         at = where(origin, line_of[k]) if line_of else f"{origin}: frame {k}"
         raise CaptureError(f"{at}: times must be finite and increasing; {times[k]!r} follows {times[k - 1]!r}")
     period = float(np.median(steps))
+    check_frame_period(period, what=f"{origin}: times", error=CaptureError)
     u = (times - times[0]) / period
+    if u[-1] > MAX_SOURCE_FRAMES:
+        raise CaptureError(
+            f"{origin}: times {times[0]:.6g}..{times[-1]:.6g} s span {u[-1]:.6g} frames of {period:.6g} s;"
+            f" at most {MAX_SOURCE_FRAMES} are read"
+        )
     index = np.round(u).astype(np.int64)
     off = np.abs(u - index) > _GRID_TOLERANCE
     if off.any():
@@ -125,10 +132,7 @@ def _grid(times: np.ndarray, origin: str, line_of: list[int] | None = None) -> t
 def read_csv(path: str | os.PathLike[str], *, units: Units = None, up: UpAxis = "z") -> Skeleton:
     """Read a CSV of joint positions (layout in the module docstring) as a :class:`Skeleton`."""
     origin = os.fspath(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8-sig", errors="replace")
-    except OSError as e:
-        raise CaptureError(f"{origin}: cannot read file: {e.strerror or e}") from None
+    text = read_bounded(path, limit=MAX_INPUT_BYTES, error=CaptureError).decode("utf-8-sig", errors="replace")
     rows = [(k + 1, line.strip()) for k, line in enumerate(text.splitlines())]
     rows = [(n, line) for n, line in rows if line and not line.startswith("#")]
     if not rows:
@@ -169,6 +173,12 @@ def read_csv(path: str | os.PathLike[str], *, units: Units = None, up: UpAxis = 
                     ) from None
         raise
     line_of = [n for n, _ in data_rows]
+    infinite = np.isinf(table)
+    if infinite.any():
+        r, c = np.argwhere(infinite)[0]
+        raise CaptureError(
+            f"{where(origin, line_of[r])}: column {names[c]!r} is infinite; leave the cell empty or write nan for a dropout"
+        )
     fps, index = _grid(table[:, column["time"]], origin, line_of)
     positions = table[:, [column[c] for c in CSV_POSITION_COLUMNS]].reshape(-1, NUM_SKELETON_JOINTS, 3)
     confidence = None
@@ -214,11 +224,7 @@ def write_csv(path: str | os.PathLike[str], skeleton: Skeleton) -> Path:
 def read_npz(path: str | os.PathLike[str], *, units: Units = None, up: UpAxis | None = None) -> Skeleton:
     """Read an NPZ of joint positions (keys in the module docstring) as a :class:`Skeleton`."""
     origin = os.fspath(path)
-    try:
-        with np.load(path, allow_pickle=False) as npz:
-            arrays = {k: npz[k] for k in npz.files}
-    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as e:
-        raise CaptureError(f"{origin}: not a readable NPZ file: {e}") from None
+    arrays = load_npz(read_bounded(path, limit=MAX_INPUT_BYTES, error=CaptureError), origin=origin, error=CaptureError)
     if "positions" not in arrays:
         raise CaptureError(
             f"{origin}: NPZ lacks the 'positions' array (T, 15, 3); keys found: {', '.join(arrays) or 'none'}"
@@ -262,7 +268,7 @@ def read_npz(path: str | os.PathLike[str], *, units: Units = None, up: UpAxis | 
         fps, index = _grid(times, origin)
         start_time = float(times[0])
     elif "fps" in arrays:
-        fps = float(numbers("fps", ()))
+        fps = check_frame_rate(float(numbers("fps", ())), what=f"{origin}: 'fps'", error=CaptureError)
         start_time = float(numbers("start_time", ())) if "start_time" in arrays else 0.0
         if frames < MIN_FRAMES:
             raise CaptureError(f"{origin}: {frames} frame(s); a capture needs at least {MIN_FRAMES}")

@@ -12,7 +12,6 @@ import io
 import json
 import os
 import tempfile
-import zipfile
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -21,6 +20,7 @@ import numpy as np
 
 from sim.errors import MotionError
 from sim.joints import JOINT_NAMES, NUM_JOINTS, lower_limits, upper_limits
+from sim.limits import MAX_HEADER_BYTES, MAX_INPUT_BYTES, MAX_MOTION_FRAMES, check_frame_rate, check_frames, read_bounded
 
 __all__ = ["Motion", "SKELETON_JOINTS", "MOTION_FILE_VERSION", "CONTROL_FPS", "atomic_write_bytes"]
 
@@ -42,12 +42,31 @@ SKELETON_JOINTS: tuple[str, ...] = (
 _FORMAT_TAG = "nao-motion-workbench/motion"
 
 
+def _umask() -> int:
+    """The process umask, read without changing it where the system tells (Linux), else by setting it back."""
+    try:
+        with open("/proc/self/status", encoding="ascii") as f:
+            for line in f:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except (OSError, ValueError, IndexError):
+        pass
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
 def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> None:
-    """Write ``data`` to ``path`` atomically (temporary file in the same folder, fsync, rename)."""
+    """Write ``data`` to ``path`` atomically (temporary file in the same folder, fsync, rename).
+
+    The file gets the mode an ordinary ``open(path, "w")`` gives it (0666 less the umask), not the
+    0600 of a temporary file.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
+        os.fchmod(fd, 0o666 & ~_umask())
         with os.fdopen(fd, "wb") as f:
             f.write(data)
             f.flush()
@@ -84,7 +103,10 @@ class Motion:
     meta: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        a = np.array(self.angles, dtype=float, copy=True)
+        try:
+            a = np.array(self.angles, dtype=float, copy=True)
+        except (TypeError, ValueError) as e:
+            raise MotionError(f"motion {self.name!r}: angles are not numbers: {str(e)[:200]}") from None
         if a.ndim != 2 or a.shape[1] != NUM_JOINTS:
             raise MotionError(f"motion {self.name!r}: angles must have shape (frames, {NUM_JOINTS}), got {a.shape}")
         if a.shape[0] < 1:
@@ -92,13 +114,18 @@ class Motion:
         if not np.all(np.isfinite(a)):
             bad = sorted({JOINT_NAMES[j] for j in np.argwhere(~np.isfinite(a))[:, 1]})
             raise MotionError(f"motion {self.name!r}: angles contain NaN or inf in joints {', '.join(bad)}")
-        if not (np.isfinite(self.fps) and self.fps > 0):
+        if isinstance(self.fps, bool) or not isinstance(self.fps, (int, float, np.number)) or not (
+            np.isfinite(self.fps) and self.fps > 0
+        ):
             raise MotionError(f"motion {self.name!r}: fps must be a positive number, got {self.fps}")
         a.setflags(write=False)
         object.__setattr__(self, "angles", a)
         object.__setattr__(self, "fps", float(self.fps))
         if self.torso is not None:
-            t = np.array(self.torso, dtype=float, copy=True)
+            try:
+                t = np.array(self.torso, dtype=float, copy=True)
+            except (TypeError, ValueError) as e:
+                raise MotionError(f"motion {self.name!r}: torso values are not numbers: {str(e)[:200]}") from None
             if t.shape != (a.shape[0], 2):
                 raise MotionError(f"motion {self.name!r}: torso must have shape ({a.shape[0]}, 2), got {t.shape}")
             if not np.all(np.isfinite(t)):
@@ -106,7 +133,10 @@ class Motion:
             t.setflags(write=False)
             object.__setattr__(self, "torso", t)
         if self.skeleton is not None:
-            s = np.array(self.skeleton, dtype=float, copy=True)
+            try:
+                s = np.array(self.skeleton, dtype=float, copy=True)
+            except (TypeError, ValueError) as e:
+                raise MotionError(f"motion {self.name!r}: skeleton values are not numbers: {str(e)[:200]}") from None
             if s.shape != (a.shape[0], len(SKELETON_JOINTS), 3):
                 raise MotionError(
                     f"motion {self.name!r}: skeleton must have shape ({a.shape[0]}, {len(SKELETON_JOINTS)}, 3), got {s.shape}"
@@ -204,35 +234,60 @@ class Motion:
 
     @classmethod
     def from_bytes(cls, data: bytes, *, origin: str = "<bytes>") -> "Motion":
-        """Parse the project ``.npz`` format; ``origin`` names the file in errors."""
-        try:
-            npz = np.load(io.BytesIO(data), allow_pickle=False)
-            files = set(npz.files)
-        except (OSError, ValueError, zipfile.BadZipFile, EOFError) as e:
-            raise MotionError(f"{origin}: not a motion file (npz could not be read: {e})") from None
-        if "header" not in files or "angles" not in files:
+        """Parse the project ``.npz`` format; ``origin`` names the file in errors.
+
+        Sizes are checked before anything is allocated (:mod:`sim.limits`); a malformed archive,
+        header or array is a :class:`MotionError` naming ``origin`` and the field.
+        """
+        from sim.bounded_npz import load_npz
+
+        if not data.startswith(b"PK"):
+            raise MotionError(f"{origin}: not a motion file (not an .npz archive)")
+        arrays = load_npz(data, origin=origin, error=MotionError)
+        if "header" not in arrays or "angles" not in arrays:
             raise MotionError(f"{origin}: not a motion file (missing 'header' or 'angles')")
+        raw = arrays["header"]
+        if raw.dtype != np.uint8 or raw.ndim != 1 or raw.size > MAX_HEADER_BYTES:
+            raise MotionError(f"{origin}: motion header must be JSON text of at most {MAX_HEADER_BYTES} bytes")
         try:
-            header = json.loads(bytes(npz["header"]).decode())
-        except (ValueError, UnicodeDecodeError) as e:
-            raise MotionError(f"{origin}: motion header is not valid JSON: {e}") from None
+            header = json.loads(raw.tobytes().decode())
+        except (ValueError, UnicodeDecodeError, RecursionError) as e:
+            raise MotionError(f"{origin}: motion header is not valid JSON: {str(e)[:200]}") from None
+        if not isinstance(header, dict):
+            raise MotionError(f"{origin}: motion header must be a JSON object, got {type(header).__name__}")
         if header.get("format") != _FORMAT_TAG:
-            raise MotionError(f"{origin}: not a motion file (format tag {header.get('format')!r})")
+            raise MotionError(f"{origin}: not a motion file (format tag {repr(header.get('format'))[:60]})")
         version = header.get("version")
-        if version != MOTION_FILE_VERSION:
-            raise MotionError(f"{origin}: motion file version {version!r} is not supported (this build reads {MOTION_FILE_VERSION})")
+        if version != MOTION_FILE_VERSION or isinstance(version, bool):
+            raise MotionError(f"{origin}: motion file version {repr(version)[:20]} is not supported (this build reads {MOTION_FILE_VERSION})")
         joints = header.get("joints")
         if joints != list(JOINT_NAMES):
             raise MotionError(f"{origin}: joint list in the header differs from the 22 NAOqi joints of this build")
+        fps = header.get("fps", CONTROL_FPS)
+        if isinstance(fps, bool) or not isinstance(fps, (int, float)):
+            raise MotionError(f"{origin}: header field 'fps' must be a number of Hz, got {repr(fps)[:40]}")
+        check_frame_rate(fps, what=f"{origin}: header field 'fps'", error=MotionError)
+        for key in ("name", "source"):
+            if not isinstance(header.get(key, ""), str):
+                raise MotionError(f"{origin}: header field {key!r} must be text, got {type(header[key]).__name__}")
+        meta = header.get("meta", {})
+        if not isinstance(meta, dict):
+            raise MotionError(f"{origin}: header field 'meta' must be a JSON object, got {type(meta).__name__}")
+        for key in ("angles", "torso", "skeleton"):
+            a = arrays.get(key)
+            if a is not None and a.dtype.kind not in "biuf":
+                raise MotionError(f"{origin}: array {key!r} must hold numbers, got dtype {a.dtype}")
+        check_frames(arrays["angles"].shape[0] if arrays["angles"].ndim else 0, what=f"{origin}: array 'angles'",
+                     error=MotionError, limit=MAX_MOTION_FRAMES)
         try:
             return cls(
-                angles=npz["angles"],
-                fps=header.get("fps", CONTROL_FPS),
+                angles=arrays["angles"],
+                fps=fps,
                 name=header.get("name", "motion"),
                 source=header.get("source", ""),
-                torso=npz["torso"] if "torso" in files else None,
-                skeleton=npz["skeleton"] if "skeleton" in files else None,
-                meta=header.get("meta", {}),
+                torso=arrays.get("torso"),
+                skeleton=arrays.get("skeleton"),
+                meta=meta,
             )
         except MotionError as e:
             raise MotionError(f"{origin}: {e}") from None
@@ -241,8 +296,5 @@ class Motion:
     def load(cls, path: str | os.PathLike[str]) -> "Motion":
         """Read a project motion file; errors name the file."""
         path = Path(path)
-        try:
-            data = path.read_bytes()
-        except OSError as e:
-            raise MotionError(f"{path}: cannot read motion file: {e.strerror or e}") from None
+        data = read_bounded(path, limit=MAX_INPUT_BYTES, error=MotionError)
         return cls.from_bytes(data, origin=str(path))
