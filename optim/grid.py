@@ -49,6 +49,7 @@ from optim.optimizer import OPTIMIZER_NAMES, options_class
 from optim.robust_problem import RobustSpec
 from optim.run import MAX_BUDGET, RunConfig
 from sim.errors import WorkbenchError
+from sim.limits import MAX_SEED, MAX_TOML_BYTES, MAX_TOML_DEPTH, read_bounded
 from sim.motion import Motion
 from sim.perturb import PerturbationConfig
 
@@ -161,6 +162,8 @@ def _list(err: _Errors, doc: dict, key: str, kind: str, choices: tuple[str, ...]
                 out.append(x)
         elif not _is_int(x) or x < (1 if key == "num_params" else 0):
             err.add(f, f"must be an integer >= {1 if key == 'num_params' else 0}, got {x!r}")
+        elif key == "seeds" and x > MAX_SEED:
+            err.add(f, f"must be an integer within 0..2**63 - 1, got {x!r}")
         else:
             out.append(x)
     if len(set(out)) != len(out):
@@ -292,17 +295,61 @@ def parse_grid(doc: dict[str, Any], *, file: str = "grid.toml", base_dir: Path |
     )
 
 
+def toml_depth(text: str) -> tuple[int, int]:
+    """(deepest nesting of arrays and inline tables, its 1-based line) of TOML ``text``, strings and comments skipped."""
+    depth = deepest = 0
+    line = deepest_line = 1
+    i, n = 0, len(text)
+    while i < n:
+        c = text[i]
+        if c == "\n":
+            line += 1
+        elif c == "#":
+            j = text.find("\n", i)
+            i = n if j < 0 else j
+            continue
+        elif c in "\"'":
+            quote = c * 3 if text.startswith(c * 3, i) else c
+            i += len(quote)
+            while i < n and not text.startswith(quote, i):
+                if text[i] == "\n":
+                    line += 1
+                i += 2 if (c == '"' and text[i] == "\\") else 1
+            i += len(quote)
+            continue
+        elif c in "[{":
+            depth += 1
+            if depth > deepest:
+                deepest, deepest_line = depth, line
+        elif c in "]}":
+            depth = max(depth - 1, 0)
+        i += 1
+    return deepest, deepest_line
+
+
 def load_grid(path: str | Path) -> GridSpec:
-    """Read and validate a TOML grid spec (relative motion paths are relative to the spec's folder)."""
+    """Read and validate a TOML grid spec (relative motion paths are relative to the spec's folder).
+
+    The spec may be at most :data:`sim.limits.MAX_TOML_BYTES` long and nest arrays or inline
+    tables at most :data:`sim.limits.MAX_TOML_DEPTH` deep.
+    """
     p = Path(path)
+    if not p.exists():
+        raise GridSpecError(f"{p}: no such grid spec")
+    raw = read_bounded(p, limit=MAX_TOML_BYTES, error=GridSpecError)
     try:
-        doc = tomllib.loads(p.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise GridSpecError(f"{p}: no such grid spec") from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise GridSpecError(f"{p}: cannot read the grid spec: {e}") from None
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise GridSpecError(f"{p.name}: the grid spec is not UTF-8 text ({e})") from None
+    depth, line = toml_depth(text)
+    if depth > MAX_TOML_DEPTH:
+        raise GridSpecError(f"{p.name}:{line}: arrays or tables nested {depth} deep; at most {MAX_TOML_DEPTH} levels")
+    try:
+        doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise GridSpecError(f"{p.name}: not valid TOML: {e}") from None
+    except RecursionError:
+        raise GridSpecError(f"{p.name}: nested too deeply to read") from None
     return parse_grid(doc, file=p.name, base_dir=p.parent.resolve())
 
 

@@ -26,8 +26,15 @@ class StoredRun:
     def execute(self, on_generation: Callable[[GenerationReport], None] | None = None) -> RunResult:
         """Optimise, writing each generation to the store; write the result (also when stopped)."""
 
+        saved = [float("inf")]
+
         def record(g: GenerationReport) -> None:
             self.store.add_generation(self.run_id, g)
+            if g.best < saved[0]:  # checkpoint the best so far: kill -9 loses at most this generation
+                snapshot = self.run.best_so_far()
+                if snapshot is not None:
+                    self.store.checkpoint_best(self.run_id, *snapshot)
+                    saved[0] = g.best
             if on_generation is not None:
                 on_generation(g)
 

@@ -21,6 +21,7 @@ from optim.basis import BASIS_KINDS, BasisSpec
 from optim.optimizer import OPTIMIZER_NAMES, make_optimizer, options_class
 from optim.problem import StabilisationProblem
 from sim.errors import WorkbenchError
+from sim.limits import MAX_SEED
 from sim.joints import JOINT_NAMES, LEG_JOINTS
 from sim.motion import Motion
 from sim.rollout import Replay, ReplayEngine
@@ -81,8 +82,8 @@ class RunConfig:
             raise RunConfigError(f"budget_evals must be an integer within 1..{MAX_BUDGET}, got {self.budget_evals!r}")
         if self.budget_sim_time is not None and not (math.isfinite(self.budget_sim_time) and self.budget_sim_time > 0):
             raise RunConfigError(f"budget_sim_time must be > 0 simulated seconds, got {self.budget_sim_time!r}")
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
-            raise RunConfigError(f"seed must be a non-negative integer, got {self.seed!r}")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or not 0 <= self.seed <= MAX_SEED:
+            raise RunConfigError(f"seed must be an integer within 0..2**63 - 1, got {self.seed!r}")
         joints = tuple(self.joints)
         bad = [j for j in joints if j not in JOINT_NAMES]
         if bad or not joints:

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import json
 import os
+import socket
 import sqlite3
 import threading
 import time
@@ -144,6 +145,34 @@ class RunRecord:
         return d
 
 
+_LIVENESS_COLUMNS = (("host", "TEXT"), ("process_start", "TEXT"))
+"""Columns added to ``runs`` (when missing) to tell a live run's process from a reused PID."""
+
+
+def process_start(pid: int) -> str | None:
+    """An identity of process ``pid`` that a reused PID does not share: ``"<boot id>:<start time in ticks>"``
+    (Linux ``/proc``); None if there is no such process or the system does not tell."""
+    try:
+        with open(f"/proc/{pid}/stat", encoding="ascii", errors="replace") as f:
+            stat = f.read()
+        with open("/proc/sys/kernel/random/boot_id", encoding="ascii") as f:
+            boot = f.read().strip()
+        return f"{boot}:{stat[stat.rindex(')') + 2 :].split()[19]}"
+    except (OSError, ValueError, IndexError):
+        return None
+
+
+def _run_alive(pid: int | None, host: str | None, start: str | None) -> bool:
+    """Whether the process that registered a run still runs: same host, same PID, same process start."""
+    if not pid or pid == os.getpid():
+        return False  # this process's own live runs are in RunStore._active
+    if host is not None and host != socket.gethostname():
+        return True  # another machine's run: it cannot be judged from here
+    if start is not None and os.path.isdir("/proc"):
+        return process_start(pid) == start
+    return _pid_alive(pid)
+
+
 def _pid_alive(pid: int | None) -> bool:
     if not pid:
         return False
@@ -174,6 +203,10 @@ class RunStore:
                 self._conn().executescript("BEGIN IMMEDIATE;" + _SCHEMA + "COMMIT;")
             with self._tx() as c:
                 c.execute("INSERT OR IGNORE INTO meta VALUES ('schema_version', ?)", (str(SCHEMA_VERSION),))
+                have = {r["name"] for r in c.execute("PRAGMA table_info(runs)")}
+                for name, kind in _LIVENESS_COLUMNS:
+                    if name not in have:
+                        c.execute(f"ALTER TABLE runs ADD COLUMN {name} {kind}")
         except sqlite3.DatabaseError as e:
             raise StoreError(f"{self.db_path}: not a readable run store ({e})") from None
         self.mark_interrupted()
@@ -213,9 +246,13 @@ class RunStore:
     # ------------------------------------------------------------------ runs
     def mark_interrupted(self) -> list[str]:
         """Mark runs left ``running`` by a dead process as ``interrupted``; returns their ids."""
-        rows = self._conn().execute("SELECT id, pid FROM runs WHERE status = 'running'").fetchall()
-        dead = [r["id"] for r in rows if r["id"] not in self._active and not (r["pid"] != os.getpid() and _pid_alive(r["pid"]))]
-        dead = [i for i in dead if i not in self._active]
+        rows = self._conn().execute(
+            "SELECT id, pid, host, process_start FROM runs WHERE status = 'running'"
+        ).fetchall()
+        dead = [
+            r["id"] for r in rows
+            if r["id"] not in self._active and not _run_alive(r["pid"], r["host"], r["process_start"])
+        ]
         if dead:
             with self._tx() as c:
                 c.executemany(
@@ -231,6 +268,15 @@ class RunStore:
         motion.save(src)
         now = time.time()
         seg = segment if segment is not None else motion.meta.get("segment", {})
+        try:
+            self._insert_run(run_id, now, motion, config, seg, src)
+        except BaseException:
+            src.unlink(missing_ok=True)  # no orphan motion file when the row cannot be written
+            raise
+        self._active.add(run_id)
+        return run_id
+
+    def _insert_run(self, run_id: str, now: float, motion: Motion, config: RunConfig, seg: dict[str, Any], src: Path) -> None:
         with self._tx() as c:
             c.execute(
                 "INSERT INTO runs (id, created, updated, status, pid, motion_name, motion_source, segment, basis, num_params,"
@@ -241,8 +287,18 @@ class RunStore:
                     json.dumps(config.to_dict()), config.budget_evals, str(src.relative_to(self.root)),
                 ),
             )
-        self._active.add(run_id)
-        return run_id
+            c.execute("UPDATE runs SET host=?, process_start=? WHERE id=?",
+                      (socket.gethostname(), process_start(os.getpid()), run_id))
+
+    def checkpoint_best(self, run_id: str, params: np.ndarray, motion: Motion) -> None:
+        """Save the best so far (motion file atomically, then the row), so a killed run keeps it."""
+        best = self.root / "motions" / f"{run_id}.best.npz"
+        motion.with_angles(motion.angles, meta={**motion.meta, "run_id": run_id, "checkpoint": True}).save(best)
+        with self._tx() as c:
+            c.execute(
+                "UPDATE runs SET best_params=?, best_motion=?, updated=? WHERE id=?",
+                (json.dumps(np.asarray(params).tolist()), str(best.relative_to(self.root)), time.time(), run_id),
+            )
 
     def add_generation(self, run_id: str, g: GenerationReport) -> None:
         """Append one generation's report (and the evaluation count and best so far on the run)."""

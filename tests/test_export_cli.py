@@ -31,6 +31,7 @@ def _motion_file(tmp_path: Path, label: str | None | bool = False) -> Path:
 
 def test_exports_a_motion_file(tmp_path: Path, capsys):
     out = tmp_path / "out" / "m.csv"
+    out.parent.mkdir()  # export creates no folders (issue 11)
     assert main(["export", str(_motion_file(tmp_path, "success")), "--format", "csv", "-o", str(out)]) == 0
     captured = capsys.readouterr()
     assert captured.out.split() == [str(out), str(out) + ".json"]

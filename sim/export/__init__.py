@@ -29,6 +29,7 @@ from sim.export.info import ExportInfo
 from sim.export.naoqi import read_naoqi, render_naoqi_json, render_naoqi_script
 from sim.export.skl import read_skl, render_skl
 from sim.motion import Motion, atomic_write_bytes
+from sim.outputs import check_output_paths
 
 __all__ = [
     "EXPORT_FORMATS",
@@ -147,12 +148,7 @@ def export_motion(
     """
     spec = get_format(fmt)
     paths = output_paths(fmt, out_path)
-    for p in paths:
-        if p.is_dir():
-            raise ExportError(f"output path {p} is a folder; give a file name")
-    existing = [str(p) for p in paths if p.exists()]
-    if existing and not force:
-        raise ExportError(f"output file(s) exist: {', '.join(existing)}; use --force (force=True) to overwrite")
+    check_output_paths(paths, force=force, error=ExportError)
     _warn_label(info)
     texts = spec.render(motion, info, cfg or ExportCfg())
     for p, suffix in zip(paths, spec.suffixes):

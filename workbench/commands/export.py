@@ -17,8 +17,18 @@ from typing import Any
 from optim.exporting import export_info_from_record
 from optim.store import RunStore, StoreError, default_store_dir
 from sim.errors import WorkbenchError
-from sim.export import EXPORT_FORMATS, ExportCfg, ExportError, ExportInfo, ExportWarning, KeyframeCfg, export_motion
+from sim.export import (
+    EXPORT_FORMATS,
+    ExportCfg,
+    ExportError,
+    ExportInfo,
+    ExportWarning,
+    KeyframeCfg,
+    export_motion,
+    output_paths,
+)
 from sim.motion import Motion
+from sim.outputs import check_output_paths
 
 __all__ = [
     "add_parser",
@@ -130,6 +140,9 @@ def resolve_export_source(arg: str, store_dir: str | Path | None) -> tuple[Motio
 def run(args: argparse.Namespace) -> int:
     """Run ``export``: resolve the source, export it, report warnings on stderr and the written paths on stdout."""
     motion, info = resolve_export_source(args.source, args.store)
+    if Path(args.source).is_file():
+        check_output_paths(output_paths(args.format, args.output) if args.format in EXPORT_FORMATS else [args.output],
+                           force=args.force, inputs=[args.source], error=ExportError)
     cfg = ExportCfg(keyframes=KeyframeCfg(max_error_deg=args.max_error_deg))
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", ExportWarning)

@@ -17,7 +17,8 @@ from typing import Any
 
 from mapping.retarget import MappingOptions, format_clamp_report, map_capture
 from mapping.skeleton import UNITS
-from sim.export import export_motion
+from sim.export import export_motion, output_paths
+from sim.outputs import check_output_paths
 
 __all__ = ["add_parser", "run"]
 
@@ -40,6 +41,7 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
     p.add_argument("--sole-parallel", action="store_true", help="ankles that keep the soles parallel to the ground (default: ankles 0)")
     p.add_argument("--shared-hip-yaw-pitch", action="store_true", help="one HipYawPitch for both legs (the mean), as the real Nao")
     p.add_argument("-o", "--output", required=True, type=Path, metavar="OUT", help="OUT.npz (motion file) or OUT.csv (dense CSV)")
+    p.add_argument("--force", action="store_true", help="overwrite existing output files (never the capture itself)")
     return p
 
 
@@ -54,17 +56,19 @@ def _units(text: str | None) -> str | float | None:
 
 def run(args: argparse.Namespace) -> int:
     """Map the capture, write OUT, print the clamp report."""
+    out: Path = args.output
+    csv = out.suffix.lower() == ".csv"
+    check_output_paths(output_paths("csv", out) if csv else [out], force=args.force, inputs=[args.capture])
     options = MappingOptions(sole_parallel=args.sole_parallel, shared_hip_yaw_pitch=args.shared_hip_yaw_pitch)
     motion = map_capture(
         args.capture, start=args.start, end=args.end, options=options, units=_units(args.units), smooth_hz=args.smooth
     )
-    out: Path = args.output
-    if out.suffix.lower() == ".csv":
+    if csv:
         import warnings
 
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # a mapped capture is no run: the "unlabelled" warning does not apply
-            export_motion(motion, "csv", out, info=None, force=True)
+            export_motion(motion, "csv", out, info=None, force=args.force)
     else:
         motion.save(out)
     mapping = motion.meta["mapping"]
