@@ -2,14 +2,17 @@
 
 Every subcommand module has ``add_parser(subparsers)`` and ``run(args) -> int``. User errors
 (:class:`sim.errors.WorkbenchError`) print one line ``nao-workbench: error: ...`` and exit 2;
-nothing prints a traceback for bad input.
+nothing prints a traceback for bad input. SIGTERM and SIGHUP (``kill``, systemd, ``docker stop``,
+a closed terminal) act as Ctrl-C: ``optimize`` finishes the generation in flight and keeps its best.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import signal
 import sys
+import threading
 from collections.abc import Sequence
 
 from sim.errors import WorkbenchError
@@ -36,6 +39,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``nao-workbench``; returns the exit status."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    previous = _stop_signals_interrupt()
     try:
         return int(args._run(args) or 0)
     except WorkbenchError as e:
@@ -44,6 +48,21 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("nao-workbench: interrupted", file=sys.stderr)
         return 130
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+
+
+def _stop_signals_interrupt() -> dict[int, object]:
+    """Make SIGTERM and SIGHUP raise KeyboardInterrupt in the main thread, as Ctrl-C does; returns the old handlers."""
+    if threading.current_thread() is not threading.main_thread():
+        return {}
+    previous = {}
+    for name in ("SIGTERM", "SIGHUP"):
+        sig = getattr(signal, name, None)
+        if sig is not None:
+            previous[sig] = signal.signal(sig, signal.default_int_handler)
+    return previous
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -10,6 +10,7 @@ from __future__ import annotations
 import os
 import re
 import threading
+import uuid
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -20,15 +21,19 @@ from optim.basis import BasisSpec, TraceModel
 from sim.errors import WorkbenchError
 from sim.fitness import joint_error_per_frame, torso_error_per_frame
 from sim.joints import LEG_JOINTS
-from sim.motion import Motion
+from sim.limits import MAX_UPLOAD_BYTES, format_bytes
+from sim.motion import Motion, atomic_write_bytes
 from sim.rollout import ReplayEngine
 from workbench.scene import Track
 
-__all__ = ["Workspace", "SourceSpec", "sanitise_filename", "CAPTURE_EXTENSIONS", "list_capture_files", "UPLOAD_LIMIT"]
+__all__ = [
+    "Workspace", "SourceSpec", "sanitise_filename", "CAPTURE_EXTENSIONS", "list_capture_files", "UPLOAD_LIMIT",
+    "store_upload",
+]
 
 CAPTURE_EXTENSIONS = (".bvh", ".txt", ".csv", ".npz")
-UPLOAD_LIMIT = 20 * 1024 * 1024
-"""Largest accepted upload, bytes."""
+UPLOAD_LIMIT = MAX_UPLOAD_BYTES
+"""Largest accepted upload, bytes (:data:`sim.limits.MAX_UPLOAD_BYTES`)."""
 
 
 def sanitise_filename(name: str) -> str:
@@ -37,6 +42,57 @@ def sanitise_filename(name: str) -> str:
     base = re.sub(r"[^A-Za-z0-9._-]+", "_", base).lstrip(".")
     base = base[-80:] or "upload"
     return base
+
+
+def _free_name(folder: Path, name: str, content: bytes) -> Path:
+    """``folder/name`` if free or holding ``content`` already, else ``stem-2.ext``, ``stem-3.ext``, ..."""
+    stem, ext = os.path.splitext(name)
+    for k in range(1, 10_000):
+        path = folder / (name if k == 1 else f"{stem}-{k}{ext}")
+        try:
+            if not path.exists() or (path.stat().st_size == len(content) and path.read_bytes() == content):
+                return path
+        except OSError:
+            continue
+    raise WorkbenchError(f"{name}: too many uploads of that name; rename the file")
+
+
+def store_upload(uploads_dir: Path, filename: str, content: bytes, limit: int = UPLOAD_LIMIT) -> Path:
+    """Validate an uploaded capture under a temporary name, then rename it into ``uploads_dir``; returns its path.
+
+    A file that is too large, empty or not a capture this workbench reads is refused with a
+    message naming the file as uploaded (never a server path) and leaves the folder as it was;
+    an upload never replaces another one (a different file of the same name becomes ``name-2.ext``).
+    """
+    name = sanitise_filename(filename)
+    if len(content) > limit:
+        raise WorkbenchError(f"{name}: the file is {format_bytes(len(content))}; uploads are limited to {format_bytes(limit)}")
+    if not content:
+        raise WorkbenchError(f"{name}: the file is empty")
+    uploads_dir.mkdir(parents=True, exist_ok=True)
+    tmp = str(uploads_dir / f".upload-{uuid.uuid4().hex[:12]}-{name}")  # hidden; keeps the extension
+
+    def hide(message: str) -> str:
+        return message.replace(tmp, name).replace(str(uploads_dir.resolve()), "uploads").replace(str(uploads_dir), "uploads")
+
+    try:
+        atomic_write_bytes(tmp, content)
+        from mapping.capture import load_capture
+
+        try:
+            load_capture(tmp)  # validate before offering it
+        except WorkbenchError as e:
+            raise WorkbenchError(f"{name} is not a capture this workbench reads: {hide(str(e))}") from None
+        except (Exception, RecursionError) as e:  # any parser failure is bad input, not a crash
+            raise WorkbenchError(
+                f"{name} is not a capture this workbench reads ({type(e).__name__}: {hide(str(e))[:300]})"
+            ) from None
+        path = _free_name(uploads_dir, name, content)
+        os.replace(tmp, path)
+        return path
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
 
 
 def list_capture_files(root: Path | None, limit: int = 500) -> list[str]:

@@ -79,10 +79,15 @@ def run(args: argparse.Namespace) -> int:
     try:
         while not done.wait(0.2):
             pass
-    except KeyboardInterrupt:
+    except KeyboardInterrupt:  # Ctrl-C, SIGTERM or SIGHUP (workbench.cli)
         sys.stderr.write("\nstopping after this generation (the best so far is kept)...\n")
         job.run.stop()
-        done.wait()
+        while True:
+            try:
+                done.wait()
+                break
+            except KeyboardInterrupt:  # already stopping: a second signal changes nothing
+                continue
     if not args.json:
         sys.stderr.write("\n")
     if box.get("err") is not None:

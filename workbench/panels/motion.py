@@ -10,8 +10,8 @@ import viser
 
 from mapping.demo import DEMO_MOTIONS, DEMO_PREFIX
 from sim.errors import WorkbenchError
-from sim.motion import atomic_write_bytes
-from workbench.workspace import SourceSpec, list_capture_files, sanitise_filename
+from sim.limits import format_bytes
+from workbench.workspace import SourceSpec, list_capture_files, store_upload
 
 if TYPE_CHECKING:
     from workbench.app import App
@@ -37,14 +37,14 @@ class MotionPanel:
             self._paths.setdefault(f"captures: {rel}", str(captures_dir / rel))
         if uploads_dir.is_dir():
             for f in sorted(uploads_dir.iterdir()):
-                if f.is_file():
+                if f.is_file() and not f.name.startswith("."):  # dot files: uploads being validated
                     self._paths.setdefault(f"upload: {f.name}", str(f))
         first = f"file: {Path(initial_sources[0]).name}" if initial_sources else f"{DEMO_PREFIX}{next(iter(DEMO_MOTIONS))}"
         gui = server.gui
         self.source = gui.add_dropdown("Capture", options=tuple(self._paths), initial_value=first,
                                        hint=f"demo motions, files under {captures_dir or '(no captures folder)'}, and uploads")
         self.upload = gui.add_upload_button("Upload capture", icon=viser.Icon.UPLOAD,
-                                            hint=f"BVH, CAD-60 .txt, CSV or NPZ; at most {self.upload_limit // (1024 * 1024)} MB")
+                                            hint=f"BVH, CAD-60 .txt, CSV or NPZ; at most {format_bytes(self.upload_limit)}")
         self.start = gui.add_number("Segment start (s)", initial_value=0.0, min=0.0, step=0.1)
         self.end = gui.add_number("Segment end (s)", initial_value=0.0, min=0.0, step=0.1, hint="0 = to the end of the capture")
         self.smooth = gui.add_number("Low-pass (Hz)", initial_value=0.0, min=0.0, max=25.0, step=0.5,
@@ -107,27 +107,8 @@ class MotionPanel:
 
     def _on_upload(self, ev: viser.GuiEvent) -> None:
         f = ev.target.value
-        name, content = sanitise_filename(f.name), f.content
-        if len(content) > self.upload_limit:
-            raise WorkbenchError(
-                f"{name}: the file is {len(content) / 1e6:.1f} MB; uploads are limited to {self.upload_limit / 1e6:.0f} MB"
-            )
-        if not content:
-            raise WorkbenchError(f"{name}: the file is empty")
-        self.uploads_dir.mkdir(parents=True, exist_ok=True)
-        path = self.uploads_dir / name
-        atomic_write_bytes(path, content)
-        try:
-            from mapping.capture import load_capture
-
-            load_capture(path)  # validate before offering it
-        except WorkbenchError as e:
-            path.unlink(missing_ok=True)
-            raise WorkbenchError(f"{name} is not a capture this workbench reads: {e}") from None
-        except Exception as e:  # any parser failure is bad input, not a crash
-            path.unlink(missing_ok=True)
-            raise WorkbenchError(f"{name} is not a capture this workbench reads ({type(e).__name__}: {e})") from None
-        label = f"upload: {name}"
+        path = store_upload(self.uploads_dir, f.name, f.content, self.upload_limit)  # temporary name, then renamed
+        label = f"upload: {path.name}"
         with self._lock:
             self._paths[label] = str(path)
             self.source.options = tuple(self._paths)
