@@ -36,7 +36,6 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from mapping.errors import CaptureError, where
 from mapping.preprocess import place_on_floor, unmirror
@@ -479,18 +478,29 @@ def _local_translation(joint: BvhJoint, values: np.ndarray) -> np.ndarray:
     return t
 
 
-def _local_rotation(joint: BvhJoint, values: np.ndarray) -> Rotation:
-    """Local rotations of a joint over frames: its rotation channels as intrinsic Euler angles, in file order."""
-    cols = [joint.first_column + k for k, ch in enumerate(joint.channels) if ch.endswith("rotation")]
-    axes = "".join(ch[0] for ch in joint.channels if ch.endswith("rotation"))
-    if not cols:
-        return Rotation.identity(values.shape[0])
-    groups = [  # more than three rotation channels: intrinsic groups of three, composed in order
-        Rotation.from_euler(axes[s : s + 3], values[:, cols[s : s + 3]], degrees=True) for s in range(0, len(cols), 3)
-    ]
-    rot = groups[0]
-    for part in groups[1:]:
-        rot = rot * part
+def _axis_rotation(axis: str, degrees: np.ndarray) -> np.ndarray:
+    """(F, 3, 3) rotation matrices about ``axis`` ("X", "Y" or "Z") by ``degrees``."""
+    a = np.radians(degrees)
+    c, s = np.cos(a), np.sin(a)
+    m = np.zeros((len(a), 3, 3))
+    i, j = {"X": (1, 2), "Y": (2, 0), "Z": (0, 1)}[axis]
+    k = 3 - i - j
+    m[:, k, k] = 1.0
+    m[:, i, i] = c
+    m[:, j, j] = c
+    m[:, i, j] = -s
+    m[:, j, i] = s
+    return m
+
+
+def _local_rotation(joint: BvhJoint, values: np.ndarray) -> np.ndarray | None:
+    """(F, 3, 3) local rotations of a joint: its rotation channels as intrinsic Euler angles in file order
+    (``Zrotation Yrotation Xrotation`` is Rz Ry Rx), or None for a joint without rotation channels."""
+    rot = None
+    for k, ch in enumerate(joint.channels):
+        if ch.endswith("rotation"):
+            r = _axis_rotation(ch[0], values[:, joint.first_column + k])
+            rot = r if rot is None else rot @ r
     return rot
 
 
@@ -498,17 +508,18 @@ def forward_kinematics(clip: BvhClip) -> np.ndarray:
     """(F, J, 3) world positions of every joint and End Site of ``clip``, file units and axes."""
     frames = clip.values.shape[0]
     positions = np.empty((frames, len(clip.joints), 3))
-    rotations: list[Rotation] = []
+    identity = np.broadcast_to(np.eye(3), (frames, 3, 3))
+    rotations: list[np.ndarray] = []
     for k, joint in enumerate(clip.joints):
         t = _local_translation(joint, clip.values)
         local = _local_rotation(joint, clip.values)
         if joint.parent < 0:
             positions[:, k] = t
-            rotations.append(local)
+            rotations.append(identity if local is None else local)
         else:
             parent_rot = rotations[joint.parent]
-            positions[:, k] = positions[:, joint.parent] + parent_rot.apply(t)
-            rotations.append(parent_rot * local)
+            positions[:, k] = positions[:, joint.parent] + np.einsum("fij,fj->fi", parent_rot, t)
+            rotations.append(parent_rot if local is None else parent_rot @ local)
     return positions
 
 

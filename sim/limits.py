@@ -27,6 +27,8 @@ limit                          value           why
 ``MAX_HEADER_BYTES``           1 MiB           the JSON header of a motion file
 ``MAX_TOML_BYTES``             1 MiB           a grid spec
 ``MAX_TOML_DEPTH``             16              nesting of arrays / inline tables in a grid spec
+``MAX_ABS_ANGLE_RAD``          100 rad         angles and torso values of a motion file (joints: +-2.1 rad)
+``MAX_ABS_POSITION_M``         10 000 m        skeleton positions stored in a motion file
 ``MAX_SEED``                   2**63 - 1       a seed the run store (SQLite INTEGER) can hold
 =============================  ==============  ============================================
 
@@ -56,6 +58,8 @@ __all__ = [
     "MAX_HEADER_BYTES",
     "MAX_TOML_BYTES",
     "MAX_TOML_DEPTH",
+    "MAX_ABS_ANGLE_RAD",
+    "MAX_ABS_POSITION_M",
     "MAX_SEED",
     "format_bytes",
     "read_bounded",
@@ -95,6 +99,10 @@ MAX_TOML_BYTES = 1024 * 1024
 """Largest grid spec, bytes."""
 MAX_TOML_DEPTH = 16
 """Deepest nesting of arrays and inline tables in a grid spec."""
+MAX_ABS_ANGLE_RAD = 100.0
+"""Largest magnitude of an angle (joint or torso) in a motion file, rad."""
+MAX_ABS_POSITION_M = 10_000.0
+"""Largest magnitude of a skeleton coordinate in a motion file, m."""
 MAX_SEED = 2**63 - 1
 """Largest seed (the run store keeps seeds as SQLite 64-bit integers)."""
 

@@ -20,7 +20,7 @@ import numpy as np
 
 from sim.errors import MotionError
 from sim.joints import JOINT_NAMES, NUM_JOINTS, lower_limits, upper_limits
-from sim.limits import MAX_HEADER_BYTES, MAX_INPUT_BYTES, MAX_MOTION_FRAMES, check_frame_rate, check_frames, read_bounded
+from sim.limits import MAX_ABS_ANGLE_RAD, MAX_ABS_POSITION_M, MAX_HEADER_BYTES, MAX_INPUT_BYTES, MAX_MOTION_FRAMES, check_frame_rate, check_frames, read_bounded
 
 __all__ = ["Motion", "SKELETON_JOINTS", "MOTION_FILE_VERSION", "CONTROL_FPS", "atomic_write_bytes"]
 
@@ -277,6 +277,10 @@ class Motion:
             a = arrays.get(key)
             if a is not None and a.dtype.kind not in "biuf":
                 raise MotionError(f"{origin}: array {key!r} must hold numbers, got dtype {a.dtype}")
+            bound = MAX_ABS_POSITION_M if key == "skeleton" else MAX_ABS_ANGLE_RAD
+            if a is not None and a.size and not np.all(np.abs(a.astype(float)) <= bound):
+                unit = "m" if key == "skeleton" else "rad"
+                raise MotionError(f"{origin}: array {key!r} holds NaN, infinite or values beyond +-{bound:g} {unit}")
         check_frames(arrays["angles"].shape[0] if arrays["angles"].ndim else 0, what=f"{origin}: array 'angles'",
                      error=MotionError, limit=MAX_MOTION_FRAMES)
         try:
