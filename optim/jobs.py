@@ -33,7 +33,7 @@ class StoredRun:
             if g.best < saved[0]:  # checkpoint the best so far: kill -9 loses at most this generation
                 snapshot = self.run.best_so_far()
                 if snapshot is not None:
-                    self.store.checkpoint_best(self.run_id, *snapshot)
+                    self.store.checkpoint_best(self.run_id, *snapshot, generation=g.generation, error=g.best)
                     saved[0] = g.best
             if on_generation is not None:
                 on_generation(g)

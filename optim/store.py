@@ -290,10 +290,13 @@ class RunStore:
             c.execute("UPDATE runs SET host=?, process_start=? WHERE id=?",
                       (socket.gethostname(), process_start(os.getpid()), run_id))
 
-    def checkpoint_best(self, run_id: str, params: np.ndarray, motion: Motion) -> None:
-        """Save the best so far (motion file atomically, then the row), so a killed run keeps it."""
+    def checkpoint_best(self, run_id: str, params: np.ndarray, motion: Motion, *, generation: int = 0,
+                        error: float | None = None) -> None:
+        """Save the best so far (motion file atomically, then the row), so a killed run keeps it; the motion's
+        ``meta["checkpoint"]`` records the generation and its fitness (rad^2)."""
         best = self.root / "motions" / f"{run_id}.best.npz"
-        motion.with_angles(motion.angles, meta={**motion.meta, "run_id": run_id, "checkpoint": True}).save(best)
+        checkpoint = {"generation": int(generation), "best_error": None if error is None else float(error)}
+        motion.with_angles(motion.angles, meta={**motion.meta, "run_id": run_id, "checkpoint": checkpoint}).save(best)
         with self._tx() as c:
             c.execute(
                 "UPDATE runs SET best_params=?, best_motion=?, updated=? WHERE id=?",
