@@ -28,11 +28,12 @@ import numpy as np
 
 from mapping.arms import map_arms
 from mapping.capture import load_capture
+from mapping.errors import CaptureError
 from mapping.frames import robot_torso_rotation, torso_orientation
 from mapping.legs import TABLE_STEP_DEG, map_legs
 from mapping.preprocess import resample
 from mapping.skeleton import Skeleton, Units
-from sim.errors import WorkbenchError
+from sim.errors import MotionError, WorkbenchError
 from sim.joints import JOINT_NAMES, NUM_JOINTS, lower_limits, upper_limits
 from sim.motion import CONTROL_FPS, Motion
 
@@ -167,7 +168,11 @@ def _map(skeleton: Skeleton, options: MappingOptions, requested: dict[str, Any])
         "capture": skeleton.meta,
     }
     name = Path(skeleton.source).stem if skeleton.source and not skeleton.source.startswith("<") else "mapped"
-    return Motion(angles=angles, fps=CONTROL_FPS, name=name, source=skeleton.source, torso=rpy[:, :2], skeleton=positions, meta=meta)
+    try:
+        return Motion(angles=angles, fps=CONTROL_FPS, name=name, source=skeleton.source, torso=rpy[:, :2],
+                      skeleton=positions, meta=meta)
+    except MotionError as e:  # e.g. NaN angles from a degenerate skeleton: the capture's fault, named as such
+        raise CaptureError(f"{skeleton.source}: the mapped motion is invalid ({e}); is the skeleton degenerate?") from None
 
 
 def map_skeleton(skeleton: Skeleton, options: MappingOptions = MappingOptions()) -> Motion:

@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from mapping.errors import CaptureError
-from sim.limits import MAX_SOURCE_FRAMES, check_duration, check_frame_rate, check_frames
+from sim.limits import MAX_ABS_POSITION_M, MAX_SOURCE_FRAMES, check_duration, check_frame_rate, check_frames
 from sim.motion import SKELETON_JOINTS
 
 __all__ = [
@@ -203,6 +203,14 @@ class Skeleton:
             if not np.all(np.isfinite(c) & (c >= 0.0) & (c <= 1.0)):
                 raise CaptureError(f"{src}: confidence values must lie in [0, 1]")
             measured = c > 0.0
+        with np.errstate(invalid="ignore"):
+            far = measured & np.any(np.abs(p) > MAX_ABS_POSITION_M, axis=2)
+        if np.any(far):
+            frames, joints = np.nonzero(far)
+            raise CaptureError(
+                f"{src}: positions beyond +-{MAX_ABS_POSITION_M:g} m (joint {SKELETON_JOINTS[int(joints[0])]},"
+                f" frame {int(frames[0])}); wrong units?"
+            )
         bad = measured & ~np.all(np.isfinite(p), axis=2)
         if np.any(bad):
             frames, joints = np.nonzero(bad)

@@ -28,7 +28,7 @@ limit                          value           why
 ``MAX_TOML_BYTES``             1 MiB           a grid spec
 ``MAX_TOML_DEPTH``             16              nesting of arrays / inline tables in a grid spec
 ``MAX_ABS_ANGLE_RAD``          100 rad         angles and torso values of a motion file (joints: +-2.1 rad)
-``MAX_ABS_POSITION_M``         10 000 m        skeleton positions stored in a motion file
+``MAX_ABS_POSITION_M``         10 000 m        skeleton positions (captures and motion files)
 ``MAX_SEED``                   2**63 - 1       a seed the run store (SQLite INTEGER) can hold
 =============================  ==============  ============================================
 

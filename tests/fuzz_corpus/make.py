@@ -112,6 +112,17 @@ def _csv(times: list[float], cell: str | None = None) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _body() -> np.ndarray:
+    """(40, 15, 3) positions of the synthetic BVH's skeleton, m, z up (a body the mapping accepts)."""
+    import tempfile
+
+    from mapping.bvh import read_bvh
+
+    with tempfile.TemporaryDirectory() as tmp:
+        (Path(tmp) / "s.bvh").write_text(synthetic_bvh())
+        return np.array(read_bvh(Path(tmp) / "s.bvh").positions)
+
+
 def _good_csv() -> bytes:
     """The synthetic BVH's skeleton as CSV (a body the mapping accepts)."""
     import tempfile
@@ -185,6 +196,14 @@ def cases() -> dict[str, bytes]:
     c["motion__object-array__clean.npz"] = _zip(members)
     members["angles.npy"] = _npy_header((10**9, 22)) + bytes(8 * 22)
     c["motion__angles-declared-1e9__clean.npz"] = _zip(members)
+    far = _body()
+    far[10, 3, 1] = 1e300  # finite, but the mapping's cross products overflow (found by bench/fuzz.py)
+    c["npz__position-1e300__clean.npz"] = _npz(positions=far, fps=np.float64(30))
+    from bench.fuzz import cad60_text
+
+    body = _body()
+    body[5, 9, 0] = 1e290
+    c["cad60__position-1e290__clean.txt"] = cad60_text(body).encode()
     flipped = bytearray(_motion_bytes())
     flipped[len(flipped) // 2] ^= 0xFF
     c["motion__flipped-byte__clean.npz"] = bytes(flipped)
