@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import io
 import struct
+import tokenize
 import zipfile
 import zlib
 
@@ -27,7 +28,7 @@ NPZ_DTYPE_KINDS = "biufSU"
 
 _READ_ERRORS = (
     ValueError, TypeError, OSError, EOFError, zipfile.BadZipFile, zlib.error, NotImplementedError, RuntimeError,
-    SyntaxError, RecursionError, struct.error, KeyError, OverflowError, IndexError,
+    SyntaxError, RecursionError, struct.error, KeyError, OverflowError, IndexError, tokenize.TokenError,
 )
 """What zipfile and numpy's header parser raise on malformed input."""
 

@@ -12,7 +12,7 @@ The bounds fit real captures with a wide margin (``../shared/mocap``: 334 KB - 3
 =============================  ==============  ============================================
 limit                          value           why
 =============================  ==============  ============================================
-``MAX_INPUT_BYTES``            64 MiB          largest real capture x 19
+``MAX_INPUT_BYTES``            32 MiB          largest real capture (3.4 MB) x 9
 ``MAX_UPLOAD_BYTES``           20 MiB          web uploads (buffered in memory by viser)
 ``MIN_SOURCE_FPS``             1 Hz            slower is no motion capture (Kinect: 30 Hz)
 ``MAX_SOURCE_FPS``             1000 Hz         optical systems record 100 - 480 Hz
@@ -69,7 +69,7 @@ __all__ = [
     "check_duration",
 ]
 
-MAX_INPUT_BYTES = 64 * 1024 * 1024
+MAX_INPUT_BYTES = 32 * 1024 * 1024
 """Largest capture or motion file read, bytes."""
 MAX_UPLOAD_BYTES = 20 * 1024 * 1024
 """Largest web upload, bytes."""
