@@ -196,6 +196,10 @@ def cases() -> dict[str, bytes]:
     c["motion__object-array__clean.npz"] = _zip(members)
     members["angles.npy"] = _npy_header((10**9, 22)) + bytes(8 * 22)
     c["motion__angles-declared-1e9__clean.npz"] = _zip(members)
+    broken = b"{'descr': '<f8', 'fortran_order': False, 'shape': (10, 22"  # unterminated: numpy's tokenizer raises
+    broken += b" " * (63 - (len(broken) + 10) % 64) + b"\n"
+    members["angles.npy"] = b"\x93NUMPY\x01\x00" + len(broken).to_bytes(2, "little") + broken + bytes(8 * 220)
+    c["motion__npy-header-unterminated__clean.npz"] = _zip(members)
     far = _body()
     far[10, 3, 1] = 1e300  # finite, but the mapping's cross products overflow (found by bench/fuzz.py)
     c["npz__position-1e300__clean.npz"] = _npz(positions=far, fps=np.float64(30))
