@@ -28,11 +28,12 @@ import numpy as np
 
 from nao_workbench.mapping.arms import map_arms
 from nao_workbench.mapping.capture import load_capture
+from nao_workbench.mapping.errors import CaptureError
 from nao_workbench.mapping.frames import robot_torso_rotation, torso_orientation
 from nao_workbench.mapping.legs import TABLE_STEP_DEG, map_legs
 from nao_workbench.mapping.preprocess import resample
 from nao_workbench.mapping.skeleton import Skeleton, Units
-from nao_workbench.sim.errors import WorkbenchError
+from nao_workbench.sim.errors import MotionError, WorkbenchError
 from nao_workbench.sim.joints import JOINT_NAMES, NUM_JOINTS, ClampReport, clamp_to_ranges
 from nao_workbench.sim.motion import CONTROL_FPS, Motion
 
@@ -152,7 +153,11 @@ def _map(skeleton: Skeleton, options: MappingOptions, requested: dict[str, Any])
         "capture": skeleton.meta,
     }
     name = Path(skeleton.source).stem if skeleton.source and not skeleton.source.startswith("<") else "mapped"
-    return Motion(angles=angles, fps=CONTROL_FPS, name=name, source=skeleton.source, torso=rpy[:, :2], skeleton=positions, meta=meta)
+    try:
+        return Motion(angles=angles, fps=CONTROL_FPS, name=name, source=skeleton.source, torso=rpy[:, :2],
+                      skeleton=positions, meta=meta)
+    except MotionError as e:  # e.g. NaN angles from a degenerate skeleton: the capture's fault, named as such
+        raise CaptureError(f"{skeleton.source}: the mapped motion is invalid ({e}); is the skeleton degenerate?") from None
 
 
 def map_skeleton(skeleton: Skeleton, options: MappingOptions = MappingOptions()) -> Motion:

@@ -14,13 +14,12 @@ from typing import Any, Literal
 from nao_workbench.optim.basis import BASIS_KINDS, MAX_BASIS_PARAMS
 from nao_workbench.optim.optimizers import OPTIMIZER_NAMES
 from nao_workbench.sim.errors import WorkbenchError
+from nao_workbench.sim.limits import MAX_SEED
 
 __all__ = ["MAX_BUDGET", "MAX_SEED", "RUN_SETTINGS", "RunConfigError", "Setting", "setting"]
 
 MAX_BUDGET = 10_000_000
 """Upper bound on a run's evaluation budget (a sanity limit, ~months of CPU)."""
-MAX_SEED = 2**63 - 1
-"""Largest seed (SQLite stores integers as signed 64-bit)."""
 
 
 class RunConfigError(WorkbenchError):

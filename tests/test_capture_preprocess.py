@@ -266,7 +266,7 @@ def test_options_that_do_not_apply_are_refused(tmp_path, mocap_dir):
     path = write_csv(tmp_path / "c.csv", skeleton_from_signal(np.zeros(5), 30.0))
     with pytest.raises(CaptureError, match="joint_map applies to BVH files only"):
         load_capture(path, joint_map={"head": "Head"})
-    with pytest.raises(CaptureError, match="source_fps applies to CAD-60 files only"):
+    with pytest.raises(CaptureError, match="source_fps applies to CAD-60 files, videos and image folders only"):
         load_capture(mocap_dir / "cmu/10_05.bvh", source_fps=30.0)
     with pytest.raises(CaptureError, match=f"{path}: preprocess: fps must be a positive number"):
         load_capture(path, fps=0)

@@ -170,6 +170,8 @@ def test_a_video_without_the_extra_names_the_extra(tmp_path, monkeypatch):
 
     video = tmp_path / "clip.mp4"
     video.write_bytes(b"\x00\x00\x00\x18ftypmp42" + bytes(100))
+    for name in [n for n in sys.modules if n.startswith("mediapipe.")]:  # an earlier test may have imported it
+        monkeypatch.delitem(sys.modules, name)
     monkeypatch.setitem(sys.modules, "mediapipe", None)  # import mediapipe raises ImportError
     with pytest.raises(CaptureError, match=r"clip\.mp4: reading videos needs the 'video' extra") as e:
         load_capture(video)

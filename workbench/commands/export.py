@@ -13,8 +13,9 @@ import warnings
 from pathlib import Path
 from typing import Any
 
-from nao_workbench.export import EXPORT_FORMATS, ExportCfg, ExportWarning, KeyframeCfg, export_motion
+from nao_workbench.export import EXPORT_FORMATS, ExportCfg, ExportError, ExportWarning, KeyframeCfg, export_motion, output_paths
 from nao_workbench.export.source import resolve_export_source
+from nao_workbench.sim.outputs import check_output_paths
 
 __all__ = ["add_parser", "run"]
 
@@ -54,6 +55,9 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
 def run(args: argparse.Namespace) -> int:
     """Run ``export``: resolve the source, export it, report warnings on stderr and the written paths on stdout."""
     motion, info = resolve_export_source(args.source, args.store)
+    if Path(args.source).is_file():
+        check_output_paths(output_paths(args.format, args.output) if args.format in EXPORT_FORMATS else [args.output],
+                           force=args.force, inputs=[args.source], error=ExportError)
     cfg = ExportCfg(keyframes=KeyframeCfg(max_error_deg=args.max_error_deg))
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", ExportWarning)

@@ -15,11 +15,13 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from nao_workbench.export import export_motion, output_paths
+from nao_workbench.mapping.demo import is_demo_source
 from nao_workbench.mapping.retarget import format_clamp_report
 from nao_workbench.mapping.source import is_motion_file, load_source
 from nao_workbench.sim.errors import WorkbenchError
+from nao_workbench.sim.outputs import check_output_paths
 from nao_workbench.workbench.commands._args import add_source_arguments, source_spec
-from nao_workbench.export import export_motion
 
 __all__ = ["add_parser", "run"]
 
@@ -33,6 +35,7 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
     )
     add_source_arguments(p, positional="capture", help="capture file: .bvh, CAD-60 .txt, .csv, .npz, or a video (.mp4, .mov, .avi, .webm; the video extra)")
     p.add_argument("-o", "--output", required=True, type=Path, metavar="OUT", help="OUT.npz (motion file) or OUT.csv (dense CSV)")
+    p.add_argument("--force", action="store_true", help="overwrite existing output files (never the capture itself)")
     return p
 
 
@@ -41,14 +44,17 @@ def run(args: argparse.Namespace) -> int:
     spec = source_spec(args, "capture")
     if is_motion_file(Path(spec.source)):
         raise WorkbenchError(f"{spec.source}: is a motion file (mapped already); map takes a capture or demo:NAME")
-    motion = load_source(spec)
     out: Path = args.output
-    if out.suffix.lower() == ".csv":
+    csv = out.suffix.lower() == ".csv"
+    inputs = [] if is_demo_source(spec.source) else [Path(spec.source)]
+    check_output_paths(output_paths("csv", out) if csv else [out], force=args.force, inputs=inputs)
+    motion = load_source(spec)
+    if csv:
         import warnings
 
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # a mapped capture is no run: the "unlabelled" warning does not apply
-            export_motion(motion, "csv", out, info=None, force=True)
+            export_motion(motion, "csv", out, info=None, force=args.force)
     else:
         motion.save(out)
     mapping = motion.meta["mapping"]
