@@ -317,7 +317,7 @@ def scrub_latency(scrubs: int, browser_scrubs_n: int, with_browser: bool) -> boo
                 page.add_init_script(_PAGE_PROBE)
         for condition in ("quiet", "optimising + 1 CPU hog"):
             if condition != "quiet":
-                o = app.optimise
+                o = app.optimize
                 o.popsize.value, o.num_params.value, o.budget.value = 50, 8, 1_000_000
                 app.run_guarded(None, "Start", o.start_run)
                 if not o.running:
@@ -338,7 +338,7 @@ def scrub_latency(scrubs: int, browser_scrubs_n: int, with_browser: bool) -> boo
             results[f"server, {condition}"] = probe.latencies_ms()
             load = _other_load(b0, p0, time.perf_counter() - w0)
             print(f"  [{condition}] other processes' load during the server case {load:.2f} cores"
-                  + (f"; run at {app.optimise.curve_updates} generations" if app.optimise.running else ""))
+                  + (f"; run at {app.optimize.curve_updates} generations" if app.optimize.running else ""))
             if with_browser:
                 probe.reset()
                 if page.url == "about:blank":

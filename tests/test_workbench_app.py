@@ -68,7 +68,7 @@ def test_demo_skeletons_are_deterministic_adult_kinect_like():
 
 
 def test_starts_with_a_demo_and_plays(app):
-    assert app.workspace.motion is not None and app.player.num_frames > 100
+    assert app.state.motion is not None and app.player.num_frames > 100
     app.timeline.frame.value = 0
     p0 = app.scene.torso_position()
     app.timeline.play.value = True
@@ -97,10 +97,10 @@ def test_bad_input_shows_a_message_and_keeps_running(app):
     app.motion.end.value = 1.0
     app.motion.load.value = True
     assert "empty segment" in app.last_error and "Error" in app.messages.content
-    app.optimise.num_params.value = 99
-    app.optimise.start.value = True
+    app.optimize.num_params.value = 99
+    app.optimize.start.value = True
     assert "1..30" in app.last_error
-    app.optimise.num_params.value = 8
+    app.optimize.num_params.value = 8
     _fake_upload(app, "../../etc/notes.bvh", b"this is not a capture at all\n")
     assert "not a capture" in app.last_error
     _fake_upload(app, "big.csv", b"x" * 300_000)
@@ -117,8 +117,8 @@ def test_sanitise_filename():
 
 def test_run_streams_stops_labels_and_exports(app, server, tmp_path_factory):
     _load_short_kick(app)
-    assert app.workspace.motion.num_frames == 51, app.last_error
-    o = app.optimise
+    assert app.state.motion.num_frames == 51, app.last_error
+    o = app.optimize
     o.algorithm.value = "CMA-ES"
     o.popsize.value = 8
     o.budget.value = 2000
@@ -126,7 +126,7 @@ def test_run_streams_stops_labels_and_exports(app, server, tmp_path_factory):
     o.start.value = True
     assert o.running, app.last_error
     o.start.value = True  # a second Start is refused
-    assert "already optimising" in app.last_error
+    assert "already optimizing" in app.last_error
     deadline = time.time() + 60
     while o.curve_updates < 3 and time.time() < deadline:
         time.sleep(0.05)

@@ -114,7 +114,7 @@ def test_page_loads(env):
     page = env["page"]
     page.get_by_role("button", name="Play").wait_for()
     page.get_by_text("loaded").first.wait_for()
-    assert page.get_by_role("tab", name="Optimise").count() == 1
+    assert page.get_by_role("tab", name="Optimize").count() == 1
     # warm-up interaction (the first click after load is slow on software WebGL)
     page.get_by_role("button", name="Pause").click()
 
@@ -126,8 +126,8 @@ def test_pick_demo_and_play_moves_the_robot(env):
     fill(page, "Segment end (s)", 1.0)
     wait_until(lambda: app.motion.end.value == 1.0, what="segment end")
     page.get_by_role("button", name="Load motion").click()
-    wait_until(lambda: app.workspace.motion is not None and app.workspace.motion.name == "demo:kick"
-               and app.workspace.motion.num_frames == 51, what="the kick to load")
+    wait_until(lambda: app.state.motion is not None and app.state.motion.name == "demo:kick"
+               and app.state.motion.num_frames == 51, what="the kick to load")
     page.get_by_text("demo:kick").first.wait_for()
     f0, p0 = app.player.frame_index, app.scene.torso_position()
     page.get_by_role("button", name="Play").click()
@@ -171,7 +171,7 @@ def test_bad_input_shows_a_message(env):
     page.get_by_text("limited to").first.wait_for()
     fill(page, "Segment start (s)", 0.0)
     wait_until(lambda: app.motion.start.value == 0.0, what="segment start")
-    assert app.workspace.motion.name == "demo:kick"  # still serving
+    assert app.state.motion.name == "demo:kick"  # still serving
 
 
 def _scrub_latency(page, app, frame):
@@ -193,9 +193,9 @@ def _scrub_latency(page, app, frame):
 
 def test_short_cmaes_run_streams_scrub_stays_responsive_and_stop(env):
     page, app = env["page"], env["app"]
-    o = app.optimise
+    o = app.optimize
     budget = 1_000_000  # far more than the test lets it run: the run ends by Stop, or the test fails
-    tab(page, "Optimise")
+    tab(page, "Optimize")
     fill(page, "Population", 8, o.popsize)
     fill(page, "Parameters per trace N", 4, o.num_params)
     fill(page, "Budget (evaluations)", budget, o.budget)
@@ -213,7 +213,7 @@ def test_short_cmaes_run_streams_scrub_stays_responsive_and_stop(env):
     assert o.running
     page.get_by_text("generation").first.wait_for()
     page.get_by_role("button", name="Start").click()  # a second Start is refused in the page
-    page.get_by_text("already optimising").first.wait_for()
+    page.get_by_text("already optimizing").first.wait_for()
     assert o.running
     gen0 = o.curve_updates
     lat = [_scrub_latency(page, app, f) for f in (12, 30, 20, 41, 5)]

@@ -18,7 +18,7 @@ class Player:
     """Time cursor over the current :class:`Track`; a daemon thread advances it while playing.
 
     ``on_frame(i)`` listeners are called (from whichever thread moved the cursor) after each
-    displayed frame; they must be cheap.
+    displayed frame; they must be cheap. ``on_track()`` listeners after the track changed.
     """
 
     def __init__(self, scene: Scene, *, tick_hz: float = 30.0) -> None:
@@ -31,6 +31,7 @@ class Player:
         self.loop = True
         self._playing = False
         self._listeners: list[Callable[[int], None]] = []
+        self._track_listeners: list[Callable[[], None]] = []
         self._tick = 1.0 / tick_hz
         self._stop = threading.Event()
         self._wake = threading.Event()
@@ -57,6 +58,9 @@ class Player:
     def on_frame(self, fn: Callable[[int], None]) -> None:
         self._listeners.append(fn)
 
+    def on_track(self, fn: Callable[[], None]) -> None:
+        self._track_listeners.append(fn)
+
     def set_track(self, track: Track | None, *, keep_time: bool = True) -> None:
         """Display ``track``; the cursor keeps its time (clipped) unless ``keep_time`` is False."""
         with self._lock:
@@ -67,6 +71,8 @@ class Player:
             if track is not None:
                 self._time = min(self._time, track.duration)
                 self._show(int(round(self._time * track.fps)))
+        for fn in list(self._track_listeners):
+            fn()
 
     def set_speed(self, speed: float) -> None:
         if not 0.05 <= float(speed) <= 10:

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import threading
 from pathlib import Path
-from typing import TYPE_CHECKING
-
 import viser
 
 from nao_workbench.mapping.demo import DEMO_MOTIONS, DEMO_PREFIX
@@ -13,18 +11,17 @@ from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.sim.motion import atomic_write_bytes
 from nao_workbench.mapping.retarget import MappingOptions
 from nao_workbench.mapping.source import SourceSpec
+from nao_workbench.workbench.display import Display
+from nao_workbench.workbench.state import WorkbenchState
 from nao_workbench.workbench.workspace import list_capture_files, sanitise_filename
-
-if TYPE_CHECKING:
-    from nao_workbench.workbench.app import App
 
 __all__ = ["MotionPanel"]
 
 
 class MotionPanel:
-    def __init__(self, server: viser.ViserServer, app: "App", *, captures_dir: Path | None,
-                 initial_sources: list[str], uploads_dir: Path, upload_limit: int) -> None:
-        self.app = app
+    def __init__(self, server: viser.ViserServer, state: WorkbenchState, display: Display, *,
+                 captures_dir: Path | None, initial_sources: list[str], uploads_dir: Path, upload_limit: int) -> None:
+        self.state, self.display = state, display
         self.captures_dir = captures_dir
         self.uploads_dir = uploads_dir
         self.upload_limit = int(upload_limit)
@@ -55,8 +52,9 @@ class MotionPanel:
         self.shared = gui.add_checkbox("Shared HipYawPitch", initial_value=False)
         self.load = gui.add_button("Load motion", icon=viser.Icon.DOWNLOAD, color="blue")
         self.info = gui.add_markdown("")
-        self.load.on_click(lambda ev: app.run_guarded(ev, "Load motion", self.load_selected))
-        self.upload.on_upload(lambda ev: app.run_guarded(ev, "Upload", lambda: self._on_upload(ev)))
+        self.load.on_click(lambda ev: state.guard(ev, "Load motion", self.load_selected))
+        self.upload.on_upload(lambda ev: state.guard(ev, "Upload", lambda: self._on_upload(ev)))
+        state.subscribe("motion", self.describe)
 
     # ------------------------------------------------------------------ actions
     def spec(self) -> SourceSpec:
@@ -82,16 +80,15 @@ class MotionPanel:
         self.load.disabled = True
         self.info.content = f"*loading {self.source.value} …*"
         try:
-            self.app.load_motion(spec)
+            self.display.load(spec)
         except BaseException:
-            self.info.content = ""
+            self.describe()
             raise
         finally:
             self.load.disabled = False
-        self.describe()
 
     def describe(self) -> None:
-        m = self.app.workspace.motion
+        m = self.state.motion
         if m is None:
             self.info.content = ""
             return

@@ -7,7 +7,6 @@ import tempfile
 import threading
 import warnings
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import viser
 
@@ -15,9 +14,9 @@ from nao_workbench.export.source import export_info_from_record
 from nao_workbench.optim.experiments.report import summarise
 from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.export import EXPORT_FORMATS, ExportWarning, export_motion
-
-if TYPE_CHECKING:
-    from nao_workbench.workbench.app import App
+from nao_workbench.optim.store import RunStore
+from nao_workbench.workbench.display import Display
+from nao_workbench.workbench.state import WorkbenchState
 
 __all__ = ["ResultsPanel", "NO_RUNS", "LABEL_OPTIONS"]
 
@@ -39,10 +38,11 @@ def _pct(v: float | None) -> str:
 
 
 class ResultsPanel:
-    def __init__(self, server: viser.ViserServer, app: "App") -> None:
-        self.app = app
-        self._lock = threading.Lock()
-        self._sync = threading.local()
+    """The store's runs; the Run dropdown publishes the selected run, and shows the state's selection."""
+
+    def __init__(self, server: viser.ViserServer, state: WorkbenchState, store: RunStore, display: Display) -> None:
+        self.state, self.store, self.display = state, store, display
+        self._lock = threading.RLock()
         self._loaded: tuple[str, str | None, str] | None = None  # (run, label, note) last put in the widgets
         gui = server.gui
         self.refresh_button = gui.add_button("Refresh runs", icon=viser.Icon.REFRESH)
@@ -56,23 +56,30 @@ class ResultsPanel:
         self.export = gui.add_button("Download export", icon=viser.Icon.FILE_DOWNLOAD)
         self.export_status = gui.add_markdown("")
         self.summary = gui.add_markdown("")
-        self.refresh_button.on_click(lambda ev: app.run_guarded(ev, "Refresh", self.refresh))
-        self.replay.on_click(lambda ev: app.run_guarded(ev, "Replay run", self.replay_selected))
-        self.save_label.on_click(lambda ev: app.run_guarded(ev, "Save label", self.store_label))
-        self.export.on_click(lambda ev: app.run_guarded(ev, "Export", lambda: self.download(ev)))
-        self.run.on_update(self._on_select)
+        self.refresh_button.on_click(lambda ev: state.guard(ev, "Refresh", self.refresh))
+        self.replay.on_click(lambda ev: state.guard(ev, "Replay run", self.replay_selected))
+        self.save_label.on_click(lambda ev: state.guard(ev, "Save label", self.store_label))
+        self.export.on_click(lambda ev: state.guard(ev, "Export", lambda: self.download(ev)))
+        self.run.on_update(lambda _ev: state.select_run(None if self.run.value == NO_RUNS else str(self.run.value)))
+        state.subscribe("selected_run", self._on_selected)
+        state.subscribe("runs", self.refresh_quietly)
 
     # ------------------------------------------------------------------ table
     def selected_id(self) -> str:
-        rid = self.run.value
-        if rid == NO_RUNS:
-            raise WorkbenchError("no run selected (start an optimisation first)")
+        rid = self.state.selected_run
+        if rid is None:
+            raise WorkbenchError("no run selected (start an optimization first)")
         return rid
 
-    def refresh(self, select: str | None = None) -> None:
-        """Re-read the store and redraw the runs table, the run list and the summary (every tab sees it)."""
+    def refresh_quietly(self) -> None:
+        """:meth:`refresh`, a failure logged (a store read behind a notification must not break its sender)."""
+        self.state.guard(None, "Refresh runs", self.refresh)
+
+    def refresh(self) -> None:
+        """Re-read the store and redraw the runs table, the run list and the summary (every tab sees it);
+        keep the state's selected run if it is listed, else select the newest."""
         with self._lock:
-            records = self.app.store.list_runs()
+            records = self.store.list_runs()
             if records:
                 head = "| run | status | motion | basis | N | algo | pop | seed | evals | best err | torso | joint | fell | label |\n"
                 head += "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n"
@@ -91,14 +98,11 @@ class ResultsPanel:
             else:
                 self.table.content = "*no runs yet*"
             ids = tuple(r.id for r in records) or (NO_RUNS,)
-            current = self.run.value
-            self._sync.on = True
-            try:
-                self.run.options = ids
-                target = select if select in ids else (current if current in ids else ids[0])
-                self.run.value = target
-            finally:
-                self._sync.on = False
+            selected = self.state.selected_run
+            target = selected if selected in ids else ids[0]
+            self.run.options = ids
+            self.run.value = target
+            self.state.select_run(None if target == NO_RUNS else target)
             self._load_label_widgets()
             srows = summarise(records)
             if srows:
@@ -116,11 +120,11 @@ class ResultsPanel:
 
     def _load_label_widgets(self, force: bool = False) -> None:
         """Show the selected run's stored label and note, unless they are unchanged (keeps edits in progress)."""
-        rid = self.run.value
-        if rid == NO_RUNS:
+        rid = self.state.selected_run
+        if rid is None:
             return
         try:
-            rec = self.app.store.get_run(rid)
+            rec = self.store.get_run(rid)
         except WorkbenchError:
             return
         state = (rid, rec.label, rec.note or "")
@@ -130,34 +134,29 @@ class ResultsPanel:
         self.label.value = rec.label or "unlabelled"
         self.note.value = rec.note or ""
 
-    def _on_select(self, _ev: viser.GuiEvent) -> None:
-        if getattr(self._sync, "on", False):
-            return
+    def _on_selected(self) -> None:
+        rid = self.state.selected_run
+        if rid is not None and rid in self.run.options:
+            self.run.value = rid
         self._load_label_widgets(force=True)
 
     # ------------------------------------------------------------------ actions
     def replay_selected(self) -> None:
-        rid = self.selected_id()
-        rec = self.app.store.get_run(rid)
-        source = self.app.store.load_motion(rid, "source")
-        if rec.best_motion is None:
-            raise WorkbenchError(f"run {rid} has no result yet (status {rec.status}); use Replay best so far while it runs")
-        best = self.app.store.load_motion(rid, "best")
-        self.app.show_result_motion(source, best.angles, f"run {rid}", joints=rec.config.joints)
+        self.display.replay_run(self.selected_id())
 
     def store_label(self) -> None:
         rid = self.selected_id()
         label = None if self.label.value == "unlabelled" else str(self.label.value)
-        self.app.store.set_label(rid, label, str(self.note.value))
-        self.refresh(select=rid)
-        self.app.message(f"Run {rid} labelled **{label or 'unlabelled'}**.")
+        self.store.set_label(rid, label, str(self.note.value))
+        self.refresh()
+        self.state.post(f"Run {rid} labelled **{label or 'unlabelled'}**.")
 
     def export_bytes(self, run_id: str, fmt: str) -> tuple[str, bytes, list[str]]:
         """Render the run's best motion as ``fmt``: (file name, bytes, warnings)."""
-        rec = self.app.store.get_run(run_id)
+        rec = self.store.get_run(run_id)
         if rec.best_motion is None:
             raise WorkbenchError(f"run {run_id} has no result to export yet (status {rec.status})")
-        motion = self.app.store.load_motion(run_id, "best")
+        motion = self.store.load_motion(run_id, "best")
         info = export_info_from_record(rec)
         name = f"{run_id}{_EXT.get(fmt, '.txt')}"
         with tempfile.TemporaryDirectory(prefix="nao-export-") as tmp, warnings.catch_warnings(record=True) as caught:
@@ -170,7 +169,7 @@ class ResultsPanel:
     def download(self, ev: viser.GuiEvent) -> None:
         rid = self.selected_id()
         name, data, notes = self.export_bytes(rid, str(self.format.value))
-        rec = self.app.store.get_run(rid)
+        rec = self.store.get_run(rid)
         warn = []
         if rec.label is None:
             warn.append("this run is **unlabelled**: check the replay and label it before using the motion")
@@ -180,6 +179,6 @@ class ResultsPanel:
         self.export_status.content = (f"exported `{name}` ({len(data)} bytes)" +
                                       ("\n\n⚠ " + "\n\n⚠ ".join(warn) if warn else ""))
         if warn:
-            self.app.message("Export warning: " + " ".join(warn), error=True, event=ev)
+            self.state.post("Export warning: " + " ".join(warn), error=True, client=ev.client)
         if ev.client is not None:
             ev.client.send_file_download(name, data, save_immediately=True)

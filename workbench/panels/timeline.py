@@ -2,20 +2,17 @@
 
 from __future__ import annotations
 
-import threading
-from typing import TYPE_CHECKING
-
 import numpy as np
 import viser
 
-from nao_workbench.workbench.player import SPEEDS
-
-if TYPE_CHECKING:
-    from nao_workbench.workbench.app import App
+from nao_workbench.workbench.display import Display
+from nao_workbench.workbench.player import SPEEDS, Player
+from nao_workbench.workbench.scene import Scene
+from nao_workbench.workbench.state import SHOW_NAMES, WorkbenchState
 
 __all__ = ["TimelinePanel", "SHOW_OPTIONS"]
 
-SHOW_OPTIONS = ("captured", "initial fit", "result")
+SHOW_OPTIONS = SHOW_NAMES
 """What the player shows: the captured motion replayed, the least-squares model, an optimised result."""
 
 
@@ -24,12 +21,15 @@ def _speed_label(s: float) -> str:
 
 
 class TimelinePanel:
-    def __init__(self, server: viser.ViserServer, app: "App") -> None:
-        self.app = app
-        self._local = threading.local()
+    """Writes the player's cursor and track into its widgets; a widget holding what the player already
+    shows is no request (that is how the panel's own write-backs end, without guards)."""
+
+    def __init__(self, server: viser.ViserServer, state: WorkbenchState, player: Player, scene: Scene,
+                 display: Display) -> None:
+        self.state, self.player = state, player
         gui = server.gui
         with gui.add_folder("Timeline", expand_by_default=True):
-            self.show = gui.add_dropdown("Show", options=SHOW_OPTIONS, initial_value="captured",
+            self.show = gui.add_dropdown("Show", options=SHOW_OPTIONS, initial_value=state.shown,
                                          hint="captured: the mapped angles replayed in physics; initial fit: the "
                                               "least-squares basis model; result: the selected optimised run")
             self.play = gui.add_button("Play", icon=viser.Icon.PLAYER_PLAY, color="green")
@@ -47,48 +47,44 @@ class TimelinePanel:
                         {"label": "joint err", "stroke": "#1c7ed6", "width": 2}),
                 scales={"x": {"time": False}}, title="Per-frame error (rad²)", height=170,
             )
-        self.play.on_click(lambda _: app.player.play())
-        self.pause.on_click(lambda _: app.player.pause())
+        self.play.on_click(lambda _: player.play())
+        self.pause.on_click(lambda _: player.pause())
         self.frame.on_update(self._on_scrub)
-        self.speed.on_update(lambda _: app.player.set_speed(float(self.speed.value.rstrip("x"))))
-        self.loop.on_update(lambda _: setattr(app.player, "loop", bool(self.loop.value)))
-        self.skeleton.on_update(lambda _: app.scene.set_skeleton_visible(self.skeleton.value))
-        self.beside.on_update(lambda _: app.scene.set_skeleton_beside(self.beside.value))
-        self.ghost.on_update(lambda _: app.scene.set_ghost_visible(self.ghost.value))
-        self.show.on_update(self._on_show)
-        app.scene.set_ghost_visible(self.ghost.value)
-        app.player.on_frame(self._on_frame)
+        self.speed.on_update(lambda _: player.set_speed(float(self.speed.value.rstrip("x"))))
+        self.loop.on_update(lambda _: setattr(player, "loop", bool(self.loop.value)))
+        self.skeleton.on_update(lambda _: scene.set_skeleton_visible(self.skeleton.value))
+        self.beside.on_update(lambda _: scene.set_skeleton_beside(self.beside.value))
+        self.ghost.on_update(lambda _: scene.set_ghost_visible(self.ghost.value))
+        self.show.on_update(lambda ev: self._on_show(ev, display))
+        scene.set_ghost_visible(self.ghost.value)
+        player.on_frame(self._on_frame)
+        player.on_track(self._on_track)
+        state.subscribe("shown", self._on_shown)
 
-    # ------------------------------------------------------------------ callbacks
+    # ------------------------------------------------------------------ widgets -> player
     def _on_scrub(self, _ev: viser.GuiEvent) -> None:
-        if getattr(self._local, "syncing", False):
-            return
-        self.app.player.pause()
-        self.app.player.seek(int(self.frame.value))
+        f = int(self.frame.value)
+        if f == self.player.frame_index:
+            return  # the player's own cursor written back, or nothing to do
+        self.player.pause()
+        self.player.seek(f)
 
+    def _on_show(self, ev: viser.GuiEvent, display: Display) -> None:
+        which = str(self.show.value)
+        if which == self.state.shown:
+            return
+        if not self.state.guard(ev, "Show", lambda: display.show(which)):
+            self.show.value = self.state.shown  # refused: the dropdown says what is shown
+
+    # ------------------------------------------------------------------ player / state -> widgets
     def _on_frame(self, i: int) -> None:
-        self._local.syncing = True
-        try:
-            self.frame.value = int(i)
-        finally:
-            self._local.syncing = False
+        self.frame.value = int(i)
 
-    def _on_show(self, ev: viser.GuiEvent) -> None:
-        if getattr(self._local, "syncing", False):
-            return
-        self.app.run_guarded(ev, "Show", lambda: self.app.show(self.show.value))
+    def _on_shown(self) -> None:
+        self.show.value = self.state.shown
 
-    # ------------------------------------------------------------------ updates
-    def set_show(self, value: str) -> None:
-        """Change the Show dropdown without recomputing (the caller displays the track)."""
-        self._local.syncing = True
-        try:
-            self.show.value = value
-        finally:
-            self._local.syncing = False
-
-    def track_changed(self) -> None:
-        tr = self.app.player.track
+    def _on_track(self) -> None:
+        tr = self.player.track
         if tr is None:
             self.status.content = "*no motion loaded*"
             return

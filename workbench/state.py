@@ -1,0 +1,185 @@
+"""`WorkbenchState`: what the web app's panels share, and the only way they hear of each other.
+
+The state holds the current motion and its :class:`~nao_workbench.mapping.source.SourceSpec`, the
+run settings the optimisation panel shows, the run selected under Results, which replay the
+player shows, and the last message. A panel reads it and publishes to it; it never reads another
+panel's widgets. Each ``set_*`` notifies the listeners of that topic (on the calling thread)
+only when the value changes, so a panel that writes a widget back from a notification ends
+the exchange there: no re-entrancy guards are needed.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+import traceback
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Any, Literal, get_args
+
+from nao_workbench.mapping.source import SourceSpec
+from nao_workbench.optim.run import RunConfig
+from nao_workbench.optim.settings import RUN_SETTINGS
+from nao_workbench.sim.errors import WorkbenchError
+from nao_workbench.sim.joints import ARM_JOINTS, LEG_JOINTS
+from nao_workbench.sim.motion import Motion
+
+__all__ = ["WorkbenchState", "Topic", "TOPICS", "ShowName", "SHOW_NAMES", "Message", "RunSettings"]
+
+Topic = Literal["motion", "settings", "selected_run", "shown", "message", "runs"]
+TOPICS: tuple[str, ...] = get_args(Topic)
+
+log = logging.getLogger("nao-workbench")
+
+ShowName = Literal["captured", "initial fit", "result"]
+SHOW_NAMES: tuple[str, ...] = get_args(ShowName)
+"""What the player shows: the captured motion replayed, the least-squares model, an optimised result."""
+
+
+@dataclass(frozen=True)
+class Message:
+    """A line for every tab (``error``: shown as an error); ``client``: the tab that acted, if any."""
+
+    text: str
+    error: bool = False
+    client: Any = None
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    """The optimisation panel's settings as the user left them (not yet validated).
+
+    Attributes:
+        values: :data:`~nao_workbench.optim.settings.RUN_SETTINGS` name -> value (None: unset budget).
+        arms: optimise the arm traces too (the 12 leg traces always).
+        options: algorithm options, e.g. ``{"adaptation_sampling": True}`` for xNES.
+    """
+
+    values: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType(
+        {name: s.default for name, s in RUN_SETTINGS.items()}))
+    arms: bool = False
+    options: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
+
+    @property
+    def joints(self) -> tuple[str, ...]:
+        return LEG_JOINTS + (ARM_JOINTS if self.arms else ())
+
+    def value(self, name: str) -> Any:
+        """Setting ``name`` checked against its definition (the error names the web app's label)."""
+        s = RUN_SETTINGS[name]
+        v = self.values[name]
+        return v if v is None else s.check(v, where=s.label)
+
+    def config(self) -> RunConfig:
+        """The :class:`RunConfig` (a :class:`~nao_workbench.optim.settings.RunConfigError` names a bad field)."""
+        values = {name: self.value(name) for name in RUN_SETTINGS}
+        return RunConfig(**values, joints=self.joints, options=dict(self.options))
+
+
+class WorkbenchState:
+    """The shared state of one web app (thread-safe; listeners run on the thread that changed it)."""
+
+    def __init__(self) -> None:
+        self._lock = threading.RLock()
+        self._listeners: dict[str, list[Callable[[], None]]] = {t: [] for t in TOPICS}
+        self._motion: Motion | None = None
+        self._spec: SourceSpec | None = None
+        self._settings = RunSettings()
+        self._selected_run: str | None = None
+        self._shown: ShowName = "captured"
+        self._message = Message("")
+        self.last_error = ""
+
+    # ------------------------------------------------------------------ listening
+    def subscribe(self, topic: Topic, fn: Callable[[], None]) -> None:
+        """Call ``fn()`` after each change of ``topic`` (one of :data:`TOPICS`)."""
+        if topic not in self._listeners:
+            raise ValueError(f"unknown topic {topic!r}; valid: {', '.join(TOPICS)}")
+        self._listeners[topic].append(fn)
+
+    def _publish(self, topic: Topic) -> None:
+        for fn in list(self._listeners[topic]):
+            fn()
+
+    # ------------------------------------------------------------------ reading
+    @property
+    def motion(self) -> Motion | None:
+        return self._motion
+
+    @property
+    def spec(self) -> SourceSpec | None:
+        """The source of the current motion (None: it came from the run store)."""
+        return self._spec
+
+    @property
+    def settings(self) -> RunSettings:
+        return self._settings
+
+    @property
+    def selected_run(self) -> str | None:
+        return self._selected_run
+
+    @property
+    def shown(self) -> ShowName:
+        return self._shown
+
+    @property
+    def message(self) -> Message:
+        return self._message
+
+    # ------------------------------------------------------------------ publishing
+    def set_motion(self, motion: Motion, spec: SourceSpec | None) -> None:
+        with self._lock:
+            changed = motion is not self._motion or spec != self._spec
+            self._motion, self._spec = motion, spec
+        if changed:
+            self._publish("motion")
+
+    def set_settings(self, settings: RunSettings) -> None:
+        with self._lock:
+            changed = settings != self._settings
+            self._settings = settings
+        if changed:
+            self._publish("settings")
+
+    def select_run(self, run_id: str | None) -> None:
+        with self._lock:
+            changed = run_id != self._selected_run
+            self._selected_run = run_id
+        if changed:
+            self._publish("selected_run")
+
+    def set_shown(self, shown: ShowName) -> None:
+        if shown not in SHOW_NAMES:
+            raise ValueError(f"unknown view {shown!r}; valid: {', '.join(SHOW_NAMES)}")
+        with self._lock:
+            changed = shown != self._shown
+            self._shown = shown
+        if changed:
+            self._publish("shown")
+
+    def runs_changed(self) -> None:
+        """The run store changed (a run started, ended or was labelled)."""
+        self._publish("runs")
+
+    def guard(self, event: Any, what: str, fn: Callable[[], object]) -> bool:
+        """Run a callback body; bad input (WorkbenchError) or a bug becomes a message, never a crash."""
+        client = getattr(event, "client", None)
+        try:
+            fn()
+            return True
+        except WorkbenchError as e:
+            self.post(f"{what}: {e}", error=True, client=client)
+        except Exception as e:  # keep serving whatever happens
+            log.error("%s failed:\n%s", what, traceback.format_exc())
+            self.post(f"{what} failed: {type(e).__name__}: {e}", error=True, client=client)
+        return False
+
+    def post(self, text: str, *, error: bool = False, client: Any = None) -> None:
+        """Show ``text`` to every tab (and as a notification in ``client``'s tab)."""
+        with self._lock:
+            self._message = Message(text, error, client)
+            if error:
+                self.last_error = text
+        self._publish("message")
