@@ -268,3 +268,24 @@ def test_label_in_the_page_survives_a_restart(env):
         app2.close()
     finally:
         s2.stop()
+
+
+def test_replaying_a_run_after_loading_another_motion_says_it_switches(env):
+    """A run on the kick, then another motion loaded: Replay best so far shows the run on *its* motion,
+    and the page says the motion changed (issue 14: no silent switch of the scene)."""
+    page, app = env["page"], env["app"]
+    rid = app.store.list_runs()[0].id
+    tab(page, "Motion")
+    choose(page, "Capture", "demo:leg_lift")
+    fill(page, "Segment end (s)", 0.0, app.motion.end)
+    page.get_by_role("button", name="Load motion").click()
+    wait_until(lambda: app.state.motion is not None and app.state.motion.name == "demo:leg_lift", what="the leg lift to load")
+    page.get_by_text("demo:leg_lift").first.wait_for()
+    tab(page, "Results")
+    wait_until(lambda: app.state.selected_run == rid, what="the kick run to be selected")
+    tab(page, "Optimize")
+    page.get_by_role("button", name="Replay best so far").click()
+    page.get_by_text("that motion is now loaded").first.wait_for()
+    wait_until(lambda: app.state.shown == "result" and app.player.track.label == f"run {rid}", what="the run's replay")
+    assert app.state.motion.name == "demo:kick"
+    assert "demo:kick" in app.motion.info.content  # the Motion panel describes the run's motion

@@ -75,13 +75,15 @@ class Display:
         """Replay ``angles`` against ``source`` and show it. A result belongs to its own motion: when
         ``source`` is not the current motion it becomes the current one, and the page says so."""
         current = self.state.motion
-        if not _same_motion(current, source):
+        switched = not _same_motion(current, source)
+        if switched:
             self._set_motion(source, None)
-            was = f" (was **{current.name}**)" if current is not None else ""
-            self.state.post(f"{label} is a result on **{source.name}**: that motion is now loaded{was}")
         track = self.workspace.replay_track(label, angles, joints=tuple(joints))
         self.result_track = track
         self._put(track, "result")
+        if switched:
+            was = f" (was **{current.name}**)" if current is not None else ""
+            self.state.post(f"{label} is a result on **{source.name}**: that motion is now loaded{was}")
 
     def replay_run(self, run_id: str) -> None:
         """Show the stored best of run ``run_id`` on its own source motion."""
