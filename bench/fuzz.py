@@ -29,6 +29,7 @@ clean errors that do not name the file, slowest input, peak memory.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import io
 import json
 import multiprocessing as mp
@@ -597,10 +598,8 @@ class Worker:
         return "hang", f"no answer in {timeout:g} s", time.perf_counter() - t0, 0
 
     def close(self) -> None:
-        try:
+        with contextlib.suppress(OSError):
             self.conn.send(None)
-        except OSError:
-            pass
         self.proc.join(5)
         if self.proc.is_alive():
             self.proc.kill()

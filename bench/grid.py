@@ -51,8 +51,8 @@ def main() -> None:
     ap.add_argument("--evals", type=int, default=60)
     ap.add_argument("--rounds", type=int, default=3, help="interleaved rounds; the best of each backend is printed")
     args = ap.parse_args()
-    with tempfile.TemporaryDirectory() as tmp:
-        tmp = Path(tmp)
+    with tempfile.TemporaryDirectory() as tmp_dir:
+        tmp = Path(tmp_dir)
         spec = load_grid(write_grid(tmp, args.evals))
         import ray
 

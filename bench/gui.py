@@ -331,7 +331,7 @@ def scrub_latency(scrubs: int, browser_scrubs_n: int, with_browser: bool) -> boo
             b0, p0 = _busy_jiffies()
             w0 = time.perf_counter()
             frames = _scrub_frames(scrubs, nf, rng)
-            client = threading.Thread(target=lambda: asyncio.run(  # its own loop (Playwright holds this thread's)
+            client = threading.Thread(target=lambda frames=frames: asyncio.run(  # its own loop (Playwright holds this thread's)
                 _ws_scrubs(url, app.timeline.frame._impl.uuid, frames, probe, gap=0.05)))
             client.start()
             client.join()

@@ -21,7 +21,14 @@ from typing import Any
 
 import numpy as np
 
-from nao_workbench.export._common import EXPORT_FPS, NAOQI_BODY_ORDER, format_number, json_text, motion_summary, resample
+from nao_workbench.export._common import (
+    EXPORT_FPS,
+    NAOQI_BODY_ORDER,
+    format_number,
+    json_text,
+    motion_summary,
+    resample,
+)
 from nao_workbench.export.config import ExportCfg
 from nao_workbench.export.errors import ExportError
 from nao_workbench.export.info import ExportInfo

@@ -17,7 +17,14 @@ import numpy as np
 
 from nao_workbench.export._common import EXPORT_FPS, clamp_for_export, resample, rounded, warn_clamped
 from nao_workbench.export.errors import ExportWarning
-from nao_workbench.sim.joints import JOINT_NAMES, JOINTS, lower_limits, naoqi_to_simspark, simspark_to_naoqi, upper_limits
+from nao_workbench.sim.joints import (
+    JOINT_NAMES,
+    JOINTS,
+    lower_limits,
+    naoqi_to_simspark,
+    simspark_to_naoqi,
+    upper_limits,
+)
 from nao_workbench.sim.motion import Motion
 
 __all__ = [

@@ -39,16 +39,6 @@ import numpy as np
 
 from nao_workbench.mapping.errors import CaptureError, where
 from nao_workbench.mapping.preprocess import place_on_floor, unmirror
-from nao_workbench.sim.limits import (
-    MAX_BVH_DEPTH,
-    MAX_BVH_FRAME_JOINTS,
-    MAX_BVH_JOINTS,
-    MAX_DURATION_S,
-    MAX_INPUT_BYTES,
-    MAX_SOURCE_FRAMES,
-    check_frame_period,
-    read_bounded,
-)
 from nao_workbench.mapping.skeleton import (
     MIN_FRAMES,
     SKELETON_JOINTS,
@@ -58,6 +48,16 @@ from nao_workbench.mapping.skeleton import (
     frame_rate,
     metres_per_unit,
     y_up_to_z_up,
+)
+from nao_workbench.sim.limits import (
+    MAX_BVH_DEPTH,
+    MAX_BVH_FRAME_JOINTS,
+    MAX_BVH_JOINTS,
+    MAX_DURATION_S,
+    MAX_INPUT_BYTES,
+    MAX_SOURCE_FRAMES,
+    check_frame_period,
+    read_bounded,
 )
 
 __all__ = [

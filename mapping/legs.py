@@ -50,7 +50,14 @@ import mujoco
 import numpy as np
 from scipy.spatial import cKDTree
 
-from nao_workbench.mapping.frames import axis_rotation, bend_weight, joint_positions, nao_zero_pose_joints, to_body, unit
+from nao_workbench.mapping.frames import (
+    axis_rotation,
+    bend_weight,
+    joint_positions,
+    nao_zero_pose_joints,
+    to_body,
+    unit,
+)
 from nao_workbench.sim.errors import ModelError, WorkbenchError
 from nao_workbench.sim.joints import JOINTS, joint_index
 from nao_workbench.sim.model import load_model

@@ -25,7 +25,13 @@ from typing import Any
 import numpy as np
 
 from nao_workbench.mapping.errors import CaptureError
-from nao_workbench.sim.limits import MAX_ABS_POSITION_M, MAX_SOURCE_FRAMES, check_duration, check_frame_rate, check_frames
+from nao_workbench.sim.limits import (
+    MAX_ABS_POSITION_M,
+    MAX_SOURCE_FRAMES,
+    check_duration,
+    check_frame_rate,
+    check_frames,
+)
 from nao_workbench.sim.motion import SKELETON_JOINTS
 
 __all__ = [

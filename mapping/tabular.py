@@ -32,8 +32,6 @@ from typing import Literal
 import numpy as np
 
 from nao_workbench.mapping.errors import CaptureError, where
-from nao_workbench.sim.bounded_npz import load_npz
-from nao_workbench.sim.limits import MAX_INPUT_BYTES, MAX_SOURCE_FRAMES, check_frame_period, check_frame_rate, read_bounded
 from nao_workbench.mapping.skeleton import (
     MIN_FRAMES,
     NUM_SKELETON_JOINTS,
@@ -44,6 +42,14 @@ from nao_workbench.mapping.skeleton import (
     frames_on_grid,
     metres_per_unit,
     y_up_to_z_up,
+)
+from nao_workbench.sim.bounded_npz import load_npz
+from nao_workbench.sim.limits import (
+    MAX_INPUT_BYTES,
+    MAX_SOURCE_FRAMES,
+    check_frame_period,
+    check_frame_rate,
+    read_bounded,
 )
 from nao_workbench.sim.motion import atomic_write_bytes
 

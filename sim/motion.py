@@ -8,6 +8,7 @@ z up) resampled to the same frames, plus metadata.
 
 from __future__ import annotations
 
+import contextlib
 import io
 import json
 import os
@@ -20,7 +21,16 @@ import numpy as np
 
 from nao_workbench.sim.errors import MotionError
 from nao_workbench.sim.joints import JOINT_NAMES, NUM_JOINTS, lower_limits, upper_limits
-from nao_workbench.sim.limits import MAX_ABS_ANGLE_RAD, MAX_ABS_POSITION_M, MAX_HEADER_BYTES, MAX_INPUT_BYTES, MAX_MOTION_FRAMES, check_frame_rate, check_frames, read_bounded
+from nao_workbench.sim.limits import (
+    MAX_ABS_ANGLE_RAD,
+    MAX_ABS_POSITION_M,
+    MAX_HEADER_BYTES,
+    MAX_INPUT_BYTES,
+    MAX_MOTION_FRAMES,
+    check_frame_rate,
+    check_frames,
+    read_bounded,
+)
 
 __all__ = ["Motion", "SKELETON_JOINTS", "MOTION_FILE_VERSION", "CONTROL_FPS", "atomic_write_bytes"]
 
@@ -73,10 +83,8 @@ def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> None:
             os.fsync(f.fileno())
         os.replace(tmp, path)
     except BaseException:
-        try:
+        with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
-        except FileNotFoundError:
-            pass
         raise
 
 

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 from export_samples import synthetic_info, synthetic_motion
 
-from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.export import EXPORT_FORMATS, ExportError, ExportInfo, ExportWarning, export_motion, output_paths
 from nao_workbench.export.config import KeyframeCfg
+from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.sim.joints import JOINT_NAMES
 
 pytestmark = pytest.mark.filterwarnings("ignore::nao_workbench.export.errors.ExportWarning")  # clamping of the synthetic motion

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 from export_samples import synthetic_info, synthetic_motion
 
+from nao_workbench.export import read_dense_csv
 from nao_workbench.optim.jobs import start_stored_run
 from nao_workbench.optim.run import RunConfig
 from nao_workbench.optim.store import RunStore
-from nao_workbench.export import read_dense_csv
 from nao_workbench.sim.model import load_model
 from nao_workbench.sim.motion import Motion
 from nao_workbench.workbench.cli import main

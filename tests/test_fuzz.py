@@ -27,8 +27,9 @@ if str(REPO) not in sys.path:
 CORPUS = Path(__file__).resolve().parent / "fuzz_corpus"
 sys.path.insert(0, str(CORPUS))
 
-from bench import fuzz  # noqa: E402
 from make import cases, generated_cases, synthetic_bvh  # noqa: E402  (tests/fuzz_corpus/make.py)
+
+from bench import fuzz  # noqa: E402
 
 TIME_BOUND_S = 30.0
 """Longest time one input may take (generous: the machine is shared; a fixed hang took minutes)."""
@@ -80,7 +81,7 @@ CORPUS_FILES = sorted(p.name for p in CORPUS.iterdir() if "__" in p.name)
 
 
 def test_corpus_files_are_what_make_writes():
-    assert CORPUS_FILES == sorted(cases()), "run python tests/fuzz_corpus/make.py"
+    assert sorted(cases()) == CORPUS_FILES, "run python tests/fuzz_corpus/make.py"
     for name, data in cases().items():
         assert (CORPUS / name).read_bytes() == data, f"{name} differs from what make.py writes"
 

@@ -25,10 +25,10 @@ from nao_workbench.mapping.tabular import read_csv
 from nao_workbench.optim.experiments.grid import GridSpecError, load_grid
 from nao_workbench.optim.run import RunConfig, RunConfigError
 from nao_workbench.optim.store import RunStore
+from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.sim.limits import MAX_UPLOAD_BYTES, format_bytes
 from nao_workbench.sim.motion import Motion, atomic_write_bytes
 from nao_workbench.workbench.cli import main
-from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.workbench.workspace import store_upload
 
 REPO = Path(__file__).resolve().parents[1]
@@ -36,7 +36,7 @@ CORPUS = Path(__file__).resolve().parent / "fuzz_corpus"
 
 
 def _cli(*args: str, timeout: float = 300, **kw) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "nao_workbench.workbench.cli", *args], cwd=REPO, capture_output=True, text=True,
+    return subprocess.run([sys.executable, "-m", "nao_workbench.workbench.cli", *args], cwd=REPO, capture_output=True, text=True, check=False,
                           timeout=timeout, **kw)
 
 

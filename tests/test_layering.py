@@ -160,5 +160,5 @@ def test_lower_packages_import_without_viser(package):
         "    importlib.import_module(m)\n"
         "assert not any(k == 'viser' or k.startswith('viser.') for k in sys.modules)\n"
     )
-    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=False)
     assert r.returncode == 0, r.stderr[-2000:]

@@ -15,8 +15,8 @@ import os
 import numpy as np
 import pytest
 
-from nao_workbench.optim.optimizers.cmaes import CMAES, CMAESCfg
 from nao_workbench.optim.optimizers import OPTIMIZER_NAMES, Optimizer, OptimizerError, make_optimizer, options_class
+from nao_workbench.optim.optimizers.cmaes import CMAES, CMAESCfg
 from nao_workbench.optim.optimizers.pso import (
     C1,
     C2,
@@ -210,9 +210,9 @@ def test_cmaes_rejects_options_the_wrapper_manages() -> None:
 
 def test_pso_constants_are_bratton_kennedy() -> None:
     assert C1 == C2 == 2.05
-    assert CONSTRICTION == pytest.approx(0.72984, abs=5e-6)
-    assert CONSTRICTION == constriction_factor(4.1)
-    assert CONSTRICTION * C1 == pytest.approx(1.49618, abs=5e-6)
+    assert pytest.approx(0.72984, abs=5e-6) == CONSTRICTION
+    assert constriction_factor(4.1) == CONSTRICTION
+    assert pytest.approx(1.49618, abs=5e-6) == CONSTRICTION * C1
     opt = make_optimizer("pso", np.zeros(3), 0.06, None, 0)
     assert opt.popsize == 50
     summary = opt.summary()

@@ -8,9 +8,9 @@ import time
 import numpy as np
 import pytest
 
-from nao_workbench.optim.jobs import start_stored_run
 from nao_workbench.optim.experiments.robust_problem import RobustProblem, RobustSpec, make_run
 from nao_workbench.optim.experiments.robustness import assess_motion, stored_assessments
+from nao_workbench.optim.jobs import start_stored_run
 from nao_workbench.optim.problem import StabilisationProblem
 from nao_workbench.optim.run import RunConfig
 from nao_workbench.optim.store import RunStore
@@ -69,7 +69,7 @@ def test_each_simulation_gets_its_own_perturbation_in_one_call(engine):
 def test_sampling_ranges_and_validation():
     cfg = PerturbationConfig(friction=(0.5, 1.5), mass=0.2, joint_offset=0.05, extra_delay=1, push_force=10.0)
     p = sample_perturbations(cfg, 200, 50, NBODY, np.random.default_rng(0))
-    assert 0.5 <= p.friction.min() and p.friction.max() <= 1.5
+    assert p.friction.min() >= 0.5 and p.friction.max() <= 1.5
     assert np.all(np.abs(p.mass - 1) <= 0.2) and np.all(p.mass[:, 0] == 1)
     assert np.abs(p.joint_offset).max() <= 0.05 and set(p.extra_delay.tolist()) == {0, 1}
     assert np.linalg.norm(p.push_force, axis=1).max() <= 10.0 and p.push_start.max() < 50

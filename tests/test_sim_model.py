@@ -105,6 +105,7 @@ def test_sign_conversion_round_trip():
 def test_forward_kinematics_matches_reference_numbers():
     """Hands, feet and head of random poses: MuJoCo model vs an independent FK from nao-model.md."""
     from simspark_fk import END_BODIES, simspark_fk
+
     from nao_workbench.sim.joints import lower_limits, upper_limits
 
     m = load_model()

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 import viser
 
-from nao_workbench.mapping.demo import DEMO_MOTIONS, demo_skeleton
 from nao_workbench.export import read_dense_csv
+from nao_workbench.mapping.demo import DEMO_MOTIONS, demo_skeleton
 from nao_workbench.workbench.app import DEFAULT_HOST, build_app
 from nao_workbench.workbench.cli import COMMANDS, build_parser
 from nao_workbench.workbench.workspace import sanitise_filename

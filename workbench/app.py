@@ -9,6 +9,7 @@ sees the same motion, runs and labels; a tab that closes changes nothing.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import threading
 from collections.abc import Callable, Sequence
@@ -109,11 +110,9 @@ def _show_messages(state: WorkbenchState, messages: viser.GuiMarkdownHandle) -> 
     m = state.message
     messages.content = ("**⚠ Error:** " if m.error else "ℹ ") + m.text
     if m.client is not None:
-        try:
+        with contextlib.suppress(Exception):  # the tab may have closed
             m.client.add_notification("Error" if m.error else "Info", m.text, auto_close_seconds=8.0,
                                       color="red" if m.error else "blue")
-        except Exception:  # the tab may have closed
-            pass
 
 
 def build_app(

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import threading
 import time
 from collections.abc import Callable
@@ -104,10 +105,8 @@ class Player:
         shown = self.scene.show(f)
         self._frame = max(shown, 0)
         for fn in list(self._listeners):
-            try:
+            with contextlib.suppress(Exception):  # a listener must never stop playback
                 fn(self._frame)
-            except Exception:  # a listener must never stop playback
-                pass
         return self._frame
 
     # ------------------------------------------------------------------ thread

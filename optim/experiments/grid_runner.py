@@ -308,7 +308,7 @@ def run_grid(
                         if progress is not None:
                             progress(GridProgress(len(tasks), skipped, done, len(failed), evals, time.perf_counter() - t0))
             except BaseException:
-                for t, rid in inflight.values():
+                for _task, rid in inflight.values():
                     store.fail_run(rid, "interrupted: the grid driver stopped before this run finished")
                 raise
             finally:

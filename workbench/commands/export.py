@@ -13,7 +13,15 @@ import warnings
 from pathlib import Path
 from typing import Any
 
-from nao_workbench.export import EXPORT_FORMATS, ExportCfg, ExportError, ExportWarning, KeyframeCfg, export_motion, output_paths
+from nao_workbench.export import (
+    EXPORT_FORMATS,
+    ExportCfg,
+    ExportError,
+    ExportWarning,
+    KeyframeCfg,
+    export_motion,
+    output_paths,
+)
 from nao_workbench.export.source import resolve_export_source
 from nao_workbench.sim.outputs import check_output_paths
 

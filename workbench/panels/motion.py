@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import threading
 from pathlib import Path
+
 import viser
 
 from nao_workbench.mapping.demo import DEMO_MOTIONS, DEMO_PREFIX

@@ -1,5 +1,4 @@
 #!/usr/bin/env python
-# -*- coding: utf-8 -*-
 # Exported by the Nao motion workbench: NAOqi names and signs, radians, seconds.
 # Motion: synthetic crouch (51 frames at 50 Hz, 1 s); run: r0001; label: success; algorithm: cma-es (default); fell: no.
 # Keys reduced per joint from the 50 Hz trace: 88 keys; max angle error 0.5 deg (achieved 0.4953 deg)
@@ -8,7 +7,6 @@
 # Clamped to the real NAO H25 V5 ranges: HeadPitch 2.013 deg, LElbowRoll 2.0 deg, RElbowRoll 2.0 deg.
 # RHipYawPitch is one motor with LHipYawPitch on the real robot: both carry the same keys (policy 'left').
 # Usage: python THIS_FILE --ip ROBOT_IP [--port 9559] [--simple] [--no-wake-up]
-from __future__ import print_function
 
 import argparse
 import sys
@@ -222,7 +220,7 @@ def connect(ip, port):
         qi = None
     if qi is not None:
         session = qi.Session()
-        session.connect("tcp://{}:{}".format(ip, port))
+        session.connect(f"tcp://{ip}:{port}")
         return session.service("ALMotion")
     from naoqi import ALProxy
     return ALProxy("ALMotion", ip, port)
