@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+import contextlib
+import os
 import threading
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -49,10 +51,19 @@ class StoredRun:
     def execute_in_thread(
         self, on_generation: Callable[[GenerationReport], None] | None = None,
         on_done: Callable[[RunResult | None, BaseException | None], None] | None = None,
+        *,
+        nice: int = 0,
     ) -> threading.Thread:
-        """Run :meth:`execute` on a daemon thread; ``on_done(result, error)`` is called at the end."""
+        """Run :meth:`execute` on a daemon thread; ``on_done(result, error)`` is called at the end.
+
+        ``nice`` > 0 lowers the thread's CPU priority (Linux: per thread, inherited by the replay
+        threads it starts), so a server in the same process keeps answering while it optimises.
+        """
 
         def target() -> None:
+            if nice:
+                with contextlib.suppress(AttributeError, OSError):  # not Linux, or not allowed: run at normal priority
+                    os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), nice)
             try:
                 res = self.execute(on_generation)
             except BaseException as e:  # reported to the caller, never lost

@@ -182,3 +182,16 @@ def test_cli_bad_input_is_one_line(tmp_path, capsys):
     lift_motion().save(tmp_path / "lift.npz")
     assert cli(["optimize", str(tmp_path / "lift.npz"), "--params", "99", "--store", str(tmp_path / "s")]) == 2
     assert "num_params" in capsys.readouterr().err
+
+
+@pytest.mark.skipif(not hasattr(os, "setpriority") or sys.platform != "linux", reason="per-thread nice is Linux's")
+def test_a_run_in_a_thread_can_give_way_to_the_server(tmp_path):
+    """The web app runs optimisations at a lower CPU priority than its own threads (nice 10)."""
+    job = start_stored_run(RunStore(tmp_path), lift_motion(), RunConfig(**SMALL))
+    seen: list[int] = []
+    done = threading.Event()
+    job.execute_in_thread(lambda g: seen.append(os.getpriority(os.PRIO_PROCESS, threading.get_native_id())),
+                          lambda res, err: done.set(), nice=7)
+    assert done.wait(120)
+    assert seen and set(seen) == {os.getpriority(os.PRIO_PROCESS, 0) + 7}
+    assert os.getpriority(os.PRIO_PROCESS, threading.get_native_id()) == os.getpriority(os.PRIO_PROCESS, 0)

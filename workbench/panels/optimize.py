@@ -43,6 +43,10 @@ def _widget(gui: viser.GuiApi, s: Setting) -> Any:
     return gui.add_number(s.label, initial_value=default, min=lo, max=hi, step=s.step, hint=hint)
 
 
+OPTIMIZER_NICE = 10
+"""CPU priority drop of a web-app optimisation (Linux nice): the page's scrubs and clicks come first."""
+
+
 class OptimizePanel:
     """Publishes its settings to the state on every change; runs one optimisation at a time."""
 
@@ -122,7 +126,7 @@ class OptimizePanel:
             self._t0 = time.perf_counter()
             self.status.content = f"**running** {stored.run_id} — {cfg.variant()} on {motion.name}, starting…"
             self.stop.disabled = False
-            self._thread = stored.execute_in_thread(self._on_generation, self._on_done)
+            self._thread = stored.execute_in_thread(self._on_generation, self._on_done, nice=OPTIMIZER_NICE)
         self.state.select_run(stored.run_id)
         self.state.runs_changed()
 
