@@ -1,0 +1,195 @@
+"""The automatic success test: the robot stays up *and* still performs the captured motion.
+
+The paper judged its results by eye ("stable and close enough to the original motion"; "a kick
+motion should not be stabilized by removing the actual kick"). This module judges a result the way
+a person would, against the trivial baselines replayed on the same motion:
+
+* ``stand_still``: the legs (and head) at the stand pose 0 for the whole motion, the arms as captured;
+* ``hold_frame0``: every joint at the captured frame 0 for the whole motion;
+* ``fit``: the unoptimised least-squares basis fit (the optimiser's start).
+
+A replay **succeeds** when all of :class:`SuccessCriteria` hold:
+
+1. it does not fall during settle, motion, the paper's hold *and* ``extra_hold`` (2 s) more of
+   holding the last frame (replayed, never scored: a motion that falls just after the scored hold
+   would fall on a real robot too);
+2. ``kept_ratio`` = its joint error / the stand-still joint error (same motion, same joints, over
+   motion + hold) is at most ``max_kept_ratio``;
+3. the moving leg (:func:`sim.metrics.reference_features`) still moves: each of its hip pitch, hip
+   roll and knee that moves more than 20 deg in the capture keeps at least ``min_range_ratio`` of
+   its captured range, and its ankle lifts at least ``min_swing_ratio`` of the captured lift above
+   the stance ankle;
+4. a motion without a moving leg whose captured torso leans 15 deg or more (a lean) keeps at least
+   ``min_lean_ratio`` of the peak lean.
+
+How the thresholds were chosen (measured on six whole-motion segments: the Bandai kick, the CMU
+arabesque, the CMU kick, a CMU knee raise and retiré, a Bandai side kick with trunk tilt; sole-parallel
+mapping; ``docs/success-thresholds.md`` has the table):
+
+* on a Nao whose torso is welded to the world (:mod:`sim.welded`: it cannot fall, so it shows what
+  the controller alone loses) the captured motions keep 0.82-0.99 of every moving-leg range, lift
+  the swing ankle 0.70-0.98 of the captured lift, and have kept ratios 0.03-0.11;
+* the same motions with the moving leg's angles halved ("kick at half height") keep 0.15-0.54 of
+  the ranges and -0.13-0.27 of the lift, while their kept ratios (0.17-0.32) are *below* the
+  issue's bound 0.35: the kept ratio alone cannot tell a half kick from a kick;
+* stand-still keeps under 0.02 of the ranges; hold-frame-0 under 0.25.
+
+So ``min_range_ratio = 0.65`` (between 0.54 and 0.82), ``min_swing_ratio = 0.5`` (between 0.27
+and 0.70) and ``max_kept_ratio = 0.35`` (the acceptance bound; it rejects hold-frame-0, 0.42-1.07).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+from sim.joints import HEAD_JOINTS, LEG_JOINTS, joint_indices
+from sim.metrics import MotionMetrics, ReferenceFeatures, motion_metrics, reference_features, scored_window
+from sim.model import AGENT_CYCLE
+from sim.motion import Motion
+from sim.rollout import ReplayEngine
+
+__all__ = ["BASELINES", "SuccessCriteria", "Verdict", "Assessment", "baseline_targets", "assess", "judge"]
+
+BASELINES = ("stand_still", "hold_frame0", "fit")
+"""The trivial baselines every result is compared with (see the module docstring)."""
+
+LEAN_MOTION = math.radians(15.0)
+"""A captured peak torso lean from which a motion without a moving leg counts as a lean, rad."""
+
+
+@dataclass(frozen=True)
+class SuccessCriteria:
+    """Thresholds of the success test (see the module docstring for the evidence)."""
+
+    extra_hold: float = 2.0
+    """Holding time after the paper's hold that is replayed, not scored, and must not fall, s."""
+    max_kept_ratio: float = 0.35
+    """Largest joint error / stand-still joint error."""
+    min_range_ratio: float = 0.65
+    """Smallest kept share of the captured range of the moving leg's hip pitch, hip roll, knee."""
+    min_swing_ratio: float = 0.5
+    """Smallest kept share of the captured swing-ankle lift."""
+    min_lean_ratio: float = 0.5
+    """Smallest kept share of the captured peak lean (lean motions only)."""
+
+    def __post_init__(self) -> None:
+        if not (0 <= self.extra_hold <= 10 and math.isfinite(self.extra_hold)):
+            raise ValueError(f"extra_hold must be within 0..10 s, got {self.extra_hold}")
+        for name in ("max_kept_ratio", "min_range_ratio", "min_swing_ratio", "min_lean_ratio"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v >= 0):
+                raise ValueError(f"{name} must be a finite number >= 0, got {v}")
+
+    def as_dict(self) -> dict[str, float]:
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """One replay judged: its metrics over motion + hold, the extended fall check, the kept ratio."""
+
+    metrics: MotionMetrics
+    fallen_extended: bool
+    fall_time_extended: float | None
+    kept_ratio: float
+    success: bool
+    reasons: tuple[str, ...]
+
+    def as_dict(self) -> dict[str, Any]:
+        return {
+            "success": self.success, "fallen": self.metrics.fallen, "fallen_extended": self.fallen_extended,
+            "fall_time_extended": self.fall_time_extended, "kept_ratio": self.kept_ratio,
+            "reasons": list(self.reasons), **{k: v for k, v in self.metrics.as_dict().items() if k != "fallen"},
+        }
+
+
+@dataclass(frozen=True)
+class Assessment:
+    """Verdicts of named replays of one motion, the baselines among them, and the motion's features."""
+
+    reference: ReferenceFeatures
+    verdicts: dict[str, Verdict]
+    criteria: SuccessCriteria = field(default_factory=SuccessCriteria)
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"reference": self.reference.as_dict(), "criteria": self.criteria.as_dict(),
+                "verdicts": {k: v.as_dict() for k, v in self.verdicts.items()}}
+
+
+def baseline_targets(motion: Motion, fit: np.ndarray | None = None) -> dict[str, np.ndarray]:
+    """(T, 22) targets of the baselines: stand-still, hold-frame-0 and (given) the least-squares fit."""
+    a = np.asarray(motion.angles, dtype=float)
+    stand = a.copy()
+    stand[:, joint_indices(LEG_JOINTS + HEAD_JOINTS)] = 0.0
+    out = {"stand_still": stand, "hold_frame0": np.repeat(a[:1], a.shape[0], axis=0)}
+    if fit is not None:
+        out["fit"] = np.asarray(fit, dtype=float)
+    return out
+
+
+def judge(metrics: MotionMetrics, fallen_extended: bool, kept_ratio: float, ref: ReferenceFeatures,
+          criteria: SuccessCriteria) -> tuple[str, ...]:
+    """Why a replay fails the success test (empty when it succeeds)."""
+    reasons = []
+    if metrics.fallen:
+        reasons.append("falls during the motion or hold")
+    elif fallen_extended:
+        reasons.append(f"falls within {criteria.extra_hold:g} s after the hold")
+    if not kept_ratio <= criteria.max_kept_ratio:
+        reasons.append(f"kept ratio {kept_ratio:.2f} > {criteria.max_kept_ratio:g}")
+    f = metrics.features
+    if ref.moving_leg is not None:
+        prefix = "L" if ref.moving_leg == "left" else "R"
+        for j in ("HipPitch", "HipRoll", "KneePitch"):
+            r = f.range_ratio.get(prefix + j)
+            if r is not None and r < criteria.min_range_ratio:
+                reasons.append(f"{prefix + j} keeps {100 * r:.0f}% of its captured range (< {100 * criteria.min_range_ratio:.0f}%)")
+        if f.swing_ratio < criteria.min_swing_ratio:
+            reasons.append(f"swing foot lifts {100 * f.swing_ratio:.0f}% of the captured lift (< {100 * criteria.min_swing_ratio:.0f}%)")
+    elif ref.lean_peak >= LEAN_MOTION and f.lean_ratio < criteria.min_lean_ratio:
+        reasons.append(f"torso leans {100 * f.lean_ratio:.0f}% of the captured lean (< {100 * criteria.min_lean_ratio:.0f}%)")
+    return tuple(reasons)
+
+
+def assess(
+    motion: Motion,
+    candidates: dict[str, np.ndarray],
+    *,
+    engine: ReplayEngine | None = None,
+    fit: np.ndarray | None = None,
+    joints: tuple[str, ...] = LEG_JOINTS,
+    criteria: SuccessCriteria | None = None,
+) -> Assessment:
+    """Replay the named (T, 22) target traces and the baselines in one batch and judge each.
+
+    Every replay runs for settle + motion + hold + ``criteria.extra_hold`` (the last frame held);
+    the metrics cover motion + hold, the fall check all of it. The kept ratio divides by the
+    stand-still replay's joint error (at least 1e-6 rad^2).
+    """
+    crit = criteria or SuccessCriteria()
+    eng = engine or ReplayEngine()
+    named = {**candidates, **{k: v for k, v in baseline_targets(motion, fit).items() if k not in candidates}}
+    T = motion.num_frames
+    extra = int(round(crit.extra_hold / AGENT_CYCLE))
+    names = list(named)
+    targets = np.stack([np.concatenate([np.asarray(named[n], float), np.repeat(np.asarray(named[n], float)[-1:], extra, axis=0)])
+                        for n in names])
+    full = eng.replay(targets)
+    scored = scored_window(full, T + eng.config.hold_cycles)
+    ref = reference_features(motion, eng.model)
+    metrics = motion_metrics(scored, motion, joints=joints, reference=ref, model=eng.model)
+    stand_joint = max(metrics[names.index("stand_still")].joint_error, 1e-6)
+    verdicts = {}
+    for i, n in enumerate(names):
+        m = metrics[i]
+        fe = bool(full.fallen[i])
+        kept = m.joint_error / stand_joint
+        reasons = judge(m, fe, kept, ref, crit)
+        ft = float(full.fall_time[i]) if fe and np.isfinite(full.fall_time[i]) else None
+        verdicts[n] = Verdict(metrics=m, fallen_extended=fe, fall_time_extended=ft, kept_ratio=float(kept),
+                              success=not reasons, reasons=reasons)
+    return Assessment(reference=ref, verdicts=verdicts, criteria=crit)

@@ -1,0 +1,359 @@
+"""Motion-kept metrics of a replay against its capture: is the captured motion still performed?
+
+The paper's fitness (torso + joint error) is small for a robot that stands still when a motion is
+short or mostly upright, so a result needs figures that say whether the *motion* survived. This
+module measures, on a :class:`sim.rollout.Replay` (any batch) against the captured
+:class:`sim.motion.Motion`:
+
+* **features of the motion** (:class:`ReferenceFeatures` from the capture, :class:`ReplayFeatures`
+  from the replay): the range of motion of every leg joint that moves more than
+  :data:`MOVING_JOINT_RANGE` (20 deg) in the capture; the moving leg (the foot that rises most
+  above the other in the forward kinematics of the captured angles) and the peaks of its hip
+  pitch, hip roll and knee with their times; the swing foot's peak height above the stance foot;
+  the peak torso lean (angle of the torso's up axis from vertical, from roll and pitch);
+* **position error** (``mpjpe_mm``): mean over frames and the points head, elbows, hands, knees,
+  feet (:data:`POSITION_POINTS`) of the distance between the replayed robot's point and the same
+  point of our Nao posed with the captured angles, both relative to the torso centre (the standard
+  root-relative MPJPE); the reference torso is oriented by the captured roll and pitch and the
+  replay's own yaw (heading is free, as in the fitness), so a lean missed counts too; mm;
+* **foot skating** (``skate_mm_s``): mean horizontal speed of a sole centre over consecutive
+  frames in which that sole carries weight (contact force > :data:`CONTACT_FORCE`), mm/s;
+* **floor penetration** (``penetration_mm`` mean, ``penetration_max_mm``): depth of the lowest
+  sole-box corner below the floor per frame, beyond a 1 mm tolerance (soft contacts sink a little),
+  mm.
+
+All of it is computed over a *scored window* (the motion and the paper's hold; frames beyond are
+only checked for falls, see :mod:`optim.success`). Angles in rad, lengths in m unless named _mm.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from sim.errors import MotionError
+from sim.fitness import hold_extend, joint_error_per_frame, torso_error_per_frame
+from sim.joints import LEG_JOINTS, NUM_JOINTS, joint_index
+from sim.model import AGENT_CYCLE, QPOS_JOINT0, load_model
+from sim.motion import Motion
+from sim.rollout import Replay
+
+__all__ = [
+    "CONTACT_FORCE",
+    "MOVING_JOINT_RANGE",
+    "POSITION_POINTS",
+    "MotionMetrics",
+    "ReferenceFeatures",
+    "ReplayFeatures",
+    "motion_metrics",
+    "reference_features",
+    "scored_window",
+]
+
+MOVING_JOINT_RANGE = math.radians(20.0)
+"""A leg joint whose captured range exceeds this carries the motion, rad."""
+SWING_MIN_HEIGHT = 0.03
+"""A foot that rises less than this above the other is no swing foot, m."""
+CONTACT_FORCE = 5.0
+"""A sole with more normal force than this is in contact, N (the Nao weighs 42 N)."""
+PENETRATION_TOL = 0.001
+"""Depth below the floor that soft contacts produce anyway and is not counted, m."""
+
+POSITION_POINTS: dict[str, tuple[str, str]] = {
+    "head": ("body", "head"),
+    "l_elbow": ("joint", "LElbowYaw"),
+    "l_hand": ("site", "l_hand"),
+    "r_elbow": ("joint", "RElbowYaw"),
+    "r_hand": ("site", "r_hand"),
+    "l_knee": ("joint", "LKneePitch"),
+    "l_foot": ("joint", "LAnklePitch"),
+    "r_knee": ("joint", "RKneePitch"),
+    "r_foot": ("joint", "RAnklePitch"),
+}
+"""Points of the position error: (kind, MuJoCo name), kind body/joint/site (the OpenNI limbs and head)."""
+
+_LEG_PEAK_JOINTS = ("HipPitch", "HipRoll", "KneePitch")
+
+
+def scored_window(replay: Replay, frames: int) -> Replay:
+    """The first ``frames`` recorded frames of ``replay`` (falls counted only within them)."""
+    if not 1 <= frames <= replay.num_frames:
+        raise MotionError(f"scored window of {frames} frames outside the replay's 1..{replay.num_frames}")
+    end_time = frames * AGENT_CYCLE + 1e-9
+    fallen = replay.diverged | (np.isfinite(replay.fall_time) & (np.nan_to_num(replay.fall_time, nan=np.inf) <= end_time))
+    opt = (lambda a: None if a is None else a[:, :frames])
+    return Replay(
+        replay.qpos[:, :frames], replay.joint_angles[:, :frames], replay.torso_rpy[:, :frames],
+        replay.torso_height[:, :frames], replay.foot_forces[:, :frames], fallen,
+        np.where(fallen, replay.fall_time, np.nan), replay.diverged.copy(), replay.target_clip.copy(),
+        min(replay.num_motion_frames, frames), opt(replay.max_joint_speed), opt(replay.max_torque),
+    )
+
+
+class _Kinematics:
+    """Forward kinematics of our Nao: the position points and the sole boxes for many qpos rows."""
+
+    def __init__(self, model: mujoco.MjModel) -> None:
+        self.m = model
+        self.d = mujoco.MjData(model)
+        self.points = [(kind, {"body": model.body, "joint": model.joint, "site": model.site}[kind](name).id)
+                       for kind, name in POSITION_POINTS.values()]
+        self.soles = [model.geom(f"{s}_foot_geom").id for s in ("l", "r")]
+        self.lock = threading.Lock()
+        self.corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=float)
+
+    def run(self, qpos: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """For (N, nq) qpos: points (N, P, 3), sole centres (N, 2, 3), lowest sole corner z (N, 2)."""
+        with self.lock:
+            return self._run(qpos)
+
+    def _run(self, qpos: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        m, d = self.m, self.d
+        n = qpos.shape[0]
+        pts = np.empty((n, len(self.points), 3))
+        soles = np.empty((n, 2, 3))
+        low = np.empty((n, 2))
+        for i in range(n):
+            d.qpos[:] = qpos[i]
+            mujoco.mj_kinematics(m, d)
+            for j, (kind, ident) in enumerate(self.points):
+                pts[i, j] = d.xpos[ident] if kind == "body" else d.xanchor[ident] if kind == "joint" else d.site_xpos[ident]
+            for s, g in enumerate(self.soles):
+                soles[i, s] = d.geom_xpos[g]
+                world = d.geom_xpos[g] + (self.corners * m.geom_size[g]) @ d.geom_xmat[g].reshape(3, 3).T
+                low[i, s] = world[:, 2].min()
+        return pts, soles, low
+
+
+_KINEMATICS: dict[int, _Kinematics] = {}
+
+
+def _kin(model: mujoco.MjModel | None) -> _Kinematics:
+    """One :class:`_Kinematics` per model object (it keeps the model alive, so the id stays unique)."""
+    m = model or load_model()
+    k = _KINEMATICS.get(id(m))
+    if k is None or k.m is not m:
+        k = _KINEMATICS[id(m)] = _Kinematics(m)
+    return k
+
+
+def _quat_from_rpy(rpy: np.ndarray) -> np.ndarray:
+    """(N, 3) (roll, pitch, yaw) -> (N, 4) MuJoCo quaternions of ``Rz(yaw) Ry(pitch) Rx(roll)``."""
+    r, p, y = (rpy[:, i] / 2 for i in range(3))
+    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+    return np.stack([cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy,
+                     cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy], axis=1)
+
+
+def _lean(roll: np.ndarray, pitch: np.ndarray) -> np.ndarray:
+    """Angle between the torso's up axis and the vertical, rad, from roll and pitch."""
+    return np.arccos(np.clip(np.cos(roll) * np.cos(pitch), -1.0, 1.0))
+
+
+def _reference_qpos(angles: np.ndarray, rpy: np.ndarray, root: np.ndarray) -> np.ndarray:
+    q = np.zeros((angles.shape[0], QPOS_JOINT0 + NUM_JOINTS))
+    q[:, :3] = root
+    q[:, 3:7] = _quat_from_rpy(rpy)
+    q[:, QPOS_JOINT0:] = angles
+    return q
+
+
+@dataclass(frozen=True)
+class ReferenceFeatures:
+    """What the captured motion does (from its angles' forward kinematics and its torso), over its frames.
+
+    Attributes:
+        moving_joints: leg joints whose captured range exceeds :data:`MOVING_JOINT_RANGE`.
+        ranges: captured range (max - min) of each moving joint, rad.
+        moving_leg: ``"left"``, ``"right"`` or None (no foot rises :data:`SWING_MIN_HEIGHT` above the other).
+        swing_peak: the moving leg's ankle's peak lift above the stance ankle along the torso's up
+            axis (forward kinematics of the captured angles), m (0 without one).
+        swing_peak_time: its time from the motion start, s.
+        leg_peaks: for the moving leg's hip pitch, hip roll and knee: (signed peak deviation from
+            the stand pose 0, rad; its time, s).
+        lean_peak: peak torso lean of the capture, rad (0 without a captured torso).
+    """
+
+    moving_joints: tuple[str, ...]
+    ranges: dict[str, float]
+    moving_leg: str | None
+    swing_peak: float
+    swing_peak_time: float
+    leg_peaks: dict[str, tuple[float, float]]
+    lean_peak: float
+
+    def as_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["moving_joints"] = list(self.moving_joints)
+        d["leg_peaks"] = {k: list(v) for k, v in self.leg_peaks.items()}
+        return d
+
+
+def _foot_heights(points: np.ndarray, qpos: np.ndarray) -> np.ndarray:
+    """(N, 2) heights of the left and right ankle points along the torso's up axis, m.
+
+    Measured in the torso frame, a foot's lift over the other comes from the leg angles alone, so
+    the capture (whose leg angles are relative to the pelvis, not to the leaning trunk that sets the
+    torso target) and the replay compare like with like.
+    """
+    names = list(POSITION_POINTS)
+    feet = points[:, [names.index("l_foot"), names.index("r_foot")]] - qpos[:, None, :3]
+    w, x, y, _z = (qpos[:, 3 + i] for i in range(4))
+    up = np.stack([2 * (x * _z + w * y), 2 * (y * _z - w * x), 1 - 2 * (x * x + y * y)], axis=1)  # torso z axis, world
+    return np.einsum("nsk,nk->ns", feet, up)
+
+
+def reference_features(motion: Motion, model: mujoco.MjModel | None = None) -> ReferenceFeatures:
+    """The features of the captured motion (see :class:`ReferenceFeatures`)."""
+    a = np.asarray(motion.angles, dtype=float)
+    leg = [joint_index(j) for j in LEG_JOINTS]
+    rng = a[:, leg].max(axis=0) - a[:, leg].min(axis=0)
+    moving = tuple(j for j, r in zip(LEG_JOINTS, rng) if r > MOVING_JOINT_RANGE)
+    torso = np.zeros((a.shape[0], 2)) if motion.torso is None else np.asarray(motion.torso, dtype=float)
+    rpy = np.column_stack([torso, np.zeros(a.shape[0])])
+    q_ref = _reference_qpos(a, rpy, np.zeros((a.shape[0], 3)))
+    pts, _, _ = _kin(model).run(q_ref)
+    feet = _foot_heights(pts, q_ref)
+    lift = np.stack([feet[:, 0] - feet[:, 1], feet[:, 1] - feet[:, 0]], axis=1)
+    side = int(np.argmax(lift.max(axis=0)))
+    peak = float(lift[:, side].max())
+    moving_leg = ("left", "right")[side] if peak >= SWING_MIN_HEIGHT else None
+    dt = 1.0 / motion.fps
+    peaks: dict[str, tuple[float, float]] = {}
+    if moving_leg is not None:
+        prefix = "L" if moving_leg == "left" else "R"
+        for j in _LEG_PEAK_JOINTS:
+            x = a[:, joint_index(prefix + j)]
+            i = int(np.argmax(np.abs(x)))
+            peaks[prefix + j] = (float(x[i]), i * dt)
+    lean = _lean(torso[:, 0], torso[:, 1])
+    return ReferenceFeatures(
+        moving_joints=moving, ranges={j: float(r) for j, r in zip(LEG_JOINTS, rng) if j in moving},
+        moving_leg=moving_leg, swing_peak=peak if moving_leg else 0.0,
+        swing_peak_time=float(np.argmax(lift[:, side]) * dt) if moving_leg else 0.0,
+        leg_peaks=peaks, lean_peak=float(lean.max()) if motion.torso is not None else 0.0,
+    )
+
+
+@dataclass(frozen=True)
+class ReplayFeatures:
+    """The same features measured on one replay (over its scored window).
+
+    Attributes:
+        range_ratio: per moving joint, the replay's range / the captured range.
+        min_range_ratio: the smallest of them (1.0 without moving joints).
+        swing_peak: the moving leg's ankle's peak lift above the other ankle along the torso's up axis, m.
+        swing_ratio: ``swing_peak`` / the captured one (1.0 without a moving leg).
+        swing_floor_peak: the moving leg's sole's peak height above the floor (lowest corner), m.
+        leg_peaks: per moving-leg joint: (peak deviation in the captured peak's direction, rad; its time, s).
+        lean_peak: peak torso lean, rad; lean_ratio: / the captured one (1.0 when the capture leans < 10 deg).
+    """
+
+    range_ratio: dict[str, float]
+    min_range_ratio: float
+    swing_peak: float
+    swing_ratio: float
+    swing_floor_peak: float
+    leg_peaks: dict[str, tuple[float, float]]
+    lean_peak: float
+    lean_ratio: float
+
+    def as_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["leg_peaks"] = {k: list(v) for k, v in self.leg_peaks.items()}
+        return d
+
+
+LEAN_MIN = math.radians(10.0)
+"""A captured torso that leans less than this has no lean to keep, rad."""
+
+
+@dataclass(frozen=True)
+class MotionMetrics:
+    """One replay's figures over the scored window (errors rad^2, lengths mm, speeds mm/s)."""
+
+    fitness: float
+    joint_error: float
+    torso_error: float
+    fallen: bool
+    fall_time: float | None
+    mpjpe_mm: float
+    skate_mm_s: float
+    penetration_mm: float
+    penetration_max_mm: float
+    features: ReplayFeatures
+
+    def as_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["features"] = self.features.as_dict()
+        return d
+
+
+def motion_metrics(
+    replay: Replay,
+    motion: Motion,
+    *,
+    joints: tuple[str, ...] = LEG_JOINTS,
+    reference: ReferenceFeatures | None = None,
+    model: mujoco.MjModel | None = None,
+) -> list[MotionMetrics]:
+    """Metrics of every candidate of ``replay`` (already cut to its scored window) against ``motion``."""
+    ref = reference or reference_features(motion, model)
+    kin = _kin(model)
+    B, F = replay.batch_size, replay.num_frames
+    je = joint_error_per_frame(replay, motion.angles, joints).mean(axis=1)
+    te = torso_error_per_frame(replay, motion.torso).mean(axis=1)
+    cap = hold_extend(motion.angles, F)
+    cap_torso = np.zeros((F, 2)) if motion.torso is None else hold_extend(motion.torso, F)
+    dt = AGENT_CYCLE
+    out = []
+    for b in range(B):
+        q = replay.qpos[b]
+        pts, soles, low = kin.run(q)
+        rpy_ref = np.column_stack([cap_torso, replay.torso_rpy[b, :, 2]])
+        ref_pts, _, _ = kin.run(_reference_qpos(cap, rpy_ref, q[:, :3]))
+        mpjpe = float(np.linalg.norm(pts - ref_pts, axis=2).mean()) * 1000.0
+        contact = replay.foot_forces[b] > CONTACT_FORCE  # (F, 2)
+        both = contact[1:] & contact[:-1]
+        speed = np.linalg.norm(np.diff(soles[:, :, :2], axis=0), axis=2) / dt  # (F-1, 2)
+        skate = float(speed[both].mean()) * 1000.0 if both.any() else 0.0
+        depth = np.maximum(-low.min(axis=1) - PENETRATION_TOL, 0.0)
+        ang = replay.joint_angles[b]
+        ratios = {}
+        for j in ref.moving_joints:
+            i = joint_index(j)
+            ratios[j] = float((ang[:, i].max() - ang[:, i].min()) / ref.ranges[j])
+        feet = _foot_heights(pts, q)
+        if ref.moving_leg is not None:
+            s = 0 if ref.moving_leg == "left" else 1
+            lift = feet[:, s] - feet[:, 1 - s]
+            swing = float(lift.max())
+            swing_ratio = swing / ref.swing_peak
+            swing_floor = float(low[:, s].max())
+        else:
+            swing, swing_ratio, swing_floor = 0.0, 1.0, 0.0
+        peaks = {}
+        for j, (v, _) in ref.leg_peaks.items():
+            x = ang[:, joint_index(j)] * (1.0 if v >= 0 else -1.0)
+            i = int(np.argmax(x))
+            peaks[j] = (float(x[i]) * (1.0 if v >= 0 else -1.0), i * dt)
+        lean = _lean(replay.torso_rpy[b, :, 0], replay.torso_rpy[b, :, 1])
+        lean_peak = float(lean.max())
+        lean_ratio = lean_peak / ref.lean_peak if ref.lean_peak >= LEAN_MIN else 1.0
+        feats = ReplayFeatures(
+            range_ratio=ratios, min_range_ratio=min(ratios.values(), default=1.0), swing_peak=swing,
+            swing_ratio=float(swing_ratio), swing_floor_peak=swing_floor, leg_peaks=peaks, lean_peak=lean_peak, lean_ratio=float(lean_ratio),
+        )
+        fallen = bool(replay.fallen[b])
+        out.append(MotionMetrics(
+            fitness=float(je[b] + te[b]), joint_error=float(je[b]), torso_error=float(te[b]), fallen=fallen,
+            fall_time=float(replay.fall_time[b]) if fallen and np.isfinite(replay.fall_time[b]) else None,
+            mpjpe_mm=mpjpe, skate_mm_s=skate, penetration_mm=float(depth.mean()) * 1000.0,
+            penetration_max_mm=float(depth.max()) * 1000.0, features=feats,
+        ))
+    return out
