@@ -23,8 +23,11 @@ def is_motion_file(path: Path) -> bool:
         return False
 
 
-def load_motion_source(source: str | Path, *, start: float | None = None, end: float | None = None) -> Motion:
-    """A project motion file (its segment ``start``..``end``, s) or a capture mapped at 50 Hz."""
+def load_motion_source(
+    source: str | Path, *, start: float | None = None, end: float | None = None, sole_parallel: bool = False
+) -> Motion:
+    """A project motion file (its segment ``start``..``end``, s) or a capture mapped at 50 Hz
+    (``sole_parallel``: :attr:`mapping.retarget.MappingOptions.sole_parallel`; motion files keep theirs)."""
     path = Path(source)
     if not path.exists():
         raise WorkbenchError(f"{path}: no such file")
@@ -36,6 +39,6 @@ def load_motion_source(source: str | Path, *, start: float | None = None, end: f
             return m.segment(start, end)
         except MotionError as e:
             raise MotionError(f"{path}: {e}") from None
-    from mapping.retarget import map_capture
+    from mapping.retarget import MappingOptions, map_capture
 
-    return map_capture(path, start=start, end=end)
+    return map_capture(path, start=start, end=end, options=MappingOptions(sole_parallel=sole_parallel))

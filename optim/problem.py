@@ -39,6 +39,13 @@ class StabilisationProblem:
         joints: joints whose basis parameters are optimised (default: the 12 leg joints).
         error_joints: joints over which the joint error is measured (default: the optimised ones).
         engine: the replay engine (a new one on all cores if None).
+        early_stop: stop each candidate's physics at its fall (:attr:`sim.rollout.EpisodeConfig.stop_fallen`;
+            its remaining frames are charged the error of its state at the fall); the paper: False.
+        fall_penalty: rad^2 added per share of frames after a fall (:func:`sim.fitness.fitness`); the paper: 0.
+        residual: the commanded trace is the *captured* trace plus the basis model's change from
+            the least-squares fit (``captured + model(x) - model(x0)``), so the search starts from the
+            capture with all its detail and cannot lose what the fit smooths away; the paper: False
+            (the commanded trace is the model itself).
     """
 
     def __init__(
@@ -49,6 +56,9 @@ class StabilisationProblem:
         joints: tuple[str, ...] = LEG_JOINTS,
         error_joints: tuple[str, ...] | None = None,
         engine: ReplayEngine | None = None,
+        early_stop: bool = False,
+        fall_penalty: float = 0.0,
+        residual: bool = False,
     ) -> None:
         if abs(motion.fps - CONTROL_FPS) > 1e-9:
             raise WorkbenchError(f"motion {motion.name!r} is at {motion.fps} Hz; optimisation needs {CONTROL_FPS:g} Hz frames")
@@ -63,6 +73,10 @@ class StabilisationProblem:
         self.joints = tuple(joints)
         self.error_joints = tuple(error_joints) if error_joints else self.joints
         self.engine = engine or ReplayEngine()
+        self.early_stop = bool(early_stop)
+        self.fall_penalty = float(fall_penalty)
+        self.residual = bool(residual)
+        self._offset = np.asarray(motion.angles, dtype=float) - self.model.traces() if residual else None
 
     @property
     def dim(self) -> int:
@@ -80,17 +94,25 @@ class StabilisationProblem:
 
     def evaluate(self, population: np.ndarray) -> Evaluation:
         """Replay (P, dim) parameter vectors in one batched call; return their fitness."""
+        return self.evaluate_targets(self.traces(population))
+
+    def traces(self, population: np.ndarray) -> np.ndarray:
+        """(P, T, 22) commanded traces of (P, dim) parameter vectors (rad)."""
         targets = self.model.population_traces(np.atleast_2d(population))
-        return self.evaluate_targets(targets)
+        return targets if self._offset is None else targets + self._offset[None]
+
+    def initial_traces(self) -> np.ndarray:
+        """(T, 22) the traces the search starts from: the least-squares fit (residual: the capture)."""
+        return self.traces(self.x0()[None])[0]
 
     def evaluate_targets(self, targets: np.ndarray) -> Evaluation:
         """Replay (P, T, 22) explicit target traces (e.g. the captured motion itself)."""
-        r = self.engine.replay(targets)
-        terms = fitness(r, self.motion.angles, self.motion.torso, self.error_joints)
+        r = self.engine.replay(targets, stop_fallen=self.early_stop)
+        terms = fitness(r, self.motion.angles, self.motion.torso, self.error_joints, fall_penalty=self.fall_penalty)
         return Evaluation(terms=terms, replay=r, targets=np.asarray(targets))
 
     def motion_for(self, vector: np.ndarray, *, name: str | None = None, meta: dict | None = None) -> Motion:
         """The Motion commanded by one parameter vector (keeps the capture's torso and skeleton)."""
         return self.motion.with_angles(
-            self.model.traces(vector), name=name or self.motion.name, meta={**self.motion.meta, **(meta or {})}
+            self.traces(np.asarray(vector)[None])[0], name=name or self.motion.name, meta={**self.motion.meta, **(meta or {})}
         )

@@ -101,7 +101,7 @@ class RobustProblem:
 
     def evaluate(self, population: np.ndarray) -> Evaluation:
         """Replay (P, dim) vectors as P x K perturbed simulations in one call; mean fitness per candidate."""
-        return self.evaluate_targets(self.base.model.population_traces(np.atleast_2d(population)))
+        return self.evaluate_targets(self.base.traces(np.atleast_2d(population)))
 
     def evaluate_targets(self, targets: np.ndarray) -> Evaluation:
         """Replay (P, T, 22) targets, each under the same K perturbation sets (fresh ones with ``resample``)."""

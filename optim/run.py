@@ -20,6 +20,7 @@ import numpy as np
 from optim.basis import BASIS_KINDS, BasisSpec
 from optim.optimizer import OPTIMIZER_NAMES, make_optimizer, options_class
 from optim.problem import StabilisationProblem
+from optim.success import assess
 from sim.errors import WorkbenchError
 from sim.joints import JOINT_NAMES, LEG_JOINTS
 from sim.motion import Motion
@@ -50,6 +51,10 @@ class RunConfig:
         seed: random seed of the optimiser.
         joints: joints whose traces are optimised (default: the 12 leg joints).
         options: algorithm options (fields of its options dataclass, e.g. ``{"adaptation_sampling": True}`` for xNES).
+        early_stop: stop a fallen candidate's physics at its fall (:class:`optim.problem.StabilisationProblem`).
+        fall_penalty: rad^2 per share of frames after a fall, added to the fitness.
+        residual: optimise a change to the captured traces instead of the basis traces themselves.
+        The last three are the fitness and trace settings of :mod:`optim.methods` (the paper: off, 0, off).
     """
 
     basis: str = "sigmoid"
@@ -62,6 +67,9 @@ class RunConfig:
     seed: int = 1
     joints: tuple[str, ...] = LEG_JOINTS
     options: dict[str, Any] = field(default_factory=dict)
+    early_stop: bool = False
+    fall_penalty: float = 0.0
+    residual: bool = False
 
     def __post_init__(self) -> None:
         if self.basis not in BASIS_KINDS:
@@ -88,6 +96,11 @@ class RunConfig:
         if bad or not joints:
             raise RunConfigError(f"joints {bad or '(none)'} invalid; choose among: {', '.join(JOINT_NAMES)}")
         object.__setattr__(self, "joints", joints)
+        for name in ("early_stop", "residual"):
+            if not isinstance(getattr(self, name), bool):
+                raise RunConfigError(f"{name} must be true or false, got {getattr(self, name)!r}")
+        if not (isinstance(self.fall_penalty, (int, float)) and math.isfinite(self.fall_penalty) and 0 <= self.fall_penalty <= 100):
+            raise RunConfigError(f"fall_penalty must be within 0..100 rad^2, got {self.fall_penalty!r}")
         cfg_cls = options_class(self.algorithm)
         valid = {f for f in cfg_cls.__dataclass_fields__}
         unknown = sorted(set(self.options) - valid)
@@ -107,6 +120,12 @@ class RunConfig:
         if self.algorithm == "xnes" and self.options.get("adaptation_sampling", _default_option("xnes", "adaptation_sampling")):
             return "xnes+as"
         return self.algorithm
+
+    def method(self) -> str:
+        """The named setting of :mod:`optim.methods` these fitness/trace settings match, else ``"custom"``."""
+        from optim.methods import method_of
+
+        return method_of(self)
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
@@ -181,6 +200,13 @@ class RunResult:
     history: tuple[GenerationReport, ...]
     basis: dict[str, Any]
     params_table: np.ndarray
+    assessment: dict[str, Any] | None = None
+    """The success test of the best motion beside the baselines (:func:`optim.success.assess`, as a dict)."""
+
+    @property
+    def success(self) -> bool | None:
+        """The best motion passes the success test (None without an assessment)."""
+        return None if self.assessment is None else bool(self.assessment["verdicts"]["result"]["success"])
 
 
 class OptimizationRun:
@@ -199,7 +225,9 @@ class OptimizationRun:
         same interface); otherwise one is built from ``motion`` and ``config`` on ``engine``."""
         self.motion = motion
         self.config = config
-        self.problem = problem or StabilisationProblem(motion, config.spec, joints=config.joints, engine=engine)
+        self.problem = problem or StabilisationProblem(
+            motion, config.spec, joints=config.joints, engine=engine, early_stop=config.early_stop,
+            fall_penalty=config.fall_penalty, residual=config.residual)
         ep = self.problem.episode_time
         if config.budget_evals is not None:
             self.budget = int(config.budget_evals)
@@ -236,13 +264,15 @@ class OptimizationRun:
         t0 = time.perf_counter()
         x0 = prob.x0()
         # references: the captured motion itself, and the least-squares fit
-        ref = prob.evaluate_targets(np.stack([self.motion.angles, prob.model.traces()]))
+        base = getattr(prob, "base", prob)  # a robust problem wraps the plain one
+        start = base.initial_traces() if hasattr(base, "initial_traces") else prob.model.traces()
+        ref = prob.evaluate_targets(np.stack([self.motion.angles, prob.model.traces(), start]))
         captured_error, captured_fallen = float(ref.terms.total[0]), bool(ref.terms.fallen[0])
         initial_error, initial_fallen = float(ref.terms.total[1]), bool(ref.terms.fallen[1])
         opt = make_optimizer(cfg.algorithm, x0, cfg.sigma0, popsize=cfg.popsize, seed=cfg.seed, **cfg.options)
-        best_f, best_x = initial_error, x0.copy()
-        best_terms = (float(ref.terms.torso[1]), float(ref.terms.joint[1]), initial_fallen)
-        best_replay = ref.replay.candidate(1)
+        best_f, best_x = float(ref.terms.total[2]), x0.copy()
+        best_terms = (float(ref.terms.torso[2]), float(ref.terms.joint[2]), bool(ref.terms.fallen[2]))
+        best_replay = ref.replay.candidate(2)
         evals, gen = 0, 0
         ep = prob.episode_time
         with self._lock:
@@ -280,8 +310,13 @@ class OptimizationRun:
         best_motion = prob.motion_for(
             best_x,
             name=self.motion.name,
-            meta={"run": {"basis": cfg.basis, "num_params": cfg.num_params, "algorithm": cfg.variant(), "seed": cfg.seed}},
+            meta={"run": {"basis": cfg.basis, "num_params": cfg.num_params, "algorithm": cfg.variant(), "seed": cfg.seed,
+                          "method": cfg.method(), "residual": cfg.residual}},
         )
+        assessment = assess(
+            self.motion, {"result": best_motion.angles}, engine=getattr(base, "engine", None), fit=prob.model.traces(),
+            joints=getattr(base, "error_joints", cfg.joints),
+        ).as_dict()
         return RunResult(
             config=cfg,
             best_params=best_x,
@@ -302,4 +337,5 @@ class OptimizationRun:
             history=tuple(self.history()),
             basis=prob.model.description().as_dict(),
             params_table=prob.model.params_table(best_x),
+            assessment=assessment,
         )

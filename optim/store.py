@@ -95,8 +95,24 @@ CREATE TABLE IF NOT EXISTS generations (
 """
 
 
+_ADDED_RUN_COLUMNS = (
+    ("success", "INTEGER"),
+    ("fallen_extended", "INTEGER"),
+    ("kept_ratio", "REAL"),
+    ("assessment", "TEXT"),
+)
+"""Columns added to ``runs`` after schema 1 (success test, :mod:`optim.success`); stores written
+before them are migrated in place by ``ALTER TABLE ... ADD COLUMN`` (old rows read as None)."""
+
+
 class StoreError(WorkbenchError):
     """A store operation failed (missing run, bad label, unreadable store)."""
+
+
+def _json_default(v: Any) -> Any:
+    if isinstance(v, (np.floating, np.integer, np.bool_)):
+        return v.item()
+    raise TypeError(f"{type(v).__name__} is not JSON serialisable")
 
 
 def default_store_dir() -> Path:
@@ -137,6 +153,14 @@ class RunRecord:
     label: str | None
     note: str
     error: str | None
+    success: bool | None = None
+    """The best motion passes the success test (:mod:`optim.success`); None for runs stored before it."""
+    fallen_extended: bool | None = None
+    """The best motion falls within motion + hold + 2 s."""
+    kept_ratio: float | None = None
+    """The best motion's joint error / the stand-still joint error."""
+    assessment: dict[str, Any] | None = None
+    """The whole assessment: the result and the baselines, features, metrics, criteria."""
 
     def as_dict(self) -> dict[str, Any]:
         d = {k: getattr(self, k) for k in self.__dataclass_fields__}
@@ -172,6 +196,10 @@ class RunStore:
         try:
             with self._write_lock:
                 self._conn().executescript("BEGIN IMMEDIATE;" + _SCHEMA + "COMMIT;")
+                have = {r["name"] for r in self._conn().execute("PRAGMA table_info(runs)").fetchall()}
+                for name, kind in _ADDED_RUN_COLUMNS:
+                    if name not in have:
+                        self._conn().execute(f"ALTER TABLE runs ADD COLUMN {name} {kind}")
             with self._tx() as c:
                 c.execute("INSERT OR IGNORE INTO meta VALUES ('schema_version', ?)", (str(SCHEMA_VERSION),))
         except sqlite3.DatabaseError as e:
@@ -264,7 +292,15 @@ class RunStore:
         motion = result.best_motion.with_angles(result.best_motion.angles, meta={**result.best_motion.meta, "run_id": run_id})
         motion.save(best)
         status = "stopped" if result.stopped else "finished"
+        a = getattr(result, "assessment", None)
+        verdict = a["verdicts"]["result"] if a else None
         with self._tx() as c:
+            if verdict is not None:
+                c.execute(
+                    "UPDATE runs SET success=?, fallen_extended=?, kept_ratio=?, assessment=? WHERE id=?",
+                    (int(verdict["success"]), int(verdict["fallen_extended"]), float(verdict["kept_ratio"]),
+                     json.dumps(a, allow_nan=False, default=_json_default), run_id),
+                )
             c.execute(
                 "UPDATE runs SET status=?, updated=?, evaluations=?, best_error=?, torso_error=?, joint_error=?, fallen=?,"
                 " initial_error=?, initial_fallen=?, captured_error=?, captured_fallen=?, wall_s=?, sim_time=?,"
@@ -328,6 +364,8 @@ class RunStore:
             sim_time=r["sim_time"], best_params=opt_json(r["best_params"]), basis_description=opt_json(r["basis_description"]),
             params_table=opt_json(r["params_table"]), source_motion=r["source_motion"], best_motion=r["best_motion"],
             label=r["label"], note=r["note"], error=r["error"],
+            success=opt_bool(r["success"]), fallen_extended=opt_bool(r["fallen_extended"]), kept_ratio=r["kept_ratio"],
+            assessment=opt_json(r["assessment"]),
         )
 
     def get_run(self, run_id: str) -> RunRecord:

@@ -116,8 +116,23 @@ class Assessment:
     criteria: SuccessCriteria = field(default_factory=SuccessCriteria)
 
     def as_dict(self) -> dict[str, Any]:
-        return {"reference": self.reference.as_dict(), "criteria": self.criteria.as_dict(),
-                "verdicts": {k: v.as_dict() for k, v in self.verdicts.items()}}
+        """Plain JSON data (non-finite numbers become None)."""
+        return _clean({"reference": self.reference.as_dict(), "criteria": self.criteria.as_dict(),
+                       "verdicts": {k: v.as_dict() for k, v in self.verdicts.items()}})
+
+
+def _clean(v: Any) -> Any:
+    if isinstance(v, dict):
+        return {k: _clean(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_clean(x) for x in v]
+    if isinstance(v, (np.floating, float)):
+        return float(v) if math.isfinite(v) else None
+    if isinstance(v, np.bool_):
+        return bool(v)
+    if isinstance(v, np.integer):
+        return int(v)
+    return v
 
 
 def baseline_targets(motion: Motion, fit: np.ndarray | None = None) -> dict[str, np.ndarray]:

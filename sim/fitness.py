@@ -64,6 +64,8 @@ class FitnessTerms:
     joint: np.ndarray
     fallen: np.ndarray
     diverged: np.ndarray
+    penalty: np.ndarray | None = None
+    """(B,) the fall penalty included in ``total`` (None: no fall penalty asked)."""
 
 
 def fitness(
@@ -71,11 +73,29 @@ def fitness(
     captured_angles: np.ndarray,
     captured_torso: np.ndarray | None,
     joints: tuple[str, ...] = LEG_JOINTS,
+    *,
+    fall_penalty: float = 0.0,
 ) -> FitnessTerms:
-    """The paper's fitness of each replayed candidate (lower is better)."""
+    """The paper's fitness of each replayed candidate (lower is better).
+
+    ``fall_penalty`` (rad^2, default 0: the paper's fitness) is added to ``total`` for every frame
+    from a candidate's fall to the end, as a share of the frames: ``penalty = fall_penalty x
+    (frames from the fall) / frames``, so an earlier fall always ranks worse. A replay whose fallen
+    candidates were stopped at the fall (:attr:`sim.rollout.EpisodeConfig.stop_fallen`) repeats
+    the state at the fall, so the remaining frames are charged the joint and torso error of that
+    state (its per-frame error held to the end) plus this penalty.
+    """
     je = joint_error_per_frame(replay, captured_angles, joints).mean(axis=1)
     te = torso_error_per_frame(replay, captured_torso).mean(axis=1)
     bad = replay.diverged | ~np.isfinite(je) | ~np.isfinite(te)
     je = np.where(bad, DIVERGED_PENALTY / 2, je)
     te = np.where(bad, DIVERGED_PENALTY / 2, te)
-    return FitnessTerms(total=je + te, torso=te, joint=je, fallen=replay.fallen.copy(), diverged=bad)
+    penalty = None
+    total = je + te
+    if fall_penalty:
+        F = replay.num_frames
+        first = np.where(np.isfinite(replay.fall_time), np.ceil(np.nan_to_num(replay.fall_time, nan=0.0) / 0.02 - 1e-9) - 1, F)
+        share = (F - np.clip(first, 0, F)) / F
+        penalty = np.where(replay.fallen & ~bad, fall_penalty * share, 0.0)
+        total = total + penalty
+    return FitnessTerms(total=total, torso=te, joint=je, fallen=replay.fallen.copy(), diverged=bad, penalty=penalty)

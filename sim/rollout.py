@@ -96,6 +96,10 @@ class EpisodeConfig:
     """SimSpark body drag coefficient (N s/m and N m s/rad)."""
     controller: ControllerConfig = field(default_factory=ControllerConfig)
     fall: FallCriteria = field(default_factory=FallCriteria)
+    stop_fallen: bool = False
+    """Stop a candidate's physics at its fall (frozen there, like a diverged one; its records repeat
+    the state at the fall). Saves the cost of simulating robots that cannot become good motions;
+    the paper simulates every episode to its end (False)."""
 
     def __post_init__(self) -> None:
         for name in ("settle_time", "hold_time"):
@@ -288,6 +292,7 @@ class ReplayEngine:
         }
         self._torso = m.body("torso").id
         self._ancestry = dof_ancestry(m)
+        self._stop_fallen = bool(self.config.stop_fallen)
 
     def _batch(self, shard: int, ids: np.ndarray) -> mjbatch.Batch:
         """The single-threaded batch of shard ``shard`` for the simulations ``ids`` (one per size)."""
@@ -336,15 +341,20 @@ class ReplayEngine:
         """Agent cycles of one episode for a motion of ``num_frames`` frames (settle + motion + hold)."""
         return self.config.settle_cycles + num_frames + self.config.hold_cycles
 
-    def replay(self, targets: np.ndarray, *, diagnostics: bool = False) -> Replay:
+    def replay(self, targets: np.ndarray, *, diagnostics: bool = False, stop_fallen: bool | None = None) -> Replay:
         """Replay (B, T, 22) or (T, 22) target angles (rad, NAOqi); see the module docstring.
 
         With ``diagnostics`` the physics steps one substep at a time to record the largest joint
         speed and actuator torque within each cycle (slower; for tests of the motor model).
+        ``stop_fallen`` overrides :attr:`EpisodeConfig.stop_fallen` for this call.
         """
         t = check_targets(targets)
         with self._lock:
-            return self._replay(t, diagnostics)
+            self._stop_fallen = bool(self.config.stop_fallen if stop_fallen is None else stop_fallen)
+            try:
+                return self._replay(t, diagnostics)
+            finally:
+                self._stop_fallen = bool(self.config.stop_fallen)
 
     def _replay(self, targets: np.ndarray, diagnostics: bool) -> Replay:
         delays = np.full(targets.shape[0], self.config.controller.delay_cycles, dtype=int)
@@ -391,6 +401,7 @@ class ReplayEngine:
         cos_max_tilt, min_h = math.cos(cfg.fall.max_tilt), cfg.fall.min_height
         feet = np.array([self._sensor["l_foot_force"].start, self._sensor["r_foot_force"].start])
         torso = self._torso
+        stop_fallen = self._stop_fallen
         alive = np.ones(B, dtype=bool)
         if diagnostics:
             act_force = b.bind("actuator_force")
@@ -434,6 +445,8 @@ class ReplayEngine:
             if down.any():
                 fallen |= down
                 fall_cycle[down] = k
+                if stop_fallen:
+                    alive &= ~down
             if k >= S:
                 f = k - S
                 out_qpos[:, f] = qpos

@@ -11,6 +11,7 @@ from pathlib import Path
 
 from optim.basis import BASIS_KINDS
 from optim.jobs import start_stored_run
+from optim.methods import DEFAULT_METHOD, METHOD_NAMES, get_method
 from optim.optimizer import OPTIMIZER_NAMES
 from optim.run import GenerationReport, RunConfig
 from optim.store import RunStore
@@ -33,6 +34,9 @@ def add_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> ar
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--arms", action="store_true", help="optimise the arm traces too")
     p.add_argument("--adaptation-sampling", choices=("on", "off"), default=None, help="xNES variant (default: the xNES default)")
+    p.add_argument("--method", default=DEFAULT_METHOD, choices=METHOD_NAMES,
+                   help="named setting (optim.methods): 'ours' (default: sole-parallel ankles, fallen candidates stopped"
+                        " and penalised, a correction to the captured traces) or 'paper' (the paper's exact protocol)")
     p.add_argument("--store", type=Path, default=None, help="run store folder (default ~/.local/share/nao-workbench/store)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the summary")
     return p
@@ -48,10 +52,45 @@ def _progress(g: GenerationReport, budget: int, t0: float) -> None:
     sys.stderr.flush()
 
 
+def success_fields(assessment: dict | None) -> dict:
+    """The ``--json`` fields of the success test: ``success``, ``fallen_extended``, ``kept_ratio``, the
+    result's metrics and features, and the baselines (stand-still, hold-frame-0, fit) with the same figures."""
+    if not assessment:
+        return {"success": None}
+    v = assessment["verdicts"]
+    res = v["result"]
+    return {
+        "success": res["success"], "fallen_extended": res["fallen_extended"], "kept_ratio": res["kept_ratio"],
+        "success_reasons": res["reasons"], "metrics": {k: x for k, x in res.items() if k not in ("success", "reasons")},
+        "reference_features": assessment["reference"], "criteria": assessment["criteria"],
+        "baselines": {k: x for k, x in v.items() if k != "result"},
+    }
+
+
+def success_lines(assessment: dict | None) -> list[str]:
+    """Text lines: the result and each baseline with success, kept ratio, errors, MPJPE and features."""
+    if not assessment:
+        return []
+    out = [f"{'':22s} {'success':7s} {'falls':5s} {'+2 s':5s} {'kept':>5s} {'joint':>6s} {'torso':>6s} {'MPJPE':>6s}"
+           f" {'range':>5s} {'swing':>5s} {'skate':>6s} {'pen.':>5s}"]
+    for name, x in assessment["verdicts"].items():
+        f = x["features"]
+        out.append(
+            f"{name:22s} {'yes' if x['success'] else 'no':7s} {'yes' if x['fallen'] else 'no':5s}"
+            f" {'yes' if x['fallen_extended'] else 'no':5s} {x['kept_ratio']:5.2f} {x['joint_error']:6.3f}"
+            f" {x['torso_error']:6.3f} {x['mpjpe_mm']:4.0f}mm {f['min_range_ratio']:5.2f} {f['swing_ratio']:5.2f}"
+            f" {x['skate_mm_s']:4.0f}mm/s {x['penetration_max_mm']:3.0f}mm")
+    reasons = assessment["verdicts"]["result"]["reasons"]
+    if reasons:
+        out.append("not a success: " + "; ".join(reasons))
+    return out
+
+
 def run(args: argparse.Namespace) -> int:
     from sim.joints import ARM_JOINTS, LEG_JOINTS
 
-    motion = load_motion_source(args.source, start=args.start, end=args.end)
+    method = get_method(args.method)
+    motion = load_motion_source(args.source, start=args.start, end=args.end, sole_parallel=method.sole_parallel)
     options = {}
     if args.adaptation_sampling is not None:
         if args.algo != "xnes":
@@ -62,6 +101,7 @@ def run(args: argparse.Namespace) -> int:
         budget_evals=None if args.sim_hours else args.budget,
         budget_sim_time=args.sim_hours * 3600 if args.sim_hours else None,
         seed=args.seed, joints=LEG_JOINTS + (ARM_JOINTS if args.arms else ()), options=options,
+        **method.run_fields(),
     )
     store = RunStore(args.store)
     job = start_stored_run(store, motion, config)
@@ -106,6 +146,8 @@ def run(args: argparse.Namespace) -> int:
         "sim_time_s": res.sim_time,
         "stopped": res.stopped,
         "store": str(store.root),
+        "method": config.method(),
+        **success_fields(res.assessment),
     }
     if args.json:
         print(json.dumps(out))
@@ -115,5 +157,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"  least-squares model:       error {res.initial_error:.4f}  {'FALLS' if res.initial_fallen else 'stands'}")
         print(f"  best after {res.evaluations} evals: error {res.best_error:.4f} (torso {res.torso_error:.4f}, joint {res.joint_error:.4f})"
               f"  {'FALLS' if res.fallen else 'stands'}")
+        for line in success_lines(res.assessment):
+            print("  " + line)
         print(f"  {res.wall_s:.1f} s wall, {res.sim_time / 3600:.2f} h simulated; stored in {store.root}")
     return 0

@@ -1,0 +1,74 @@
+"""Named method settings: the paper's protocol, and the project's default that keeps whole motions.
+
+A *method* fixes what the paper leaves to the implementer and what this project changed after
+measuring (``docs/results/ablation.md``): the mapping of the ankles, whether fallen candidates are
+simulated to the end, how a fall is charged in the fitness, and whether the search changes the basis
+traces themselves or a correction added to the captured traces.
+
+* ``paper``: ankles at 0 (the paper: "the Nao's head and foot angles must be ignored"), every
+  candidate simulated to the end of its episode, fitness = joint + torso error over motion + hold,
+  the commanded traces are the basis model's (the paper's exact protocol);
+* ``ours``: sole-parallel ankles, fallen candidates stopped at the fall and charged the error of
+  their state at the fall plus ``fall_penalty`` per share of the frames left (an earlier fall
+  ranks worse), and the search optimises a correction to the captured traces (``residual``: the
+  start is the capture itself, with the detail an 8-parameter fit smooths away).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING, Any
+
+from sim.errors import WorkbenchError
+
+if TYPE_CHECKING:  # pragma: no cover
+    from optim.run import RunConfig
+
+__all__ = ["Method", "METHODS", "METHOD_NAMES", "DEFAULT_METHOD", "get_method", "method_of", "apply_method"]
+
+
+@dataclass(frozen=True)
+class Method:
+    """One named setting (see the module docstring)."""
+
+    name: str
+    sole_parallel: bool
+    early_stop: bool
+    fall_penalty: float
+    residual: bool
+    description: str
+
+    def run_fields(self) -> dict[str, Any]:
+        """The :class:`optim.run.RunConfig` fields this method sets."""
+        return {"early_stop": self.early_stop, "fall_penalty": self.fall_penalty, "residual": self.residual}
+
+
+METHODS: dict[str, Method] = {
+    "paper": Method("paper", sole_parallel=False, early_stop=False, fall_penalty=0.0, residual=False,
+                    description="the paper's protocol: ankles 0, full episodes, joint + torso error, basis traces"),
+    "ours": Method("ours", sole_parallel=True, early_stop=True, fall_penalty=1.0, residual=True,
+                   description="sole-parallel ankles, fallen candidates stopped and penalised, correction to the captured traces"),
+}
+METHOD_NAMES = tuple(METHODS)
+DEFAULT_METHOD = "ours"
+
+
+def get_method(name: str) -> Method:
+    """The method named ``name``; an unknown name is an error listing the valid ones."""
+    try:
+        return METHODS[name]
+    except KeyError:
+        raise WorkbenchError(f"method {name!r} is unknown; valid methods: {', '.join(METHOD_NAMES)}") from None
+
+
+def method_of(config: "RunConfig") -> str:
+    """The name of the method whose run settings ``config`` carries, or ``"custom"``."""
+    for m in METHODS.values():
+        if all(getattr(config, k) == v for k, v in m.run_fields().items()):
+            return m.name
+    return "custom"
+
+
+def apply_method(config: "RunConfig", name: str) -> "RunConfig":
+    """``config`` with the run settings of the method ``name``."""
+    return replace(config, **get_method(name).run_fields())
