@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 
 from mapping.arms import map_arms
+from mapping.calibration import TorsoCalibration, calibrated_torso_orientation, torso_calibration
 from mapping.capture import load_capture
 from mapping.frames import robot_torso_rotation, torso_orientation
 from mapping.legs import TABLE_STEP_DEG, map_legs
@@ -74,9 +75,10 @@ class MappingOptions:
     straight_knee_deg: float = 15.0
     straight_elbow_deg: float = 15.0
     torso_frame: str = "upper"
+    calibrate_torso: bool = True
 
     def __post_init__(self) -> None:
-        for name in ("sole_parallel", "shared_hip_yaw_pitch"):
+        for name in ("sole_parallel", "shared_hip_yaw_pitch", "calibrate_torso"):
             if not isinstance(getattr(self, name), (bool, np.bool_)):
                 raise WorkbenchError(f"MappingOptions.{name} must be True or False, got {getattr(self, name)!r}")
         for name in ("straight_knee_deg", "straight_elbow_deg"):
@@ -135,7 +137,11 @@ def raw_joint_angles(positions: np.ndarray, options: MappingOptions, origin: str
     return angles, legs.plane_misfit
 
 
-def _map(skeleton: Skeleton, options: MappingOptions, requested: dict[str, Any]) -> Motion:
+def _map(
+    skeleton: Skeleton, options: MappingOptions, requested: dict[str, Any], calibration: "TorsoCalibration | None | str" = "self"
+) -> Motion:
+    """``calibration``: the capture's :class:`TorsoCalibration`, None (none found), or ``"self"``
+    (find it in ``skeleton`` itself)."""
     if not isinstance(options, MappingOptions):
         raise WorkbenchError(f"options must be a MappingOptions, got {type(options).__name__}")
     if abs(skeleton.fps - CONTROL_FPS) > 1e-9:
@@ -152,7 +158,18 @@ def _map(skeleton: Skeleton, options: MappingOptions, requested: dict[str, Any])
         }
         for side, m in misfit.items()
     }
-    rpy = torso_orientation(positions, options.torso_frame, origin=skeleton.source)
+    cal_meta: dict[str, Any] | None = None
+    if options.calibrate_torso:
+        if isinstance(calibration, str):
+            calibration = torso_calibration(positions, skeleton.fps, start_time=float(skeleton.times[0]), origin=skeleton.source)
+        if calibration is None:
+            cal_meta = {"found": False, "note": "no neutral standing interval; the Nao's rest frame is used"}
+            rpy = torso_orientation(positions, options.torso_frame, origin=skeleton.source)
+        else:
+            cal_meta = {"found": True, **calibration.as_dict()}
+            rpy = calibrated_torso_orientation(positions, calibration, options.torso_frame, origin=skeleton.source)
+    else:
+        rpy = torso_orientation(positions, options.torso_frame, origin=skeleton.source)
     times = skeleton.times
     meta = {
         "mapping": {
@@ -161,6 +178,7 @@ def _map(skeleton: Skeleton, options: MappingOptions, requested: dict[str, Any])
             "table_step_deg": TABLE_STEP_DEG,
             "clamp": report,
             "leg_plane_misfit": misfit_report,
+            "torso_calibration": cal_meta,
         },
         "source": skeleton.source,
         "segment": {**requested, "first_frame_s": float(times[0]), "last_frame_s": float(times[-1])},
@@ -203,4 +221,9 @@ def map_capture(
         smooth_hz: low-pass cut-off before mapping, Hz (None: none).
     """
     skeleton = load_capture(path, units=units, start=start, end=end, smooth_hz=smooth_hz, fps=CONTROL_FPS)
-    return _map(skeleton, options, {"start": start, "end": end})
+    calibration: TorsoCalibration | None | str = "self"
+    if options.calibrate_torso and (start is not None or end is not None):
+        # the neutral interval is searched in the whole recording, not only the segment
+        whole = load_capture(path, units=units, smooth_hz=smooth_hz, fps=CONTROL_FPS)
+        calibration = torso_calibration(whole.positions, whole.fps, start_time=float(whole.times[0]), origin=whole.source)
+    return _map(skeleton, options, {"start": start, "end": end}, calibration)
