@@ -25,11 +25,14 @@ Spec (every key is checked; see ``examples/grid-small.toml``)::
     [robust.perturbation]           # optional ranges (sim.perturb.PerturbationConfig)
     push_force = 4.0
 
+    methods = ["ours", "paper"]     # optional named settings (optim.methods); default ["paper"]
+
     [[motions]]                     # one table per motion
     path = "captures/kick.bvh"      # relative to the spec file
     name = "kick"                   # optional, default: the file's stem
     start = 1.0                     # optional segment, s
     end = 3.0
+    evals = 2935                    # optional: this motion's own evaluation budget (the paper's per motion)
 
 Errors name the file and the field: ``grid.toml: motions[1].path: no such file 'x.bvh'``.
 """
@@ -45,6 +48,7 @@ from pathlib import Path
 from typing import Any
 
 from optim.basis import BASIS_KINDS, BasisSpec
+from optim.methods import METHOD_NAMES, Method, get_method
 from optim.optimizer import OPTIMIZER_NAMES, options_class
 from optim.robust_problem import RobustSpec
 from optim.run import MAX_BUDGET, RunConfig
@@ -67,6 +71,8 @@ class MotionEntry:
     name: str
     start: float | None = None
     end: float | None = None
+    evals: int | None = None
+    """This motion's evaluation budget (None: the grid's [budget])."""
 
 
 @dataclass(frozen=True)
@@ -86,11 +92,13 @@ class GridSpec:
     budget_sim_time: float | None
     options: dict[str, dict[str, Any]]
     robust: RobustSpec | None
+    methods: tuple[str, ...] = ("paper",)
 
     @property
     def size(self) -> int:
         """Number of runs."""
-        return len(self.motions) * len(self.bases) * len(self.num_params) * len(self.algorithms) * len(self.seeds)
+        return (len(self.motions) * len(self.bases) * len(self.num_params) * len(self.algorithms) * len(self.seeds)
+                * len(self.methods))
 
 
 @dataclass(frozen=True, eq=False)
@@ -105,8 +113,9 @@ class GridTask:
     robust: RobustSpec | None
 
 
-_TOP = {"name", "motions", "bases", "num_params", "algorithms", "seeds", "popsize", "sigma0", "budget", "options", "robust"}
-_MOTION = {"path", "name", "start", "end"}
+_TOP = {"name", "motions", "bases", "num_params", "algorithms", "seeds", "popsize", "sigma0", "budget", "options", "robust",
+        "methods"}
+_MOTION = {"path", "name", "start", "end", "evals"}
 _BUDGET = {"evals", "sim_time"}
 _ROBUST = {"replays", "seed", "perturbation", "resample"}
 _PERTURB = set(PerturbationConfig.__dataclass_fields__)
@@ -209,7 +218,11 @@ def parse_grid(doc: dict[str, Any], *, file: str = "grid.toml", base_dir: Path |
             if not isinstance(mname, str) or not mname:
                 err.add(f + ".name", f"must be non-empty text, got {mname!r}")
                 continue
-            motions.append(MotionEntry(path.resolve(), mname, seg.get("start"), seg.get("end")))
+            mevals = m.get("evals")
+            if mevals is not None and (not _is_int(mevals) or not 1 <= mevals <= MAX_BUDGET):
+                err.add(f + ".evals", f"must be an integer within 1..{MAX_BUDGET}, got {mevals!r}")
+                mevals = None
+            motions.append(MotionEntry(path.resolve(), mname, seg.get("start"), seg.get("end"), mevals))
         names = [m.name for m in motions]
         for n in sorted({n for n in names if names.count(n) > 1}):
             err.add("motions", f"name {n!r} is used twice; give each motion its own name")
@@ -217,6 +230,7 @@ def parse_grid(doc: dict[str, Any], *, file: str = "grid.toml", base_dir: Path |
     nums = _list(err, doc, "num_params", "int")
     algos = _list(err, doc, "algorithms", "str", OPTIMIZER_NAMES)
     seeds = _list(err, doc, "seeds", "int")
+    methods = _list(err, doc, "methods", "str", METHOD_NAMES) if "methods" in doc else ["paper"]
     for i, n in enumerate(nums):
         for b in bases:
             try:
@@ -289,6 +303,7 @@ def parse_grid(doc: dict[str, Any], *, file: str = "grid.toml", base_dir: Path |
         name=name, source=file, motions=tuple(motions), bases=tuple(bases), num_params=tuple(nums),
         algorithms=tuple(algos), seeds=tuple(seeds), popsize=popsize, sigma0=float(sigma0),
         budget_evals=evals, budget_sim_time=None if sim_time is None else float(sim_time), options=options, robust=robust,
+        methods=tuple(methods),
     )
 
 
@@ -314,7 +329,7 @@ def _file_digest(path: Path) -> str:
     return h.hexdigest()
 
 
-def load_motions(spec: GridSpec) -> list[tuple[MotionEntry, Motion, str]]:
+def load_motions(spec: GridSpec, *, sole_parallel: bool = False) -> list[tuple[MotionEntry, Motion, str]]:
     """Load (map) every motion of the grid once: ``(entry, motion, file sha256)``; errors name ``motions[i]``."""
     from mapping.source import load_motion_source
 
@@ -322,7 +337,7 @@ def load_motions(spec: GridSpec) -> list[tuple[MotionEntry, Motion, str]]:
     out = []
     for i, e in enumerate(spec.motions):
         try:
-            m = load_motion_source(str(e.path), start=e.start, end=e.end)
+            m = load_motion_source(str(e.path), start=e.start, end=e.end, sole_parallel=sole_parallel)
         except WorkbenchError as x:
             err.add(f"motions[{i}]", str(x))
             continue
@@ -338,14 +353,33 @@ def load_motions(spec: GridSpec) -> list[tuple[MotionEntry, Motion, str]]:
 
 def grid_key(entry: MotionEntry, digest: str, config: RunConfig, robust: RobustSpec | None) -> str:
     """Deterministic key of one run: the motion file's content, segment and name, the settings, the robust settings."""
+    cfg = config.to_dict()
+    for k, v in _PAPER_RUN_FIELDS.items():  # the fields added with the methods: keys of paper runs stay as they were
+        if cfg.get(k) == v:
+            cfg.pop(k)
     doc = {"motion": {"sha256": digest, "name": entry.name, "start": entry.start, "end": entry.end},
-           "config": config.to_dict(), "robust": None if robust is None else robust.to_dict()}
+           "config": cfg, "robust": None if robust is None else robust.to_dict()}
     return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()[:24]
 
 
+_PAPER_RUN_FIELDS = get_method("paper").run_fields()
+
+
 def expand_grid(spec: GridSpec, motions: list[tuple[MotionEntry, Motion, str]] | None = None) -> list[GridTask]:
-    """Every run of the grid (motion-major order), as validated :class:`RunConfig` settings."""
-    loaded = motions if motions is not None else load_motions(spec)
+    """Every run of the grid (method-, then motion-major order), as validated :class:`RunConfig` settings.
+
+    ``motions`` (already loaded) applies to a grid of one method; otherwise each method's motions are
+    mapped with its own mapping settings (:attr:`optim.methods.Method.sole_parallel`).
+    """
+    tasks: list[GridTask] = []
+    for name in spec.methods:
+        method = get_method(name)
+        loaded = motions if motions is not None and len(spec.methods) == 1 else load_motions(spec, sole_parallel=method.sole_parallel)
+        tasks += _expand(spec, loaded, method)
+    return tasks
+
+
+def _expand(spec: GridSpec, loaded: list[tuple[MotionEntry, Motion, str]], method: "Method") -> list[GridTask]:
     err = _Errors(spec.source)
     tasks: list[GridTask] = []
     for entry, motion, digest in loaded:
@@ -354,10 +388,11 @@ def expand_grid(spec: GridSpec, motions: list[tuple[MotionEntry, Motion, str]] |
                 for algo in spec.algorithms:
                     for seed in spec.seeds:
                         try:
+                            own = entry.evals is not None
                             cfg = RunConfig(basis=basis, num_params=n, algorithm=algo, popsize=spec.popsize,
-                                            sigma0=spec.sigma0, budget_evals=spec.budget_evals,
-                                            budget_sim_time=spec.budget_sim_time, seed=seed,
-                                            options=dict(spec.options.get(algo, {})))
+                                            sigma0=spec.sigma0, budget_evals=entry.evals if own else spec.budget_evals,
+                                            budget_sim_time=None if own else spec.budget_sim_time, seed=seed,
+                                            options=dict(spec.options.get(algo, {})), **method.run_fields())
                         except WorkbenchError as x:
                             err.add(f"{basis} N={n} {algo}", str(x))
                             err.raise_any()
