@@ -26,6 +26,7 @@ Spec (every key is checked; see ``examples/grid-small.toml``)::
     push_force = 4.0
 
     methods = ["ours", "paper"]     # optional named settings (optim.methods); default ["paper"]
+    models = [["polynomial", 5], ["sigmoid", 8]]   # optional instead of bases x num_params: (basis, N) pairs
 
     [[motions]]                     # one table per motion
     path = "captures/kick.bvh"      # relative to the spec file
@@ -93,12 +94,18 @@ class GridSpec:
     options: dict[str, dict[str, Any]]
     robust: RobustSpec | None
     methods: tuple[str, ...] = ("paper",)
+    pairs: tuple[tuple[str, int], ...] | None = None
+    """(basis, N) pairs from ``models`` (None: every basis with every N)."""
+
+    @property
+    def models(self) -> tuple[tuple[str, int], ...]:
+        """The (basis, N) cells of the grid."""
+        return self.pairs if self.pairs is not None else tuple((b, n) for b in self.bases for n in self.num_params)
 
     @property
     def size(self) -> int:
         """Number of runs."""
-        return (len(self.motions) * len(self.bases) * len(self.num_params) * len(self.algorithms) * len(self.seeds)
-                * len(self.methods))
+        return len(self.motions) * len(self.models) * len(self.algorithms) * len(self.seeds) * len(self.methods)
 
 
 @dataclass(frozen=True, eq=False)
@@ -114,7 +121,7 @@ class GridTask:
 
 
 _TOP = {"name", "motions", "bases", "num_params", "algorithms", "seeds", "popsize", "sigma0", "budget", "options", "robust",
-        "methods"}
+        "methods", "models"}
 _MOTION = {"path", "name", "start", "end", "evals"}
 _BUDGET = {"evals", "sim_time"}
 _ROBUST = {"replays", "seed", "perturbation", "resample"}
@@ -226,12 +233,35 @@ def parse_grid(doc: dict[str, Any], *, file: str = "grid.toml", base_dir: Path |
         names = [m.name for m in motions]
         for n in sorted({n for n in names if names.count(n) > 1}):
             err.add("motions", f"name {n!r} is used twice; give each motion its own name")
-    bases = _list(err, doc, "bases", "str", BASIS_KINDS)
-    nums = _list(err, doc, "num_params", "int")
+    pairs = None
+    if "models" in doc:
+        pairs = []
+        raw_models = doc["models"]
+        if "bases" in doc or "num_params" in doc:
+            err.add("models", "give either models or bases and num_params, not both")
+        if not isinstance(raw_models, list) or not raw_models:
+            err.add("models", "must be a non-empty list of [basis, N] pairs")
+            raw_models = []
+        for i, pair in enumerate(raw_models):
+            if (not isinstance(pair, list) or len(pair) != 2 or pair[0] not in BASIS_KINDS or not _is_int(pair[1])
+                    or pair[1] < 1):
+                err.add(f"models[{i}]", f"must be [basis, N] with basis one of {', '.join(BASIS_KINDS)} and N >= 1, got {pair!r}")
+                continue
+            try:
+                BasisSpec(pair[0], pair[1])
+            except WorkbenchError as e:
+                err.add(f"models[{i}]", str(e))
+                continue
+            pairs.append((pair[0], int(pair[1])))
+        bases = sorted({b for b, _ in pairs})
+        nums = sorted({n for _, n in pairs})
+    else:
+        bases = _list(err, doc, "bases", "str", BASIS_KINDS)
+        nums = _list(err, doc, "num_params", "int")
     algos = _list(err, doc, "algorithms", "str", OPTIMIZER_NAMES)
     seeds = _list(err, doc, "seeds", "int")
     methods = _list(err, doc, "methods", "str", METHOD_NAMES) if "methods" in doc else ["paper"]
-    for i, n in enumerate(nums):
+    for i, n in enumerate(nums if pairs is None else []):
         for b in bases:
             try:
                 BasisSpec(b, n)
@@ -303,7 +333,7 @@ def parse_grid(doc: dict[str, Any], *, file: str = "grid.toml", base_dir: Path |
         name=name, source=file, motions=tuple(motions), bases=tuple(bases), num_params=tuple(nums),
         algorithms=tuple(algos), seeds=tuple(seeds), popsize=popsize, sigma0=float(sigma0),
         budget_evals=evals, budget_sim_time=None if sim_time is None else float(sim_time), options=options, robust=robust,
-        methods=tuple(methods),
+        methods=tuple(methods), pairs=None if pairs is None else tuple(pairs),
     )
 
 
@@ -383,20 +413,19 @@ def _expand(spec: GridSpec, loaded: list[tuple[MotionEntry, Motion, str]], metho
     err = _Errors(spec.source)
     tasks: list[GridTask] = []
     for entry, motion, digest in loaded:
-        for basis in spec.bases:
-            for n in spec.num_params:
-                for algo in spec.algorithms:
-                    for seed in spec.seeds:
-                        try:
-                            own = entry.evals is not None
-                            cfg = RunConfig(basis=basis, num_params=n, algorithm=algo, popsize=spec.popsize,
-                                            sigma0=spec.sigma0, budget_evals=entry.evals if own else spec.budget_evals,
-                                            budget_sim_time=None if own else spec.budget_sim_time, seed=seed,
-                                            options=dict(spec.options.get(algo, {})), **method.run_fields())
-                        except WorkbenchError as x:
-                            err.add(f"{basis} N={n} {algo}", str(x))
-                            err.raise_any()
-                        tasks.append(GridTask(grid_key(entry, digest, cfg, spec.robust), spec.name, entry.name, motion,
-                                              cfg, spec.robust))
+        for basis, n in spec.models:
+            for algo in spec.algorithms:
+                for seed in spec.seeds:
+                    try:
+                        own = entry.evals is not None
+                        cfg = RunConfig(basis=basis, num_params=n, algorithm=algo, popsize=spec.popsize,
+                                        sigma0=spec.sigma0, budget_evals=entry.evals if own else spec.budget_evals,
+                                        budget_sim_time=None if own else spec.budget_sim_time, seed=seed,
+                                        options=dict(spec.options.get(algo, {})), **method.run_fields())
+                    except WorkbenchError as x:
+                        err.add(f"{basis} N={n} {algo}", str(x))
+                        err.raise_any()
+                    tasks.append(GridTask(grid_key(entry, digest, cfg, spec.robust), spec.name, entry.name, motion,
+                                          cfg, spec.robust))
     err.raise_any()
     return tasks
