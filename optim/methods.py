@@ -10,8 +10,10 @@ traces themselves or a correction added to the captured traces.
   the commanded traces are the basis model's (the paper's exact protocol);
 * ``ours``: sole-parallel ankles, fallen candidates stopped at the fall and charged the error of
   their state at the fall plus ``fall_penalty`` per share of the frames left (an earlier fall
-  ranks worse), and the search optimises a correction to the captured traces (``residual``: the
-  start is the capture itself, with the detail an 8-parameter fit smooths away).
+  ranks worse), the search optimises a correction to the captured traces (``residual``: the
+  start is the capture itself, with the detail an 8-parameter fit smooths away), and a candidate
+  that falls within 2 s after the scored hold counts as fallen (``fall_check``: the success test's
+  extra hold, replayed but not scored).
 """
 
 from __future__ import annotations
@@ -36,18 +38,21 @@ class Method:
     early_stop: bool
     fall_penalty: float
     residual: bool
+    fall_check: float
     description: str
 
     def run_fields(self) -> dict[str, Any]:
         """The :class:`optim.run.RunConfig` fields this method sets."""
-        return {"early_stop": self.early_stop, "fall_penalty": self.fall_penalty, "residual": self.residual}
+        return {"early_stop": self.early_stop, "fall_penalty": self.fall_penalty, "residual": self.residual,
+                "fall_check": self.fall_check}
 
 
 METHODS: dict[str, Method] = {
-    "paper": Method("paper", sole_parallel=False, early_stop=False, fall_penalty=0.0, residual=False,
+    "paper": Method("paper", sole_parallel=False, early_stop=False, fall_penalty=0.0, residual=False, fall_check=0.0,
                     description="the paper's protocol: ankles 0, full episodes, joint + torso error, basis traces"),
-    "ours": Method("ours", sole_parallel=True, early_stop=True, fall_penalty=1.0, residual=True,
-                   description="sole-parallel ankles, fallen candidates stopped and penalised, correction to the captured traces"),
+    "ours": Method("ours", sole_parallel=True, early_stop=True, fall_penalty=1.0, residual=True, fall_check=2.0,
+                   description="sole-parallel ankles, fallen candidates stopped and penalised, correction to the captured"
+                               " traces, falls checked 2 s past the hold"),
 }
 METHOD_NAMES = tuple(METHODS)
 DEFAULT_METHOD = "ours"

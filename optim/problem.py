@@ -12,7 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from optim.basis import BasisSpec, TraceModel
-from sim.fitness import FitnessTerms, fitness
+from sim.fitness import FitnessTerms, fall_penalty_share, fitness
+from sim.metrics import scored_window
 from sim.joints import LEG_JOINTS
 from sim.motion import CONTROL_FPS, Motion
 from sim.rollout import AGENT_CYCLE, Replay, ReplayEngine
@@ -46,6 +47,9 @@ class StabilisationProblem:
             the least-squares fit (``captured + model(x) - model(x0)``), so the search starts from the
             capture with all its detail and cannot lose what the fit smooths away; the paper: False
             (the commanded trace is the model itself).
+        fall_check: s of holding the last frame after the scored hold that are replayed, never
+            scored, but count as the episode for falls (the fall flag and ``fall_penalty``), as in the
+            success test (:mod:`optim.success`); the paper: 0.
     """
 
     def __init__(
@@ -59,6 +63,7 @@ class StabilisationProblem:
         early_stop: bool = False,
         fall_penalty: float = 0.0,
         residual: bool = False,
+        fall_check: float = 0.0,
     ) -> None:
         if abs(motion.fps - CONTROL_FPS) > 1e-9:
             raise WorkbenchError(f"motion {motion.name!r} is at {motion.fps} Hz; optimisation needs {CONTROL_FPS:g} Hz frames")
@@ -76,6 +81,7 @@ class StabilisationProblem:
         self.early_stop = bool(early_stop)
         self.fall_penalty = float(fall_penalty)
         self.residual = bool(residual)
+        self.fall_check_frames = int(round(fall_check / AGENT_CYCLE))
         self._offset = np.asarray(motion.angles, dtype=float) - self.model.traces() if residual else None
 
     @property
@@ -107,9 +113,20 @@ class StabilisationProblem:
 
     def evaluate_targets(self, targets: np.ndarray) -> Evaluation:
         """Replay (P, T, 22) explicit target traces (e.g. the captured motion itself)."""
-        r = self.engine.replay(targets, stop_fallen=self.early_stop)
-        terms = fitness(r, self.motion.angles, self.motion.torso, self.error_joints, fall_penalty=self.fall_penalty)
-        return Evaluation(terms=terms, replay=r, targets=np.asarray(targets))
+        targets = np.asarray(targets, dtype=float)
+        n = self.fall_check_frames
+        if not n:
+            r = self.engine.replay(targets, stop_fallen=self.early_stop)
+            terms = fitness(r, self.motion.angles, self.motion.torso, self.error_joints, fall_penalty=self.fall_penalty)
+            return Evaluation(terms=terms, replay=r, targets=targets)
+        t = targets if targets.ndim == 3 else targets[None]
+        full = self.engine.replay(np.concatenate([t, np.repeat(t[:, -1:], n, axis=1)], axis=1), stop_fallen=self.early_stop)
+        r = scored_window(full, t.shape[1] + self.engine.config.hold_cycles)
+        terms = fitness(r, self.motion.angles, self.motion.torso, self.error_joints)
+        penalty = np.where(terms.diverged, 0.0, fall_penalty_share(full, self.fall_penalty))
+        terms = FitnessTerms(total=terms.total + penalty, torso=terms.torso, joint=terms.joint, fallen=full.fallen.copy(),
+                             diverged=terms.diverged, penalty=penalty)
+        return Evaluation(terms=terms, replay=r, targets=targets)
 
     def motion_for(self, vector: np.ndarray, *, name: str | None = None, meta: dict | None = None) -> Motion:
         """The Motion commanded by one parameter vector (keeps the capture's torso and skeleton)."""

@@ -30,7 +30,48 @@ from sim.errors import WorkbenchError
 __all__ = ["GroupRow", "Curve", "ReportFiles", "group_runs", "summarise", "table_rows", "learning_curves", "write_report", "COLUMNS"]
 
 COLUMNS = ("motion", "basis", "N", "algorithm", "robust", "runs", "evals", "min_err", "avg_err", "std",
-           "torso_err", "joint_err", "success_auto", "success_labels", "labelled", "robustness", "assessed")
+           "torso_err", "joint_err", "success_auto", "success_labels", "labelled", "robustness", "assessed",
+           "method", "success", "assessed_success", "kept_ratio", "stand_joint_err", "stand_success", "hold0_success",
+           "fit_success", "label_agreement", "mpjpe_mm", "wall_s")
+"""Columns of ``table.csv`` (the paper's, plus grouping and robustness, then the success test:
+``success`` = share of runs passing :mod:`optim.success` (among ``assessed_success`` runs that carry
+an assessment), ``success_auto`` = the fall-only flag (share whose best motion does not fall in
+motion + hold), ``kept_ratio`` = mean joint error / stand-still joint error, ``stand_joint_err`` =
+the stand-still baseline's joint error, ``*_success`` = share of runs whose baseline passes the same
+test, ``label_agreement`` = share of labelled runs whose label agrees with ``success``)."""
+
+PAPER_TABLES: dict[tuple[str, int], dict[tuple[str, str], tuple[int, float, float, float, float, float, float]]] = {
+    ("polynomial", 5): {
+        ("leg", "cmaes"): (2989, 0.009, 0.016, 0.004, 0.006, 0.009, 0.83),
+        ("leg", "pso"): (2987, 0.006, 0.058, 0.154, 0.049, 0.009, 0.70),
+        ("leg", "xnes"): (2990, 0.013, 0.017, 0.003, 0.007, 0.010, 0.86),
+        ("kick", "cmaes"): (4926, 0.018, 0.027, 0.005, 0.011, 0.016, 0.60),
+        ("kick", "pso"): (4924, 0.015, 0.135, 0.210, 0.106, 0.029, 0.46),
+        ("kick", "xnes"): (4931, 0.023, 0.037, 0.047, 0.020, 0.017, 0.60),
+        ("balance", "cmaes"): (2970, 0.051, 0.096, 0.076, 0.046, 0.050, 0.60),
+        ("balance", "pso"): (2971, 0.072, 0.807, 0.403, 0.720, 0.088, 0.13),
+        ("balance", "xnes"): (2971, 0.047, 0.089, 0.153, 0.050, 0.039, 0.60),
+        ("side", "cmaes"): (1816, 0.432, 1.351, 0.466, 1.203, 0.149, 0.0),
+        ("side", "pso"): (1816, 0.474, 1.634, 0.370, 1.505, 0.129, 0.0),
+        ("side", "xnes"): (1816, 0.401, 1.229, 0.490, 1.092, 0.137, 0.0),
+    },
+    ("sigmoid", 8): {
+        ("leg", "cmaes"): (1781, 0.011, 0.016, 0.004, 0.007, 0.008, 0.93),
+        ("leg", "pso"): (1782, 0.005, 0.051, 0.149, 0.044, 0.007, 0.76),
+        ("leg", "xnes"): (1782, 0.012, 0.042, 0.086, 0.027, 0.014, 0.70),
+        ("kick", "cmaes"): (2935, 0.029, 0.150, 0.206, 0.124, 0.027, 0.53),
+        ("kick", "pso"): (2935, 0.012, 0.038, 0.068, 0.029, 0.009, 0.43),
+        ("kick", "xnes"): (2940, 0.037, 0.047, 0.007, 0.025, 0.023, 0.40),
+        ("balance", "cmaes"): (2970, 0.029, 0.042, 0.016, 0.018, 0.024, 0.93),
+        ("balance", "pso"): (2971, 0.027, 0.119, 0.256, 0.092, 0.027, 0.73),
+        ("balance", "xnes"): (2971, 0.030, 0.041, 0.009, 0.020, 0.020, 0.76),
+        ("side", "cmaes"): (1816, 0.041, 0.099, 0.060, 0.073, 0.026, 0.70),
+        ("side", "pso"): (1816, 0.024, 0.093, 0.085, 0.064, 0.029, 0.60),
+        ("side", "xnes"): (1817, 0.038, 0.102, 0.062, 0.078, 0.024, 0.40),
+    },
+}
+"""The paper's Tables 1 (polynomial, N = 5) and 2 (sigmoid, N = 8): per (motion, algorithm)
+(evals, min err, avg err, std, torso err, joint err, success by a person's judgement)."""
 """Columns of ``table.csv`` (the paper's, plus grouping and robustness)."""
 
 _DONE = ("finished", "stopped")
@@ -57,6 +98,17 @@ class GroupRow:
     labelled: int
     robustness: float | None
     assessed: int
+    method: str = "paper"
+    success: float | None = None
+    assessed_success: int = 0
+    kept_ratio: float | None = None
+    stand_joint_err: float | None = None
+    stand_success: float | None = None
+    hold0_success: float | None = None
+    fit_success: float | None = None
+    label_agreement: float | None = None
+    mpjpe_mm: float | None = None
+    wall_s: float | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -87,8 +139,8 @@ def _robust_label(meta: dict | None) -> str:
     return f"K={r['replays']}" + ("~" if r.get("resample") else "")
 
 
-GroupKey = tuple[str, str, int, str, str]
-"""(motion, basis, N, algorithm variant, robust label)."""
+GroupKey = tuple[str, str, int, str, str, str]
+"""(motion, basis, N, algorithm variant, robust label, method)."""
 
 
 def group_runs(records: Iterable[RunRecord], robust_of: Callable[[RunRecord], str] | None = None) -> dict[GroupKey, list[RunRecord]]:
@@ -97,7 +149,8 @@ def group_runs(records: Iterable[RunRecord], robust_of: Callable[[RunRecord], st
     for r in records:
         if r.status not in _DONE or r.best_error is None:
             continue
-        key = (r.motion_name, r.config.basis, r.config.num_params, r.variant, robust_of(r) if robust_of else "-")
+        key = (r.motion_name, r.config.basis, r.config.num_params, r.variant, robust_of(r) if robust_of else "-",
+               r.config.method())
         groups.setdefault(key, []).append(r)
     return dict(sorted(groups.items()))
 
@@ -117,10 +170,20 @@ def summarise(
     """
     assess = assessments or {}
     rows = []
-    for (motion, basis, n, algo, robust), runs in group_runs(records, robust_of).items():
+    for (motion, basis, n, algo, robust, method), runs in group_runs(records, robust_of).items():
         best = np.array([r.best_error for r in runs])
         labelled = [r for r in runs if r.label is not None]
         shares = [assess[r.id][-1]["share_up"] for r in runs if r.id in assess]
+        judged = [r for r in runs if r.assessment is not None]
+
+        def share(name: str) -> float | None:
+            return float(np.mean([r.assessment["verdicts"][name]["success"] for r in judged])) if judged else None
+
+        def mean_of(get: Callable[[RunRecord], float | None]) -> float | None:
+            vals = [v for v in (get(r) for r in judged) if v is not None]
+            return float(np.mean(vals)) if vals else None
+
+        agree = [r for r in labelled if r.success is not None]
         rows.append(GroupRow(
             motion=motion, basis=basis, N=n, algorithm=algo, robust=robust, runs=len(runs),
             evals=float(np.mean([r.evaluations for r in runs])), min_err=float(best.min()), avg_err=float(best.mean()),
@@ -129,6 +192,14 @@ def summarise(
             success_auto=float(np.mean([not r.fallen for r in runs])),
             success_labels=float(np.mean([r.label == "success" for r in labelled])) if labelled else None,
             labelled=len(labelled), robustness=float(np.mean(shares)) if shares else None, assessed=len(shares),
+            method=method, success=share("result"), assessed_success=len(judged),
+            kept_ratio=mean_of(lambda r: r.kept_ratio),
+            stand_joint_err=mean_of(lambda r: r.assessment["verdicts"]["stand_still"]["joint_error"]),
+            stand_success=share("stand_still"), hold0_success=share("hold_frame0"),
+            fit_success=share("fit") if all("fit" in r.assessment["verdicts"] for r in judged) else None,
+            label_agreement=float(np.mean([(r.label == "success") == r.success for r in agree])) if agree else None,
+            mpjpe_mm=mean_of(lambda r: r.assessment["verdicts"]["result"]["mpjpe_mm"]),
+            wall_s=float(np.mean([r.wall_s for r in runs if r.wall_s is not None])) if any(r.wall_s for r in runs) else None,
         ))
     return rows
 
@@ -153,9 +224,11 @@ def _best_at(evals: np.ndarray, best: np.ndarray, grid: np.ndarray) -> np.ndarra
 
 
 def learning_curves(store: RunStore) -> dict[tuple[str, str, int, str], list[Curve]]:
-    """Per (motion, basis, N, robust): one curve per algorithm, on the evaluation counts all its runs reached."""
+    """Per (motion, basis, N, robust): one curve per algorithm (and method), on the evaluation counts all its runs reached."""
     figs: dict[tuple[str, str, int, str], list[Curve]] = {}
-    for (motion, basis, n, algo, robust), runs in group_runs(store.list_runs(), _robust_labels(store)).items():
+    records = store.list_runs()
+    methods = {r.config.method() for r in records}
+    for (motion, basis, n, algo, robust, method), runs in group_runs(records, _robust_labels(store)).items():
         hist = [store.generations(r.id) for r in runs]
         hist = [h for h in hist if h]
         if not hist:
@@ -163,8 +236,9 @@ def learning_curves(store: RunStore) -> dict[tuple[str, str, int, str], list[Cur
         last = min(h[-1].evaluations for h in hist)
         grid = np.unique(np.concatenate([[g.evaluations for g in h if g.evaluations <= last] for h in hist]))
         ys = np.stack([_best_at(np.array([g.evaluations for g in h]), np.array([g.best for g in h]), grid) for h in hist])
+        label = algo if len(methods) == 1 else f"{algo} {method}"
         figs.setdefault((motion, basis, n, robust), []).append(
-            Curve(algo, grid, ys.mean(axis=0), ys.std(axis=0), len(hist)))
+            Curve(label, grid, ys.mean(axis=0), ys.std(axis=0), len(hist)))
     return figs
 
 
@@ -203,23 +277,40 @@ def _pct(v: float | None) -> str:
     return "-" if v is None else f"{100 * v:.0f}%"
 
 
+def _f3(v: float | None) -> str:
+    return "-" if v is None else f"{v:.3f}"
+
+
 def _markdown(rows: list[GroupRow], figs: dict[tuple[str, str, int, str], list[Path]], store: RunStore) -> str:
     lines = ["# Experiment report", "", f"Store: `{store.root}`; {sum(r.runs for r in rows)} finished runs.", "",
              "Errors in rad^2 (best error per run: min / mean / std over runs; torso and joint: means).",
-             "*success (auto)*: share of runs whose best motion does not fall; *success (labels)*: share labelled",
-             "success among the labelled runs; *robust*: mean share of perturbed replays that stay up",
-             "(`nao-workbench robustness`), over the assessed runs.", ""]
-    head = ("| motion | algorithm | robust opt. | runs | evals | min. err. | avg. err. | stddev | torso err. | "
-            "joint err. | success (auto) | success (labels) | robust |")
-    sep = "|" + "---|" * 13
+             "*success*: share of runs whose best motion passes the success test (`optim.success`: no fall through",
+             "settle, motion, hold and 2 s more; joint error <= 0.35 x stand-still's; the moving leg keeps >= 65 % of",
+             "its hip and knee ranges and >= 50 % of its lift); *fall-only*: share whose best motion does not fall in",
+             "motion + hold (the old flag); *kept*: mean joint error / stand-still joint error; *stand-still*: that",
+             "baseline's joint error; *baselines*: share of runs in which stand-still / hold-frame-0 / the least-squares",
+             "fit pass the same test (a result is only a result where these are 0 %); *labels*: share labelled",
+             "success among the labelled runs, and the share of those labels the test agrees with; *paper*: the",
+             "paper's own Table 1/2 figures for that cell (evals, avg err, joint err, success judged by a person).", ""]
+    head = ("| motion | algorithm | robust opt. | method | runs | evals | min. err. | avg. err. | stddev | torso err. | joint err. | "
+            "success | fall-only | kept | stand-still | baselines | MPJPE mm | labels | paper: evals / avg / joint / success |")
+    sep = "|" + "---|" * 19
     for basis, n in sorted({(r.basis, r.N) for r in rows}):
-        lines += [f"## {basis} basis, N = {n}", "", head, sep]
+        table = {("polynomial", 5): "Table 1: ", ("sigmoid", 8): "Table 2: "}.get((basis, n), "")
+        lines += [f"## {table}{basis} basis, N = {n}", "", head, sep]
+        paper = PAPER_TABLES.get((basis, n), {})
         for r in (r for r in rows if (r.basis, r.N) == (basis, n)):
-            lab = f"{_pct(r.success_labels)} ({r.labelled})" if r.labelled else "-"
-            rob = f"{_pct(r.robustness)} ({r.assessed})" if r.assessed else "-"
-            lines.append(f"| {r.motion} | {r.algorithm} | {r.robust} | {r.runs} | {r.evals:.0f} | {r.min_err:.3f} | "
+            lab = "-"
+            if r.labelled:
+                lab = f"{_pct(r.success_labels)} ({r.labelled})" + ("" if r.label_agreement is None else f", agree {_pct(r.label_agreement)}")
+            base = "-" if r.stand_success is None else f"{_pct(r.stand_success)} / {_pct(r.hold0_success)} / {_pct(r.fit_success)}"
+            pp = paper.get((r.motion, r.algorithm))
+            ptxt = "-" if pp is None else f"{pp[0]} / {pp[2]:.3f} / {pp[5]:.3f} / {100 * pp[6]:.0f}%"
+            succ = "-" if r.success is None else _pct(r.success) + ("" if r.assessed_success == r.runs else f" ({r.assessed_success})")
+            lines.append(f"| {r.motion} | {r.algorithm} | {r.robust} | {r.method} | {r.runs} | {r.evals:.0f} | {r.min_err:.3f} | "
                          f"{r.avg_err:.3f} | {r.std:.3f} | {r.torso_err:.3f} | {r.joint_err:.3f} | "
-                         f"{_pct(r.success_auto)} | {lab} | {rob} |")
+                         f"{succ} | {_pct(r.success_auto)} | {_f3(r.kept_ratio)} | {_f3(r.stand_joint_err)} | {base} | "
+                         f"{'-' if r.mpjpe_mm is None else f'{r.mpjpe_mm:.0f}'} | {lab} | {ptxt} |")
         lines.append("")
         for (motion, b, nn, robust), paths in figs.items():
             if (b, nn) != (basis, n):
@@ -228,6 +319,11 @@ def _markdown(rows: list[GroupRow], figs: dict[tuple[str, str, int, str], list[P
             cap = f"{motion}, {basis} N = {n}" + ("" if robust == "-" else f", robust {robust}")
             lines += [f"![learning curves: {cap}]({png.name})", "",
                       f"Learning curves, {cap}: mean and std over seeds of the best error ([SVG]({svg.name})).", ""]
+    rob = [r for r in rows if r.assessed]
+    if rob:
+        lines += ["## Robustness", "", "| motion | basis | N | algorithm | method | robust share (assessed runs) |", "|---|---|---|---|---|---|"]
+        lines += [f"| {r.motion} | {r.basis} | {r.N} | {r.algorithm} | {r.method} | {_pct(r.robustness)} ({r.assessed}) |" for r in rob]
+        lines.append("")
     return "\n".join(lines) + "\n"
 
 

@@ -54,7 +54,8 @@ class RunConfig:
         early_stop: stop a fallen candidate's physics at its fall (:class:`optim.problem.StabilisationProblem`).
         fall_penalty: rad^2 per share of frames after a fall, added to the fitness.
         residual: optimise a change to the captured traces instead of the basis traces themselves.
-        The last three are the fitness and trace settings of :mod:`optim.methods` (the paper: off, 0, off).
+        fall_check: s of extra hold replayed (not scored) in which a fall still counts.
+        The last four are the fitness and trace settings of :mod:`optim.methods` (the paper: off, 0, off).
     """
 
     basis: str = "sigmoid"
@@ -70,6 +71,7 @@ class RunConfig:
     early_stop: bool = False
     fall_penalty: float = 0.0
     residual: bool = False
+    fall_check: float = 0.0
 
     def __post_init__(self) -> None:
         if self.basis not in BASIS_KINDS:
@@ -101,6 +103,8 @@ class RunConfig:
                 raise RunConfigError(f"{name} must be true or false, got {getattr(self, name)!r}")
         if not (isinstance(self.fall_penalty, (int, float)) and math.isfinite(self.fall_penalty) and 0 <= self.fall_penalty <= 100):
             raise RunConfigError(f"fall_penalty must be within 0..100 rad^2, got {self.fall_penalty!r}")
+        if not (isinstance(self.fall_check, (int, float)) and math.isfinite(self.fall_check) and 0 <= self.fall_check <= 10):
+            raise RunConfigError(f"fall_check must be within 0..10 s, got {self.fall_check!r}")
         cfg_cls = options_class(self.algorithm)
         valid = {f for f in cfg_cls.__dataclass_fields__}
         unknown = sorted(set(self.options) - valid)
@@ -227,7 +231,7 @@ class OptimizationRun:
         self.config = config
         self.problem = problem or StabilisationProblem(
             motion, config.spec, joints=config.joints, engine=engine, early_stop=config.early_stop,
-            fall_penalty=config.fall_penalty, residual=config.residual)
+            fall_penalty=config.fall_penalty, residual=config.residual, fall_check=config.fall_check)
         ep = self.problem.episode_time
         if config.budget_evals is not None:
             self.budget = int(config.budget_evals)

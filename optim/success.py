@@ -17,8 +17,8 @@ A replay **succeeds** when all of :class:`SuccessCriteria` hold:
    motion + hold) is at most ``max_kept_ratio``;
 3. the moving leg (:func:`sim.metrics.reference_features`) still moves: each of its hip pitch, hip
    roll and knee that moves more than 20 deg in the capture keeps at least ``min_range_ratio`` of
-   its captured range, and its ankle lifts at least ``min_swing_ratio`` of the captured lift above
-   the stance ankle;
+   its captured range, and (when the captured lift is 8 cm or more) its ankle lifts at least
+   ``min_swing_ratio`` of the captured lift above the stance ankle;
 4. a motion without a moving leg whose captured torso leans 15 deg or more (a lean) keeps at least
    ``min_lean_ratio`` of the peak lean.
 
@@ -56,6 +56,11 @@ __all__ = ["BASELINES", "SuccessCriteria", "Verdict", "Assessment", "baseline_ta
 
 BASELINES = ("stand_still", "hold_frame0", "fit")
 """The trivial baselines every result is compared with (see the module docstring)."""
+
+SWING_CRITERION_MIN = 0.08
+"""The swing-lift criterion applies when the captured ankle lifts at least this above the other along
+the torso's up axis, m: a leg stretched *back* (the arabesque: 5 cm) rotates about the hip, so its lift
+in the torso frame is small and noisy while its hip range (criterion 3) says whether it moved."""
 
 LEAN_MOTION = math.radians(15.0)
 """A captured peak torso lean from which a motion without a moving leg counts as a lean, rad."""
@@ -163,7 +168,7 @@ def judge(metrics: MotionMetrics, fallen_extended: bool, kept_ratio: float, ref:
             r = f.range_ratio.get(prefix + j)
             if r is not None and r < criteria.min_range_ratio:
                 reasons.append(f"{prefix + j} keeps {100 * r:.0f}% of its captured range (< {100 * criteria.min_range_ratio:.0f}%)")
-        if f.swing_ratio < criteria.min_swing_ratio:
+        if ref.swing_peak >= SWING_CRITERION_MIN and f.swing_ratio < criteria.min_swing_ratio:
             reasons.append(f"swing foot lifts {100 * f.swing_ratio:.0f}% of the captured lift (< {100 * criteria.min_swing_ratio:.0f}%)")
     elif ref.lean_peak >= LEAN_MOTION and f.lean_ratio < criteria.min_lean_ratio:
         reasons.append(f"torso leans {100 * f.lean_ratio:.0f}% of the captured lean (< {100 * criteria.min_lean_ratio:.0f}%)")

@@ -19,7 +19,7 @@ from sim.errors import MotionError
 from sim.joints import LEG_JOINTS, NUM_JOINTS, joint_indices
 from sim.rollout import Replay
 
-__all__ = ["DIVERGED_PENALTY", "FitnessTerms", "fitness", "joint_error_per_frame", "torso_error_per_frame", "hold_extend"]
+__all__ = ["DIVERGED_PENALTY", "FitnessTerms", "fall_penalty_share", "fitness", "joint_error_per_frame", "torso_error_per_frame", "hold_extend"]
 
 DIVERGED_PENALTY = 100.0
 """Total error given to a diverged replay, rad^2 (no real replay exceeds ~20: (pi)^2 per term at worst)."""
@@ -53,6 +53,14 @@ def torso_error_per_frame(replay: Replay, captured_torso: np.ndarray | None) -> 
         if ref.shape[1] != 2:
             raise MotionError(f"captured torso orientation must have shape (frames, 2), got {np.shape(captured_torso)}")
     return np.mean((replay.torso_rpy[:, :, :2] - ref[None]) ** 2, axis=2)
+
+
+def fall_penalty_share(replay: Replay, fall_penalty: float) -> np.ndarray:
+    """(B,) ``fall_penalty`` x the share of the recorded frames from each candidate's fall to the end (0 if none)."""
+    F = replay.num_frames
+    first = np.where(np.isfinite(replay.fall_time), np.ceil(np.nan_to_num(replay.fall_time, nan=0.0) / 0.02 - 1e-9) - 1, F)
+    share = (F - np.clip(first, 0, F)) / F
+    return np.where(replay.fallen, fall_penalty * share, 0.0)
 
 
 @dataclass(frozen=True, eq=False)
@@ -93,9 +101,6 @@ def fitness(
     penalty = None
     total = je + te
     if fall_penalty:
-        F = replay.num_frames
-        first = np.where(np.isfinite(replay.fall_time), np.ceil(np.nan_to_num(replay.fall_time, nan=0.0) / 0.02 - 1e-9) - 1, F)
-        share = (F - np.clip(first, 0, F)) / F
-        penalty = np.where(replay.fallen & ~bad, fall_penalty * share, 0.0)
+        penalty = np.where(bad, 0.0, fall_penalty_share(replay, fall_penalty))
         total = total + penalty
     return FitnessTerms(total=total, torso=te, joint=je, fallen=replay.fallen.copy(), diverged=bad, penalty=penalty)

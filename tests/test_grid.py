@@ -137,8 +137,8 @@ def test_report_has_every_column_and_plot(local_store, tmp_path, capsys):
     assert cli(["report", "--store", str(store.root), "-o", str(tmp_path / "rep")]) == 0
     rep = tmp_path / "rep"
     md = (rep / "summary.md").read_text()
-    for col in ("evals", "min. err.", "avg. err.", "stddev", "torso err.", "joint err.", "success (auto)",
-                "success (labels)", "robust"):
+    for col in ("evals", "min. err.", "avg. err.", "stddev", "torso err.", "joint err.", "| success |", "fall-only",
+                "kept", "stand-still", "baselines", "labels", "robust", "paper: evals"):
         assert col in md
     rows = (rep / "table.csv").read_text().splitlines()
     assert tuple(rows[0].split(",")) == COLUMNS and len(rows) == 1 + 6
