@@ -1,8 +1,17 @@
-"""Optimisation speed: wall seconds per 1000 evaluations of a 5 s motion, and the wall time to the
-first motion that does not fall on the arabesque capture (CMU 05_14, 3.9-4.9 s).
+"""Optimisation speed on the whole motions of ``examples/paper-motions.toml``, measured side by side:
 
-Goal (issue): a stable arabesque within 60 s on the 2-core machine (the paper needed about 30 min on
-4 cores). Run: ``python bench/optimize.py [--shared DIR]``.
+1. ``speed``: wall seconds per 1000 evaluations of a 5 s motion (a reference figure).
+2. ``success``: wall time and evaluations to the first *successful* result (:mod:`optim.success`:
+   no fall through motion, hold and 2 s more; the motion kept) on the whole balance and kick
+   motions, CMA-ES sigmoid N = 8, the ``ours`` method. The best motion so far is tested after every
+   generation that improved it (the test's replays are counted in the wall time, and also reported
+   apart). Goal (issue 15): <= 60 s on 2 cores (the paper: ~30 min on 4 cores for "mostly stable").
+3. ``early-stop``: evaluations per second and the success share over seeds, with and without the
+   early stop of fallen candidates (everything else the ``ours`` method), CMA-ES and PSO, balance
+   and kick, the runs of one seed interleaved. Goal (issue 15): >= 1.5x evaluations per second with
+   no loss in success.
+
+Run: ``python bench/optimize.py [--parts speed,success,early-stop] [--seeds 5] [--budget 1500]``.
 """
 
 from __future__ import annotations
@@ -11,24 +20,28 @@ import argparse
 import os
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-
 from bench.rollout import squat_motions  # noqa: E402
+from optim.grid import load_grid, load_motions  # noqa: E402
+from optim.methods import apply_method, get_method  # noqa: E402
 from optim.run import OptimizationRun, RunConfig  # noqa: E402
+from optim.success import assess  # noqa: E402
 from sim.motion import Motion  # noqa: E402
 from sim.rollout import ReplayEngine  # noqa: E402
 
+CATALOGUE = Path(__file__).resolve().parents[1] / "examples" / "paper-tables.toml"
 
-def main() -> None:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--shared", type=Path, default=Path(__file__).resolve().parents[2] / "shared")
-    ap.add_argument("--budget", type=int, default=3000)
-    args = ap.parse_args()
-    engine = ReplayEngine()
 
+def whole_motions(method: str) -> dict[str, Motion]:
+    spec = load_grid(CATALOGUE)
+    return {e.name: m for e, m, _ in load_motions(spec, sole_parallel=get_method(method).sole_parallel)}
+
+
+def speed(engine: ReplayEngine) -> None:
     five = Motion(squat_motions(1, 250, seed=5)[0], name="squat 5 s")
     run = OptimizationRun(five, RunConfig(budget_evals=500, seed=1), engine=engine)
     t0 = time.perf_counter()
@@ -37,26 +50,78 @@ def main() -> None:
     print(f"5 s motion (+0.5 s settle, +0.5 s hold): {per_1000:.1f} wall s per 1000 evaluations "
           f"({1000 * run.problem.episode_time / per_1000:.0f} simulated s per wall s), {os.cpu_count()} cores")
 
-    from mapping.retarget import map_capture
 
-    arabesque = map_capture(args.shared / "mocap" / "cmu" / "05_14.bvh", start=3.9, end=4.9)
-    first = {}
+def time_to_success(motion: Motion, config: RunConfig, engine: ReplayEngine) -> dict:
+    """Run until the first generation whose best motion passes the success test (or the budget ends)."""
+    run = OptimizationRun(motion, config, engine=engine)
+    box: dict = {"checks": 0, "check_s": 0.0, "last": None}
 
-    def watch(g):
-        if not g.best_fallen and "t" not in first:
-            first["t"], first["evals"] = g.wall_time, g.evaluations
+    def watch(g) -> None:
+        if "t" in box or g.best == box["last"] or g.best_fallen:
+            return
+        box["last"] = g.best
+        t0 = time.perf_counter()
+        _, best = run.best_so_far()
+        v = assess(motion, {"result": best.angles}, engine=engine, fit=run.problem.model.traces()).verdicts["result"]
+        box["checks"] += 1
+        box["check_s"] += time.perf_counter() - t0
+        if v.success:
+            box["t"], box["evals"], box["kept"] = time.perf_counter() - box["t0"], g.evaluations, v.kept_ratio
+            run.stop()
 
-    run = OptimizationRun(arabesque, RunConfig(budget_evals=args.budget, seed=1), engine=engine)
+    box["t0"] = time.perf_counter()
     res = run.run(watch)
-    print(f"arabesque (CMU 05_14, 3.9-4.9 s), CMA-ES sigmoid N=8: captured replay "
-          f"{'falls' if res.captured_fallen else 'stands'} (error {res.captured_error:.3f}); least squares "
-          f"{'falls' if res.initial_fallen else 'stands'} (error {res.initial_error:.3f})")
-    if first:
-        print(f"first motion that does not fall: {first['t']:.1f} s wall after {first['evals']} evaluations (goal <= 60 s)")
-    else:
-        print("no motion that does not fall within the budget")
-    print(f"best after {res.evaluations} evaluations: error {res.best_error:.4f} "
-          f"({'falls' if res.fallen else 'stands'}), {res.wall_s:.1f} s wall")
+    return {**box, "final_evals": res.evaluations, "final_success": res.success}
+
+
+def early_stop_table(motions: dict[str, Motion], seeds: int, budget: int, engine: ReplayEngine) -> None:
+    print(f"\nearly stop of fallen candidates ({seeds} seeds, {budget} evaluations, sigmoid N = 8, the 'ours' method"
+          " otherwise; success = the success test)")
+    print(f"{'motion':8s} {'algorithm':9s} {'early stop':10s} {'evals/s':>8s} {'success':>8s} {'mean best':>10s}")
+    for name in ("balance", "kick"):
+        for algo in ("cmaes", "pso"):
+            stats = {True: [], False: []}
+            for seed in range(1, seeds + 1):
+                for early in (True, False):
+                    cfg = replace(apply_method(RunConfig(algorithm=algo, budget_evals=budget, seed=seed), "ours"), early_stop=early)
+                    t0 = time.perf_counter()
+                    res = OptimizationRun(motions[name], cfg, engine=engine).run()
+                    stats[early].append((res.evaluations / (time.perf_counter() - t0), bool(res.success), res.best_error))
+            for early in (True, False):
+                s = stats[early]
+                print(f"{name:8s} {algo:9s} {'on' if early else 'off':10s} {sum(x[0] for x in s) / len(s):8.1f}"
+                      f" {sum(x[1] for x in s):4d}/{len(s):<3d} {sum(x[2] for x in s) / len(s):10.4f}")
+            on = sum(x[0] for x in stats[True]) / seeds
+            off = sum(x[0] for x in stats[False]) / seeds
+            print(f"{'':8s} {algo:9s} ratio on/off {on / off:.2f}x")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--parts", default="speed,success,early-stop")
+    ap.add_argument("--seeds", type=int, default=5)
+    ap.add_argument("--budget", type=int, default=1500, help="evaluations per run of the early-stop table")
+    ap.add_argument("--success-budget", type=int, default=3000, help="evaluations at most per time-to-success run")
+    args = ap.parse_args()
+    parts = set(args.parts.split(","))
+    engine = ReplayEngine()
+    print(f"{time.strftime('%Y-%m-%d %H:%M')}, {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f}")
+    if "speed" in parts:
+        speed(engine)
+    motions = whole_motions("ours") if parts & {"success", "early-stop"} else {}
+    if "success" in parts:
+        print("\ntime to the first successful result (CMA-ES sigmoid N = 8, 'ours'; goal <= 60 s)")
+        for name in ("balance", "kick"):
+            for seed in range(1, args.seeds + 1):
+                cfg = apply_method(RunConfig(budget_evals=args.success_budget, seed=seed), "ours")
+                r = time_to_success(motions[name], cfg, engine)
+                if "t" in r:
+                    print(f"  {name:8s} seed {seed}: success after {r['t']:6.1f} s wall, {r['evals']} evaluations"
+                          f" (kept ratio {r['kept']:.2f}; {r['checks']} success checks took {r['check_s']:.1f} s of it)")
+                else:
+                    print(f"  {name:8s} seed {seed}: no success within {r['final_evals']} evaluations")
+    if "early-stop" in parts:
+        early_stop_table(motions, args.seeds, args.budget, engine)
 
 
 if __name__ == "__main__":

@@ -52,7 +52,7 @@ from sim.model import AGENT_CYCLE
 from sim.motion import Motion
 from sim.rollout import ReplayEngine
 
-__all__ = ["BASELINES", "SuccessCriteria", "Verdict", "Assessment", "baseline_targets", "assess", "judge"]
+__all__ = ["BASELINES", "SuccessCriteria", "Verdict", "Assessment", "baseline_targets", "assess", "judge", "verdict_rows"]
 
 BASELINES = ("stand_still", "hold_frame0", "fit")
 """The trivial baselines every result is compared with (see the module docstring)."""
@@ -213,3 +213,23 @@ def assess(
         verdicts[n] = Verdict(metrics=m, fallen_extended=fe, fall_time_extended=ft, kept_ratio=float(kept),
                               success=not reasons, reasons=reasons)
     return Assessment(reference=ref, verdicts=verdicts, criteria=crit)
+
+
+def verdict_rows(assessment: dict[str, Any] | None) -> list[dict[str, Any]]:
+    """Display rows of a stored assessment (``Assessment.as_dict``, e.g. ``RunRecord.assessment``), the
+    result first, then the baselines: name, success, falls (motion + hold), falls within the extra
+    hold, kept ratio, joint and torso error (rad^2), MPJPE (mm), smallest moving-leg range ratio,
+    swing-lift ratio, foot skating (mm/s), deepest floor penetration (mm), and the reasons of a failure.
+    For the command line, the report and the web app alike; [] without an assessment."""
+    if not assessment:
+        return []
+    rows = []
+    for name, x in assessment["verdicts"].items():
+        f = x["features"]
+        rows.append({
+            "name": name, "success": x["success"], "fallen": x["fallen"], "fallen_extended": x["fallen_extended"],
+            "kept_ratio": x["kept_ratio"], "joint_error": x["joint_error"], "torso_error": x["torso_error"],
+            "mpjpe_mm": x["mpjpe_mm"], "min_range_ratio": f["min_range_ratio"], "swing_ratio": f["swing_ratio"],
+            "skate_mm_s": x["skate_mm_s"], "penetration_max_mm": x["penetration_max_mm"], "reasons": x["reasons"],
+        })
+    return rows

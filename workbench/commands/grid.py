@@ -10,6 +10,7 @@ from pathlib import Path
 from optim.grid import expand_grid, load_grid
 from optim.grid_runner import GridProgress, format_progress, run_grid
 from optim.store import RunStore
+from sim.errors import WorkbenchError
 
 
 def add_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> argparse.ArgumentParser:
@@ -19,14 +20,34 @@ def add_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> ar
     p.add_argument("--ray", default=None, metavar="auto|ADDRESS|local",
                    help="run on Ray: 'local' starts Ray here, 'auto' joins the running cluster, or a cluster address")
     p.add_argument("--workers", type=int, default=None, help="parallel runs (default: all cores / all cluster CPUs)")
+    p.add_argument("--only", action="append", default=[], metavar="FIELD=VALUE[,VALUE]",
+                   help="run only the part of the grid whose FIELD (motion, basis, N, algorithm, method, seed) has one of"
+                        " the values, e.g. --only basis=sigmoid --only algorithm=cmaes (the rest can run later: keys stay the same)")
     p.add_argument("--dry-run", action="store_true", help="validate and list the runs, run nothing")
     p.add_argument("--json", action="store_true", help="print a JSON summary instead of the text one")
     return p
 
 
+_ONLY = {
+    "motion": lambda t: t.motion_label, "basis": lambda t: t.config.basis, "N": lambda t: str(t.config.num_params),
+    "algorithm": lambda t: t.config.variant(), "method": lambda t: t.config.method(), "seed": lambda t: str(t.config.seed),
+}
+
+
+def select_tasks(tasks: list, only: list[str]) -> list:
+    """The tasks matching every ``FIELD=VALUE[,VALUE...]`` of ``only`` (fields: see :data:`_ONLY`)."""
+    for item in only:
+        field, _, values = item.partition("=")
+        if field not in _ONLY or not values:
+            raise WorkbenchError(f"--only {item!r}: give FIELD=VALUE with FIELD one of {', '.join(_ONLY)}")
+        keep = set(values.split(","))
+        tasks = [t for t in tasks if _ONLY[field](t) in keep]
+    return tasks
+
+
 def run(args: argparse.Namespace) -> int:
     spec = load_grid(args.spec)
-    tasks = expand_grid(spec)  # loads (maps) every motion: bad motions fail here, before any run
+    tasks = select_tasks(expand_grid(spec), args.only)  # loads (maps) every motion: bad motions fail here
     if args.dry_run:
         for t in tasks:
             c = t.config

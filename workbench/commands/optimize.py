@@ -15,6 +15,7 @@ from optim.methods import DEFAULT_METHOD, METHOD_NAMES, get_method
 from optim.optimizer import OPTIMIZER_NAMES
 from optim.run import GenerationReport, RunConfig
 from optim.store import RunStore
+from optim.success import verdict_rows
 from sim.errors import WorkbenchError
 from mapping.source import load_motion_source
 
@@ -69,20 +70,22 @@ def success_fields(assessment: dict | None) -> dict:
 
 def success_lines(assessment: dict | None) -> list[str]:
     """Text lines: the result and each baseline with success, kept ratio, errors, MPJPE and features."""
-    if not assessment:
+    rows = verdict_rows(assessment)
+    if not rows:
         return []
-    out = [f"{'':22s} {'success':7s} {'falls':5s} {'+2 s':5s} {'kept':>5s} {'joint':>6s} {'torso':>6s} {'MPJPE':>6s}"
-           f" {'range':>5s} {'swing':>5s} {'skate':>6s} {'pen.':>5s}"]
-    for name, x in assessment["verdicts"].items():
-        f = x["features"]
+
+    def yn(v: bool) -> str:
+        return "yes" if v else "no"
+
+    out = [f"{'':14s} {'success':7s} {'falls':5s} {'+2 s':5s} {'kept':>5s} {'joint':>6s} {'torso':>6s} {'MPJPE':>6s}"
+           f" {'range':>5s} {'swing':>5s} {'skating':>9s} {'pen.':>5s}"]
+    for x in rows:
         out.append(
-            f"{name:22s} {'yes' if x['success'] else 'no':7s} {'yes' if x['fallen'] else 'no':5s}"
-            f" {'yes' if x['fallen_extended'] else 'no':5s} {x['kept_ratio']:5.2f} {x['joint_error']:6.3f}"
-            f" {x['torso_error']:6.3f} {x['mpjpe_mm']:4.0f}mm {f['min_range_ratio']:5.2f} {f['swing_ratio']:5.2f}"
-            f" {x['skate_mm_s']:4.0f}mm/s {x['penetration_max_mm']:3.0f}mm")
-    reasons = assessment["verdicts"]["result"]["reasons"]
-    if reasons:
-        out.append("not a success: " + "; ".join(reasons))
+            f"{x['name']:14s} {yn(x['success']):7s} {yn(x['fallen']):5s} {yn(x['fallen_extended']):5s} {x['kept_ratio']:5.2f}"
+            f" {x['joint_error']:6.3f} {x['torso_error']:6.3f} {x['mpjpe_mm']:4.0f}mm {x['min_range_ratio']:5.2f}"
+            f" {x['swing_ratio']:5.2f} {x['skate_mm_s']:4.0f}mm/s {x['penetration_max_mm']:3.0f}mm")
+    if rows[0]["reasons"]:
+        out.append("not a success: " + "; ".join(rows[0]["reasons"]))
     return out
 
 

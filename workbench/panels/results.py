@@ -74,18 +74,19 @@ class ResultsPanel:
         with self._lock:
             records = self.app.store.list_runs()
             if records:
-                head = "| run | status | motion | basis | N | algo | pop | seed | evals | best err | torso | joint | fell | label |\n"
-                head += "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n"
+                head = "| run | status | motion | basis | N | algo | pop | seed | evals | best err | torso | joint | fell | success | label |\n"
+                head += "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n"
                 lines = []
                 for r in records[:50]:
                     fell = "–" if r.fallen is None else ("**yes**" if r.fallen else "no")
+                    ok = "–" if r.success is None else ("**yes**" if r.success else "no")
                     label = r.label or "–"
                     if r.note:
                         label += f" ({r.note[:30]})"
                     lines.append(
                         f"| `{r.id}` | {r.status} | {r.motion_name} | {r.config.basis} | {r.config.num_params} | "
                         f"{ALGORITHM_LABELS.get(r.variant, r.variant)} | {r.config.popsize} | {r.config.seed} | "
-                        f"{r.evaluations} | {_f(r.best_error)} | {_f(r.torso_error)} | {_f(r.joint_error)} | {fell} | {label} |"
+                        f"{r.evaluations} | {_f(r.best_error)} | {_f(r.torso_error)} | {_f(r.joint_error)} | {fell} | {ok} | {label} |"
                     )
                 self.table.content = head + "\n".join(lines)
             else:
