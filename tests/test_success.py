@@ -120,7 +120,9 @@ def test_store_migrates_old_files_and_keeps_the_verdict(tmp_path, mocap_dir):
     store = RunStore(tmp_path)
     old = store.get_run(old_id)
     assert old.success is None and old.kept_ratio is None and old.assessment is None
-    cfg = RunConfig(budget_evals=50, popsize=10, early_stop=True, fall_penalty=1.0, residual=True)
+    from optim.methods import apply_method
+
+    cfg = apply_method(RunConfig(budget_evals=50, popsize=10), "ours")
     res = OptimizationRun(motion, cfg).run()
     run_id = store.create_run(motion, cfg)
     store.finish_run(run_id, res)
