@@ -28,11 +28,11 @@ from sim.rollout import ReplayEngine  # noqa: E402
 SPEC = Path(__file__).resolve().parents[1] / "examples" / "paper-tables.toml"
 VARIANTS = {
     "ours": ({}, True),
-    "ours, ankles 0": ({}, False),
-    "ours, no early stop": ({"early_stop": False}, True),
-    "ours, no fall penalty": ({"fall_penalty": 0.0}, True),
-    "ours, no 2 s fall check": ({"fall_check": 0.0}, True),
-    "ours, basis traces (no residual)": ({"residual": False}, True),
+    "ours - ankles 0": ({}, False),
+    "ours - early stop": ({"early_stop": False}, True),
+    "ours - fall penalty": ({"fall_penalty": 0.0}, True),
+    "ours - 2 s fall check": ({"fall_check": 0.0}, True),
+    "ours - residual (basis traces)": ({"residual": False}, True),
     "paper": (None, False),
 }
 
