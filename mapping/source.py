@@ -96,6 +96,9 @@ def load_source(spec: SourceSpec) -> Motion:
     return motion
 
 
-def load_motion_source(source: str | Path, *, start: float | None = None, end: float | None = None) -> Motion:
-    """:func:`load_source` of a path or demo name with a segment and the default mapping options."""
-    return load_source(SourceSpec(str(source), start=start, end=end))
+def load_motion_source(
+    source: str | Path, *, start: float | None = None, end: float | None = None, sole_parallel: bool = False
+) -> Motion:
+    """:func:`load_source` of a path or demo name with a segment and the default mapping options
+    (``sole_parallel``: :attr:`mapping.retarget.MappingOptions.sole_parallel`; motion files keep theirs)."""
+    return load_source(SourceSpec(str(source), start=start, end=end, mapping=MappingOptions(sole_parallel=sole_parallel)))

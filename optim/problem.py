@@ -12,11 +12,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from nao_workbench.optim.basis import BasisSpec, TraceModel
-from nao_workbench.sim.fitness import FitnessTerms, fitness
+from nao_workbench.sim.errors import WorkbenchError
+from nao_workbench.sim.fitness import FitnessTerms, fall_penalty_share, fitness
 from nao_workbench.sim.joints import LEG_JOINTS
+from nao_workbench.sim.metrics import scored_window
 from nao_workbench.sim.motion import CONTROL_FPS, Motion
 from nao_workbench.sim.rollout import AGENT_CYCLE, Replay, ReplayEngine
-from nao_workbench.sim.errors import WorkbenchError
 
 __all__ = ["Evaluation", "StabilisationProblem"]
 
@@ -39,6 +40,16 @@ class StabilisationProblem:
         joints: joints whose basis parameters are optimised (default: the 12 leg joints).
         error_joints: joints over which the joint error is measured (default: the optimised ones).
         engine: the replay engine (a new one on all cores if None).
+        early_stop: stop each candidate's physics at its fall (:attr:`sim.rollout.EpisodeConfig.stop_fallen`;
+            its remaining frames are charged the error of its state at the fall); the paper: False.
+        fall_penalty: rad^2 added per share of frames after a fall (:func:`sim.fitness.fitness`); the paper: 0.
+        residual: the commanded trace is the *captured* trace plus the basis model's change from
+            the least-squares fit (``captured + model(x) - model(x0)``), so the search starts from the
+            capture with all its detail and cannot lose what the fit smooths away; the paper: False
+            (the commanded trace is the model itself).
+        fall_check: s of holding the last frame after the scored hold that are replayed, never
+            scored, but count as the episode for falls (the fall flag and ``fall_penalty``), as in the
+            success test (:mod:`optim.success`); the paper: 0.
     """
 
     def __init__(
@@ -49,6 +60,10 @@ class StabilisationProblem:
         joints: tuple[str, ...] = LEG_JOINTS,
         error_joints: tuple[str, ...] | None = None,
         engine: ReplayEngine | None = None,
+        early_stop: bool = False,
+        fall_penalty: float = 0.0,
+        residual: bool = False,
+        fall_check: float = 0.0,
     ) -> None:
         if abs(motion.fps - CONTROL_FPS) > 1e-9:
             raise WorkbenchError(f"motion {motion.name!r} is at {motion.fps} Hz; optimisation needs {CONTROL_FPS:g} Hz frames")
@@ -63,6 +78,11 @@ class StabilisationProblem:
         self.joints = tuple(joints)
         self.error_joints = tuple(error_joints) if error_joints else self.joints
         self.engine = engine or ReplayEngine()
+        self.early_stop = bool(early_stop)
+        self.fall_penalty = float(fall_penalty)
+        self.residual = bool(residual)
+        self.fall_check_frames = int(round(fall_check / AGENT_CYCLE))
+        self._offset = np.asarray(motion.angles, dtype=float) - self.model.traces() if residual else None
 
     @property
     def dim(self) -> int:
@@ -80,17 +100,36 @@ class StabilisationProblem:
 
     def evaluate(self, population: np.ndarray) -> Evaluation:
         """Replay (P, dim) parameter vectors in one batched call; return their fitness."""
+        return self.evaluate_targets(self.traces(population))
+
+    def traces(self, population: np.ndarray) -> np.ndarray:
+        """(P, T, 22) commanded traces of (P, dim) parameter vectors (rad)."""
         targets = self.model.population_traces(np.atleast_2d(population))
-        return self.evaluate_targets(targets)
+        return targets if self._offset is None else targets + self._offset[None]
+
+    def initial_traces(self) -> np.ndarray:
+        """(T, 22) the traces the search starts from: the least-squares fit (residual: the capture)."""
+        return self.traces(self.x0()[None])[0]
 
     def evaluate_targets(self, targets: np.ndarray) -> Evaluation:
         """Replay (P, T, 22) explicit target traces (e.g. the captured motion itself)."""
-        r = self.engine.replay(targets)
+        targets = np.asarray(targets, dtype=float)
+        n = self.fall_check_frames
+        if not n:
+            r = self.engine.replay(targets, stop_fallen=self.early_stop)
+            terms = fitness(r, self.motion.angles, self.motion.torso, self.error_joints, fall_penalty=self.fall_penalty)
+            return Evaluation(terms=terms, replay=r, targets=targets)
+        t = targets if targets.ndim == 3 else targets[None]
+        full = self.engine.replay(np.concatenate([t, np.repeat(t[:, -1:], n, axis=1)], axis=1), stop_fallen=self.early_stop)
+        r = scored_window(full, t.shape[1] + self.engine.config.hold_cycles)
         terms = fitness(r, self.motion.angles, self.motion.torso, self.error_joints)
-        return Evaluation(terms=terms, replay=r, targets=np.asarray(targets))
+        penalty = np.where(terms.diverged, 0.0, fall_penalty_share(full, self.fall_penalty))
+        terms = FitnessTerms(total=terms.total + penalty, torso=terms.torso, joint=terms.joint, fallen=full.fallen.copy(),
+                             diverged=terms.diverged, penalty=penalty)
+        return Evaluation(terms=terms, replay=r, targets=targets)
 
     def motion_for(self, vector: np.ndarray, *, name: str | None = None, meta: dict | None = None) -> Motion:
         """The Motion commanded by one parameter vector (keeps the capture's torso and skeleton)."""
         return self.motion.with_angles(
-            self.model.traces(vector), name=name or self.motion.name, meta={**self.motion.meta, **(meta or {})}
+            self.traces(np.asarray(vector)[None])[0], name=name or self.motion.name, meta={**self.motion.meta, **(meta or {})}
         )

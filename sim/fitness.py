@@ -19,7 +19,7 @@ from nao_workbench.sim.errors import MotionError
 from nao_workbench.sim.joints import LEG_JOINTS, NUM_JOINTS, joint_indices
 from nao_workbench.sim.rollout import Replay
 
-__all__ = ["DIVERGED_PENALTY", "FitnessTerms", "fitness", "joint_error_per_frame", "torso_error_per_frame", "hold_extend"]
+__all__ = ["DIVERGED_PENALTY", "FitnessTerms", "fall_penalty_share", "fitness", "joint_error_per_frame", "torso_error_per_frame", "hold_extend"]
 
 DIVERGED_PENALTY = 100.0
 """Total error given to a diverged replay, rad^2 (no real replay exceeds ~20: (pi)^2 per term at worst)."""
@@ -55,6 +55,14 @@ def torso_error_per_frame(replay: Replay, captured_torso: np.ndarray | None) -> 
     return np.mean((replay.torso_rpy[:, :, :2] - ref[None]) ** 2, axis=2)
 
 
+def fall_penalty_share(replay: Replay, fall_penalty: float) -> np.ndarray:
+    """(B,) ``fall_penalty`` x the share of the recorded frames from each candidate's fall to the end (0 if none)."""
+    F = replay.num_frames
+    first = np.where(np.isfinite(replay.fall_time), np.ceil(np.nan_to_num(replay.fall_time, nan=0.0) / 0.02 - 1e-9) - 1, F)
+    share = (F - np.clip(first, 0, F)) / F
+    return np.where(replay.fallen, fall_penalty * share, 0.0)
+
+
 @dataclass(frozen=True, eq=False)
 class FitnessTerms:
     """Per-candidate fitness, all (B,) arrays: ``total = torso + joint`` (rad^2)."""
@@ -64,6 +72,8 @@ class FitnessTerms:
     joint: np.ndarray
     fallen: np.ndarray
     diverged: np.ndarray
+    penalty: np.ndarray | None = None
+    """(B,) the fall penalty included in ``total`` (None: no fall penalty asked)."""
 
 
 def fitness(
@@ -71,11 +81,26 @@ def fitness(
     captured_angles: np.ndarray,
     captured_torso: np.ndarray | None,
     joints: tuple[str, ...] = LEG_JOINTS,
+    *,
+    fall_penalty: float = 0.0,
 ) -> FitnessTerms:
-    """The paper's fitness of each replayed candidate (lower is better)."""
+    """The paper's fitness of each replayed candidate (lower is better).
+
+    ``fall_penalty`` (rad^2, default 0: the paper's fitness) is added to ``total`` for every frame
+    from a candidate's fall to the end, as a share of the frames: ``penalty = fall_penalty x
+    (frames from the fall) / frames``, so an earlier fall always ranks worse. A replay whose fallen
+    candidates were stopped at the fall (:attr:`sim.rollout.EpisodeConfig.stop_fallen`) repeats
+    the state at the fall, so the remaining frames are charged the joint and torso error of that
+    state (its per-frame error held to the end) plus this penalty.
+    """
     je = joint_error_per_frame(replay, captured_angles, joints).mean(axis=1)
     te = torso_error_per_frame(replay, captured_torso).mean(axis=1)
     bad = replay.diverged | ~np.isfinite(je) | ~np.isfinite(te)
     je = np.where(bad, DIVERGED_PENALTY / 2, je)
     te = np.where(bad, DIVERGED_PENALTY / 2, te)
-    return FitnessTerms(total=je + te, torso=te, joint=je, fallen=replay.fallen.copy(), diverged=bad)
+    penalty = None
+    total = je + te
+    if fall_penalty:
+        penalty = np.where(bad, 0.0, fall_penalty_share(replay, fall_penalty))
+        total = total + penalty
+    return FitnessTerms(total=total, torso=te, joint=je, fallen=replay.fallen.copy(), diverged=bad, penalty=penalty)

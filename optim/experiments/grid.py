@@ -25,11 +25,15 @@ Spec (every key is checked; see ``examples/grid-small.toml``)::
     [robust.perturbation]           # optional ranges (sim.perturb.PerturbationConfig)
     push_force = 4.0
 
+    methods = ["ours", "paper"]     # optional named settings (optim.methods); default ["paper"]
+    models = [["polynomial", 5], ["sigmoid", 8]]   # optional instead of bases x num_params: (basis, N) pairs
+
     [[motions]]                     # one table per motion
     path = "captures/kick.bvh"      # relative to the spec file
     name = "kick"                   # optional, default: the file's stem
     start = 1.0                     # optional segment, s
     end = 3.0
+    evals = 2935                    # optional: this motion's own evaluation budget (the paper's per motion)
 
 Errors name the file and the field: ``grid.toml: motions[1].path: no such file 'x.bvh'``.
 """
@@ -46,6 +50,7 @@ from typing import Any
 
 from nao_workbench.optim.basis import BASIS_KINDS, BasisSpec
 from nao_workbench.optim.experiments.robust_problem import RobustSpec
+from nao_workbench.optim.methods import METHOD_NAMES, Method, get_method
 from nao_workbench.optim.optimizers import OPTIMIZER_NAMES, options_class
 from nao_workbench.optim.run import RunConfig
 from nao_workbench.optim.settings import RUN_SETTINGS
@@ -69,6 +74,8 @@ class MotionEntry:
     name: str
     start: float | None = None
     end: float | None = None
+    evals: int | None = None
+    """This motion's evaluation budget (None: the grid's [budget])."""
 
 
 @dataclass(frozen=True)
@@ -88,11 +95,19 @@ class GridSpec:
     budget_sim_time: float | None
     options: dict[str, dict[str, Any]]
     robust: RobustSpec | None
+    methods: tuple[str, ...] = ("paper",)
+    pairs: tuple[tuple[str, int], ...] | None = None
+    """(basis, N) pairs from ``models`` (None: every basis with every N)."""
+
+    @property
+    def models(self) -> tuple[tuple[str, int], ...]:
+        """The (basis, N) cells of the grid."""
+        return self.pairs if self.pairs is not None else tuple((b, n) for b in self.bases for n in self.num_params)
 
     @property
     def size(self) -> int:
         """Number of runs."""
-        return len(self.motions) * len(self.bases) * len(self.num_params) * len(self.algorithms) * len(self.seeds)
+        return len(self.motions) * len(self.models) * len(self.algorithms) * len(self.seeds) * len(self.methods)
 
 
 @dataclass(frozen=True, eq=False)
@@ -107,8 +122,9 @@ class GridTask:
     robust: RobustSpec | None
 
 
-_TOP = {"name", "motions", "bases", "num_params", "algorithms", "seeds", "popsize", "sigma0", "budget", "options", "robust"}
-_MOTION = {"path", "name", "start", "end"}
+_TOP = {"name", "motions", "bases", "num_params", "algorithms", "seeds", "popsize", "sigma0", "budget", "options", "robust",
+        "methods", "models"}
+_MOTION = {"path", "name", "start", "end", "evals"}
 _BUDGET = {"evals", "sim_time"}
 _ROBUST = {"replays", "seed", "perturbation", "resample"}
 _PERTURB = set(PerturbationConfig.__dataclass_fields__)
@@ -224,15 +240,42 @@ def parse_grid(doc: dict[str, Any], *, file: str = "grid.toml", base_dir: Path |
             if not isinstance(mname, str) or not mname:
                 err.add(f + ".name", f"must be non-empty text, got {mname!r}")
                 continue
-            motions.append(MotionEntry(path.resolve(), mname, seg.get("start"), seg.get("end")))
+            mevals = m.get("evals")
+            if mevals is not None:
+                mevals = _setting(err, f + ".evals", "budget_evals", mevals)
+            motions.append(MotionEntry(path.resolve(), mname, seg.get("start"), seg.get("end"), mevals))
         names = [m.name for m in motions]
         for n in sorted({n for n in names if names.count(n) > 1}):
             err.add("motions", f"name {n!r} is used twice; give each motion its own name")
-    bases = _list(err, doc, "bases", "str", BASIS_KINDS)
-    nums = _list(err, doc, "num_params", "int")
+    pairs = None
+    if "models" in doc:
+        pairs = []
+        raw_models = doc["models"]
+        if "bases" in doc or "num_params" in doc:
+            err.add("models", "give either models or bases and num_params, not both")
+        if not isinstance(raw_models, list) or not raw_models:
+            err.add("models", "must be a non-empty list of [basis, N] pairs")
+            raw_models = []
+        for i, pair in enumerate(raw_models):
+            if (not isinstance(pair, list) or len(pair) != 2 or pair[0] not in BASIS_KINDS or not _is_int(pair[1])
+                    or pair[1] < 1):
+                err.add(f"models[{i}]", f"must be [basis, N] with basis one of {', '.join(BASIS_KINDS)} and N >= 1, got {pair!r}")
+                continue
+            try:
+                BasisSpec(pair[0], pair[1])
+            except WorkbenchError as e:
+                err.add(f"models[{i}]", str(e))
+                continue
+            pairs.append((pair[0], int(pair[1])))
+        bases = sorted({b for b, _ in pairs})
+        nums = sorted({n for _, n in pairs})
+    else:
+        bases = _list(err, doc, "bases", "str", BASIS_KINDS)
+        nums = _list(err, doc, "num_params", "int")
     algos = _list(err, doc, "algorithms", "str", OPTIMIZER_NAMES)
     seeds = _list(err, doc, "seeds", "int")
-    for i, n in enumerate(nums):
+    methods = _list(err, doc, "methods", "str", METHOD_NAMES) if "methods" in doc else ["paper"]
+    for i, n in enumerate(nums if pairs is None else []):
         for b in bases:
             try:
                 BasisSpec(b, n)
@@ -296,6 +339,7 @@ def parse_grid(doc: dict[str, Any], *, file: str = "grid.toml", base_dir: Path |
         name=name, source=file, motions=tuple(motions), bases=tuple(bases), num_params=tuple(nums),
         algorithms=tuple(algos), seeds=tuple(seeds), popsize=popsize, sigma0=float(sigma0),
         budget_evals=evals, budget_sim_time=None if sim_time is None else float(sim_time), options=options, robust=robust,
+        methods=tuple(methods), pairs=None if pairs is None else tuple(pairs),
     )
 
 
@@ -365,7 +409,7 @@ def _file_digest(path: Path) -> str:
     return h.hexdigest()
 
 
-def load_motions(spec: GridSpec) -> list[tuple[MotionEntry, Motion, str]]:
+def load_motions(spec: GridSpec, *, sole_parallel: bool = False) -> list[tuple[MotionEntry, Motion, str]]:
     """Load (map) every motion of the grid once: ``(entry, motion, file sha256)``; errors name ``motions[i]``."""
     from nao_workbench.mapping.source import load_motion_source
 
@@ -373,7 +417,7 @@ def load_motions(spec: GridSpec) -> list[tuple[MotionEntry, Motion, str]]:
     out = []
     for i, e in enumerate(spec.motions):
         try:
-            m = load_motion_source(str(e.path), start=e.start, end=e.end)
+            m = load_motion_source(str(e.path), start=e.start, end=e.end, sole_parallel=sole_parallel)
         except WorkbenchError as x:
             err.add(f"motions[{i}]", str(x))
             continue
@@ -389,30 +433,49 @@ def load_motions(spec: GridSpec) -> list[tuple[MotionEntry, Motion, str]]:
 
 def grid_key(entry: MotionEntry, digest: str, config: RunConfig, robust: RobustSpec | None) -> str:
     """Deterministic key of one run: the motion file's content, segment and name, the settings, the robust settings."""
+    cfg = config.to_dict()
+    for k, v in _PAPER_RUN_FIELDS.items():  # the fields added with the methods: keys of paper runs stay as they were
+        if cfg.get(k) == v:
+            cfg.pop(k)
     doc = {"motion": {"sha256": digest, "name": entry.name, "start": entry.start, "end": entry.end},
-           "config": config.to_dict(), "robust": None if robust is None else robust.to_dict()}
+           "config": cfg, "robust": None if robust is None else robust.to_dict()}
     return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()[:24]
 
 
+_PAPER_RUN_FIELDS = get_method("paper").run_fields()
+
+
 def expand_grid(spec: GridSpec, motions: list[tuple[MotionEntry, Motion, str]] | None = None) -> list[GridTask]:
-    """Every run of the grid (motion-major order), as validated :class:`RunConfig` settings."""
-    loaded = motions if motions is not None else load_motions(spec)
+    """Every run of the grid (method-, then motion-major order), as validated :class:`RunConfig` settings.
+
+    ``motions`` (already loaded) applies to a grid of one method; otherwise each method's motions are
+    mapped with its own mapping settings (:attr:`optim.methods.Method.sole_parallel`).
+    """
+    tasks: list[GridTask] = []
+    for name in spec.methods:
+        method = get_method(name)
+        loaded = motions if motions is not None and len(spec.methods) == 1 else load_motions(spec, sole_parallel=method.sole_parallel)
+        tasks += _expand(spec, loaded, method)
+    return tasks
+
+
+def _expand(spec: GridSpec, loaded: list[tuple[MotionEntry, Motion, str]], method: "Method") -> list[GridTask]:
     err = _Errors(spec.source)
     tasks: list[GridTask] = []
     for entry, motion, digest in loaded:
-        for basis in spec.bases:
-            for n in spec.num_params:
-                for algo in spec.algorithms:
-                    for seed in spec.seeds:
-                        try:
-                            cfg = RunConfig(basis=basis, num_params=n, algorithm=algo, popsize=spec.popsize,
-                                            sigma0=spec.sigma0, budget_evals=spec.budget_evals,
-                                            budget_sim_time=spec.budget_sim_time, seed=seed,
-                                            options=dict(spec.options.get(algo, {})))
-                        except WorkbenchError as x:
-                            err.add(f"{basis} N={n} {algo}", str(x))
-                            err.raise_any()
-                        tasks.append(GridTask(grid_key(entry, digest, cfg, spec.robust), spec.name, entry.name, motion,
-                                              cfg, spec.robust))
+        for basis, n in spec.models:
+            for algo in spec.algorithms:
+                for seed in spec.seeds:
+                    try:
+                        own = entry.evals is not None
+                        cfg = RunConfig(basis=basis, num_params=n, algorithm=algo, popsize=spec.popsize,
+                                        sigma0=spec.sigma0, budget_evals=entry.evals if own else spec.budget_evals,
+                                        budget_sim_time=None if own else spec.budget_sim_time, seed=seed,
+                                        options=dict(spec.options.get(algo, {})), **method.run_fields())
+                    except WorkbenchError as x:
+                        err.add(f"{basis} N={n} {algo}", str(x))
+                        err.raise_any()
+                    tasks.append(GridTask(grid_key(entry, digest, cfg, spec.robust), spec.name, entry.name, motion,
+                                          cfg, spec.robust))
     err.raise_any()
     return tasks

@@ -7,13 +7,16 @@ import json
 import sys
 import threading
 import time
+from dataclasses import replace
 from pathlib import Path
 
+from nao_workbench.mapping.source import load_source
 from nao_workbench.optim.jobs import start_stored_run
+from nao_workbench.optim.methods import DEFAULT_METHOD, METHOD_NAMES, get_method
 from nao_workbench.optim.run import GenerationReport, RunConfig
 from nao_workbench.optim.store import RunStore
+from nao_workbench.optim.success import verdict_rows
 from nao_workbench.sim.errors import WorkbenchError
-from nao_workbench.mapping.source import load_source
 from nao_workbench.workbench.commands._args import add_run_arguments, add_source_arguments, run_settings, source_spec
 
 
@@ -23,6 +26,9 @@ def add_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> ar
     add_run_arguments(p)
     p.add_argument("--arms", action="store_true", help="optimise the arm traces too")
     p.add_argument("--adaptation-sampling", choices=("on", "off"), default=None, help="xNES variant (default: the xNES default)")
+    p.add_argument("--method", default=DEFAULT_METHOD, choices=METHOD_NAMES,
+                   help="named setting (optim.methods): 'ours' (default: sole-parallel ankles, fallen candidates stopped"
+                        " and penalised, a correction to the captured traces) or 'paper' (the paper's exact protocol)")
     p.add_argument("--store", type=Path, default=None, help="run store folder (default ~/.local/share/nao-workbench/store)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the summary")
     return p
@@ -38,16 +44,57 @@ def _progress(g: GenerationReport, budget: int, t0: float) -> None:
     sys.stderr.flush()
 
 
+def success_fields(assessment: dict | None) -> dict:
+    """The ``--json`` fields of the success test: ``success``, ``fallen_extended``, ``kept_ratio``, the
+    result's metrics and features, and the baselines (stand-still, hold-frame-0, fit) with the same figures."""
+    if not assessment:
+        return {"success": None}
+    v = assessment["verdicts"]
+    res = v["result"]
+    return {
+        "success": res["success"], "fallen_extended": res["fallen_extended"], "kept_ratio": res["kept_ratio"],
+        "success_reasons": res["reasons"], "metrics": {k: x for k, x in res.items() if k not in ("success", "reasons")},
+        "reference_features": assessment["reference"], "criteria": assessment["criteria"],
+        "baselines": {k: x for k, x in v.items() if k != "result"},
+    }
+
+
+def success_lines(assessment: dict | None) -> list[str]:
+    """Text lines: the result and each baseline with success, kept ratio, errors, MPJPE and features."""
+    rows = verdict_rows(assessment)
+    if not rows:
+        return []
+
+    def yn(v: bool) -> str:
+        return "yes" if v else "no"
+
+    out = [f"{'':14s} {'success':7s} {'falls':5s} {'+2 s':5s} {'kept':>5s} {'joint':>6s} {'torso':>6s} {'MPJPE':>6s}"
+           f" {'range':>5s} {'swing':>5s} {'skating':>9s} {'pen.':>5s}"]
+    for x in rows:
+        out.append(
+            f"{x['name']:14s} {yn(x['success']):7s} {yn(x['fallen']):5s} {yn(x['fallen_extended']):5s} {x['kept_ratio']:5.2f}"
+            f" {x['joint_error']:6.3f} {x['torso_error']:6.3f} {x['mpjpe_mm']:4.0f}mm {x['min_range_ratio']:5.2f}"
+            f" {x['swing_ratio']:5.2f} {x['skate_mm_s']:4.0f}mm/s {x['penetration_max_mm']:3.0f}mm")
+    if rows[0]["reasons"]:
+        out.append("not a success: " + "; ".join(rows[0]["reasons"]))
+    return out
+
+
 def run(args: argparse.Namespace) -> int:
     from nao_workbench.sim.joints import ARM_JOINTS, LEG_JOINTS
 
-    motion = load_source(source_spec(args))
+    method = get_method(args.method)
+    spec = source_spec(args)
+    if method.sole_parallel and not spec.mapping.sole_parallel:  # the method's ankles (a motion file keeps its own)
+        spec = replace(spec, mapping=replace(spec.mapping, sole_parallel=True))
+    motion = load_source(spec)
     options = {}
     if args.adaptation_sampling is not None:
         if args.algorithm != "xnes":
             raise WorkbenchError("--adaptation-sampling applies to --algo xnes only")
         options["adaptation_sampling"] = args.adaptation_sampling == "on"
-    config = RunConfig(**run_settings(args), joints=LEG_JOINTS + (ARM_JOINTS if args.arms else ()), options=options)
+    config = RunConfig(**run_settings(args), joints=LEG_JOINTS + (ARM_JOINTS if args.arms else ()), options=options,
+                       **method.run_fields())
     store = RunStore(args.store)
     job = start_stored_run(store, motion, config)
     t0 = time.perf_counter()
@@ -96,6 +143,8 @@ def run(args: argparse.Namespace) -> int:
         "sim_time_s": res.sim_time,
         "stopped": res.stopped,
         "store": str(store.root),
+        "method": config.method(),
+        **success_fields(res.assessment),
     }
     if args.json:
         print(json.dumps(out))
@@ -105,5 +154,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"  least-squares model:       error {res.initial_error:.4f}  {'FALLS' if res.initial_fallen else 'stands'}")
         print(f"  best after {res.evaluations} evals: error {res.best_error:.4f} (torso {res.torso_error:.4f}, joint {res.joint_error:.4f})"
               f"  {'FALLS' if res.fallen else 'stands'}")
+        for line in success_lines(res.assessment):
+            print("  " + line)
         print(f"  {res.wall_s:.1f} s wall, {res.sim_time / 3600:.2f} h simulated; stored in {store.root}")
     return 0
