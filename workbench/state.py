@@ -19,6 +19,7 @@ from types import MappingProxyType
 from typing import Any, Literal, get_args
 
 from nao_workbench.mapping.source import SourceSpec
+from nao_workbench.optim.methods import DEFAULT_METHOD, get_method
 from nao_workbench.optim.run import RunConfig
 from nao_workbench.optim.settings import RUN_SETTINGS
 from nao_workbench.sim.errors import WorkbenchError
@@ -54,12 +55,14 @@ class RunSettings:
         values: :data:`~nao_workbench.optim.settings.RUN_SETTINGS` name -> value (None: unset budget).
         arms: optimise the arm traces too (the 12 leg traces always).
         options: algorithm options, e.g. ``{"adaptation_sampling": True}`` for xNES.
+        method: the named fitness and trace setting (:mod:`optim.methods`: ``ours``, ``paper``).
     """
 
     values: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType(
         {name: s.default for name, s in RUN_SETTINGS.items()}))
     arms: bool = False
     options: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
+    method: str = DEFAULT_METHOD
 
     @property
     def joints(self) -> tuple[str, ...]:
@@ -74,7 +77,7 @@ class RunSettings:
     def config(self) -> RunConfig:
         """The :class:`RunConfig` (a :class:`~nao_workbench.optim.settings.RunConfigError` names a bad field)."""
         values = {name: self.value(name) for name in RUN_SETTINGS}
-        return RunConfig(**values, joints=self.joints, options=dict(self.options))
+        return RunConfig(**values, joints=self.joints, options=dict(self.options), **get_method(self.method).run_fields())
 
 
 class WorkbenchState:

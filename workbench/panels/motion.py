@@ -10,6 +10,7 @@ import viser
 from nao_workbench.mapping.demo import DEMO_MOTIONS, DEMO_PREFIX
 from nao_workbench.mapping.retarget import MappingOptions
 from nao_workbench.mapping.source import SourceSpec
+from nao_workbench.optim.methods import DEFAULT_METHOD, get_method
 from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.sim.limits import format_bytes
 from nao_workbench.workbench.display import Display
@@ -49,7 +50,8 @@ class MotionPanel:
         self.end = gui.add_number("Segment end (s)", initial_value=0.0, min=0.0, step=0.1, hint="0 = to the end of the capture")
         self.smooth = gui.add_number("Low-pass (Hz)", initial_value=0.0, min=0.0, max=25.0, step=0.5,
                                      hint="zero-phase Butterworth before mapping; 6 Hz suits Kinect noise; 0 = off")
-        self.sole = gui.add_checkbox("Sole-parallel ankles", initial_value=False)
+        self.sole = gui.add_checkbox("Sole-parallel ankles", initial_value=get_method(DEFAULT_METHOD).sole_parallel,
+                                     hint="soles kept parallel to the ground (the 'ours' method); off: ankles 0, the paper's mapping")
         self.shared = gui.add_checkbox("Shared HipYawPitch", initial_value=False)
         self.load = gui.add_button("Load motion", icon=viser.Icon.DOWNLOAD, color="blue")
         self.info = gui.add_markdown("")

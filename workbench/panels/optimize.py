@@ -12,6 +12,7 @@ import numpy as np
 import viser
 
 from nao_workbench.optim.jobs import StoredRun, start_stored_run
+from nao_workbench.optim.methods import DEFAULT_METHOD, METHOD_NAMES, METHODS
 from nao_workbench.optim.run import GenerationReport, RunResult
 from nao_workbench.optim.settings import RUN_SETTINGS, Setting
 from nao_workbench.optim.store import RunStore
@@ -67,6 +68,9 @@ class OptimizePanel:
         self.adaptation_sampling = gui.add_checkbox(
             "xNES adaptation sampling", initial_value=False, hint="xNES only: adapt the step-size learning rate online "
                                                                   "(the paper's xNES-as)")
+        self.method = gui.add_dropdown(
+            "Method", options=METHOD_NAMES, initial_value=DEFAULT_METHOD,
+            hint="; ".join(f"{m.name}: {m.description}" for m in METHODS.values()))
         self.arms = gui.add_checkbox("Optimize arms too", initial_value=False, hint="legs are always optimized (12 joints)")
         self.start = gui.add_button("Start", icon=viser.Icon.PLAYER_PLAY, color="green")
         self.stop = gui.add_button("Stop", icon=viser.Icon.PLAYER_STOP, color="red", disabled=True)
@@ -79,7 +83,7 @@ class OptimizePanel:
             scales={"x": {"time": False}, "y": {"distr": 3}}, title="Learning curve (error, rad²)", height=200,
         )
         self.curve_updates = 0
-        for handle in (*self.widgets.values(), self.adaptation_sampling, self.arms):
+        for handle in (*self.widgets.values(), self.adaptation_sampling, self.method, self.arms):
             handle.on_update(lambda _ev: state.set_settings(self.settings()))
         state.set_settings(self.settings())
         self.start.on_click(lambda ev: state.guard(ev, "Start", self.start_run))
@@ -102,7 +106,8 @@ class OptimizePanel:
         else:
             values["budget_evals"] = None
         options = {"adaptation_sampling": bool(self.adaptation_sampling.value)} if values["algorithm"] == "xnes" else {}
-        return RunSettings(values=MappingProxyType(values), arms=bool(self.arms.value), options=MappingProxyType(options))
+        return RunSettings(values=MappingProxyType(values), arms=bool(self.arms.value), options=MappingProxyType(options),
+                           method=str(self.method.value))
 
     @property
     def running(self) -> bool:

@@ -10,11 +10,11 @@ from pathlib import Path
 
 import viser
 
+from nao_workbench.export import EXPORT_FORMATS, ExportWarning, export_motion, get_format
 from nao_workbench.export.source import export_info_from_record
 from nao_workbench.optim.experiments.report import summarise
-from nao_workbench.sim.errors import WorkbenchError
-from nao_workbench.export import EXPORT_FORMATS, ExportWarning, export_motion, get_format
 from nao_workbench.optim.store import RunStore
+from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.workbench.display import Display
 from nao_workbench.workbench.state import WorkbenchState
 
