@@ -47,7 +47,13 @@ from typing import Any
 import numpy as np
 
 from nao_workbench.sim.joints import HEAD_JOINTS, LEG_JOINTS, joint_indices
-from nao_workbench.sim.metrics import MotionMetrics, ReferenceFeatures, motion_metrics, reference_features, scored_window
+from nao_workbench.sim.metrics import (
+    MotionMetrics,
+    ReferenceFeatures,
+    motion_metrics,
+    reference_features,
+    scored_window,
+)
 from nao_workbench.sim.model import AGENT_CYCLE
 from nao_workbench.sim.motion import Motion
 from nao_workbench.sim.rollout import ReplayEngine

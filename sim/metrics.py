@@ -86,7 +86,10 @@ def scored_window(replay: Replay, frames: int) -> Replay:
         raise MotionError(f"scored window of {frames} frames outside the replay's 1..{replay.num_frames}")
     end_time = frames * AGENT_CYCLE + 1e-9
     fallen = replay.diverged | (np.isfinite(replay.fall_time) & (np.nan_to_num(replay.fall_time, nan=np.inf) <= end_time))
-    opt = (lambda a: None if a is None else a[:, :frames])
+
+    def opt(a: np.ndarray | None) -> np.ndarray | None:
+        return None if a is None else a[:, :frames]
+
     return Replay(
         replay.qpos[:, :frames], replay.joint_angles[:, :frames], replay.torso_rpy[:, :frames],
         replay.torso_height[:, :frames], replay.foot_forces[:, :frames], fallen,

@@ -211,7 +211,10 @@ class Replay:
 
     def rows(self, idx: np.ndarray | slice) -> "Replay":
         """The replays of the candidates ``idx`` (an index array or slice)."""
-        opt = (lambda a: None if a is None else a[idx])
+
+        def opt(a: np.ndarray | None) -> np.ndarray | None:
+            return None if a is None else a[idx]
+
         return Replay(
             self.qpos[idx], self.joint_angles[idx], self.torso_rpy[idx], self.torso_height[idx], self.foot_forces[idx],
             self.fallen[idx], self.fall_time[idx], self.diverged[idx], self.target_clip[idx], self.num_motion_frames,

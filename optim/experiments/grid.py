@@ -421,7 +421,7 @@ def load_motions(spec: GridSpec, *, sole_parallel: bool = False) -> list[tuple[M
         except WorkbenchError as x:
             err.add(f"motions[{i}]", str(x))
             continue
-        need = max(2, max(spec.num_params))
+        need = max(2, *spec.num_params)
         if m.num_frames < need:
             err.add(f"motions[{i}]", f"{m.num_frames} frames; N = {max(spec.num_params)} needs at least {need} "
                                      "(a longer segment or smaller num_params)")

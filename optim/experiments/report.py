@@ -176,10 +176,10 @@ def summarise(
         shares = [assess[r.id][-1]["share_up"] for r in runs if r.id in assess]
         judged = [r for r in runs if r.assessment is not None]
 
-        def share(name: str) -> float | None:
+        def share(name: str, judged: list[RunRecord] = judged) -> float | None:
             return float(np.mean([r.assessment["verdicts"][name]["success"] for r in judged])) if judged else None
 
-        def mean_of(get: Callable[[RunRecord], float | None]) -> float | None:
+        def mean_of(get: Callable[[RunRecord], float | None], judged: list[RunRecord] = judged) -> float | None:
             vals = [v for v in (get(r) for r in judged) if v is not None]
             return float(np.mean(vals)) if vals else None
 
