@@ -28,7 +28,8 @@ from nao_workbench.workbench.panels.timeline import TimelinePanel
 from nao_workbench.workbench.player import Player
 from nao_workbench.workbench.scene import Scene
 from nao_workbench.workbench.state import WorkbenchState
-from nao_workbench.workbench.workspace import UPLOAD_LIMIT, Workspace
+from nao_workbench.workbench.upload_guard import guard_uploads
+from nao_workbench.workbench.workspace import UPLOAD_LIMIT, Workspace, upload_too_large
 
 __all__ = ["App", "build_app", "DEFAULT_HOST", "DEFAULT_PORT", "default_captures_dir"]
 
@@ -166,6 +167,8 @@ def build_app(
               results=results)
     results.refresh_quietly()
     app.start_store_watch()
+    guard_uploads(server, upload_limit,
+                  lambda client, name, size: state.post(upload_too_large(name, size, upload_limit), error=True, client=client))
     if load_initial:
         state.guard(None, "Load motion", motion.load_selected)
     return app

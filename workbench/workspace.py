@@ -25,7 +25,7 @@ from nao_workbench.sim.motion import Motion, atomic_write_bytes
 from nao_workbench.sim.rollout import ReplayEngine
 from nao_workbench.workbench.scene import Track
 
-__all__ = ["Workspace", "sanitise_filename", "CAPTURE_EXTENSIONS", "list_capture_files", "UPLOAD_LIMIT", "store_upload"]
+__all__ = ["Workspace", "sanitise_filename", "CAPTURE_EXTENSIONS", "list_capture_files", "UPLOAD_LIMIT", "store_upload", "upload_too_large"]
 
 CAPTURE_EXTENSIONS = (".bvh", ".txt", ".csv", ".npz")
 UPLOAD_LIMIT = MAX_UPLOAD_BYTES
@@ -53,6 +53,12 @@ def _free_name(folder: Path, name: str, content: bytes) -> Path:
     raise WorkbenchError(f"{name}: too many uploads of that name; rename the file")
 
 
+def upload_too_large(filename: str, size_bytes: int, limit: int) -> str:
+    """The message for an upload over ``limit`` bytes (``size_bytes`` < 0: more than it declared)."""
+    size = f"is {format_bytes(size_bytes)}" if size_bytes >= 0 else "sent more than it declared"
+    return f"{sanitise_filename(filename)}: the file {size}; uploads are limited to {format_bytes(limit)}"
+
+
 def store_upload(uploads_dir: Path, filename: str, content: bytes, limit: int = UPLOAD_LIMIT) -> Path:
     """Validate an uploaded capture under a temporary name, then rename it into ``uploads_dir``; returns its path.
 
@@ -62,7 +68,7 @@ def store_upload(uploads_dir: Path, filename: str, content: bytes, limit: int = 
     """
     name = sanitise_filename(filename)
     if len(content) > limit:
-        raise WorkbenchError(f"{name}: the file is {format_bytes(len(content))}; uploads are limited to {format_bytes(limit)}")
+        raise WorkbenchError(upload_too_large(filename, len(content), limit))
     if not content:
         raise WorkbenchError(f"{name}: the file is empty")
     uploads_dir.mkdir(parents=True, exist_ok=True)
