@@ -284,6 +284,10 @@ def browser_scrubs(page, frames: list[int], probe: ScrubProbe) -> tuple[np.ndarr
 
 
 # ---------------------------------------------------------------------------------------------- 2 + 3
+LOADED = "optimising (web app: nice 10) + 1 CPU hog"
+"""The loaded case the goal is judged on: the web app's own setting (OPTIMIZER_NICE)."""
+
+
 def scrub_latency(scrubs: int, browser_scrubs_n: int, with_browser: bool) -> bool:
     from nao_workbench.workbench.app import build_app
 
@@ -315,9 +319,19 @@ def scrub_latency(scrubs: int, browser_scrubs_n: int, with_browser: bool) -> boo
                 ctx.set_default_timeout(120_000)
                 page = ctx.new_page()
                 page.add_init_script(_PAGE_PROBE)
-        for condition in ("quiet", "optimising + 1 CPU hog"):
+        from nao_workbench.workbench.panels import optimize as optimize_panel
+
+        shipped_nice = optimize_panel.OPTIMIZER_NICE
+        for condition in ("quiet", "optimising at nice 0 + 1 CPU hog", LOADED):
             if condition != "quiet":
                 o = app.optimize
+                if o.running:  # the previous loaded case: stop its run and its hog
+                    o.stop_run()
+                    o.wait(60)
+                if hog is not None:
+                    hog.kill()
+                    hog.wait()
+                optimize_panel.OPTIMIZER_NICE = 0 if "nice 0" in condition else shipped_nice
                 o.popsize.value, o.num_params.value, o.budget.value = 50, 8, 1_000_000
                 app.run_guarded(None, "Start", o.start_run)
                 if not o.running:
@@ -354,7 +368,7 @@ def scrub_latency(scrubs: int, browser_scrubs_n: int, with_browser: bool) -> boo
                 print(f"  {name:42s} n={ms.size:3d}: {_stats(ms)}")
             else:
                 print(f"  {name:42s} no answered scrub")
-        loaded = results.get("server, optimising + 1 CPU hog", np.array([np.inf]))
+        loaded = results.get(f"server, {LOADED}", np.array([np.inf]))
         ok = loaded.size > 0 and float(np.percentile(loaded, 95)) <= SCRUB_GOAL_MS
         print(f"  server p95 while optimising with a hog: {np.percentile(loaded, 95):.1f} ms "
               f"(goal <= {SCRUB_GOAL_MS:g} ms) -> {'OK' if ok else 'ABOVE GOAL'}")
