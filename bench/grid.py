@@ -6,7 +6,12 @@ runs' wall time, from the first submission to the last result; both backends sta
 workers and import the physics in them first, outside that time; ``ray.init`` is printed apart)
 and the ratio ray / local (goal: >= 0.9).
 
-    python bench/grid.py [--cores N] [--evals E]
+The paper tables' cost: the same grid locally with 1 worker and with all cores gives the measured
+scaling per worker, and with it the projected wall time of ``examples/paper-tables.toml`` at 30
+seeds on an N-worker Ray cluster (one run per worker), from the measured time of one of its runs on
+one worker (``--run-seconds``; docs/results/README.md: 71-111 s for ``ours``, 70-186 s for ``paper``).
+
+    python bench/grid.py [--cores N] [--evals E] [--run-seconds S]
 """
 
 from __future__ import annotations
@@ -50,6 +55,8 @@ def main() -> None:
     ap.add_argument("--cores", type=int, default=os.cpu_count())
     ap.add_argument("--evals", type=int, default=60)
     ap.add_argument("--rounds", type=int, default=3, help="interleaved rounds; the best of each backend is printed")
+    ap.add_argument("--run-seconds", type=float, default=100.0,
+                    help="wall time of one paper-tables run on one worker, s (measured: 71-186 s, docs/results)")
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp_dir:
         tmp = Path(tmp_dir)
@@ -60,12 +67,14 @@ def main() -> None:
         ray.init(num_cpus=args.cores, include_dashboard=False, log_to_driver=False,
                  runtime_env={"env_vars": {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}})
         start = time.perf_counter() - t0
-        local = on_ray = None
+        local = on_ray = single = None
         try:
             # interleaved rounds, best of each: this shared VM's speed drifts by +-25 % within seconds
             for r in range(args.rounds):
                 a = run_grid(spec, RunStore(tmp / f"local{r}"), workers=args.cores)
                 b = run_grid(spec, RunStore(tmp / f"ray{r}"), ray="local", workers=args.cores)
+                c = run_grid(spec, RunStore(tmp / f"one{r}"), workers=1)
+                single = c if single is None or c.evals_per_s > single.evals_per_s else single
                 local = a if local is None or a.evals_per_s > local.evals_per_s else local
                 on_ray = b if on_ray is None or b.evals_per_s > on_ray.evals_per_s else on_ray
         finally:
@@ -75,6 +84,15 @@ def main() -> None:
     print(f"local Ray : {on_ray.evals_per_s:8.1f} evals/s  ({on_ray.evaluations} evals in {on_ray.wall_s:.2f} s;"
           f" ray.init {start:.1f} s apart)")
     print(f"ratio ray/local: {on_ray.evals_per_s / local.evals_per_s:.3f}  (goal >= 0.90)")
+    scaling = local.evals_per_s / single.evals_per_s
+    per_worker = scaling / args.cores
+    print(f"local, 1 worker: {single.evals_per_s:8.1f} evals/s; {args.cores} workers / 1 worker = {scaling:.2f}"
+          f" ({per_worker:.2f} per worker)")
+    runs = 2 * 3 * 4 * 2 * 30  # examples/paper-tables.toml: 2 models x 3 algorithms x 4 motions x 2 methods, 30 seeds
+    print(f"paper tables at 30 seeds: {runs} runs x {args.run_seconds:g} s on one worker")
+    for n in (args.cores, 8, 32, 64):
+        hours = runs * args.run_seconds / (n * per_worker) / 3600
+        print(f"  {n:3d} Ray workers (measured per-worker scaling {per_worker:.2f}): {hours:6.1f} h")
 
 
 if __name__ == "__main__":
