@@ -151,7 +151,7 @@ def read_cad60(path: str | os.PathLike[str], *, units: Units = None, fps: float 
     scale = metres_per_unit("mm" if units is None else units, origin=origin)
     positions = np.stack([-nite[..., 2], nite[..., 0], nite[..., 1]], axis=-1) * scale
     positions = np.where((confidence > 0)[..., None], positions, np.nan)
-    positions, confidence, inserted = frames_on_grid(frame.astype(np.int64), positions, confidence, origin=origin)
+    positions, grid_confidence, inserted = frames_on_grid(frame.astype(np.int64), positions, confidence, origin=origin)
     positions, mirror_report = unmirror(positions)
     positions, floor_report = place_on_floor(positions)
     meta = {
@@ -166,7 +166,7 @@ def read_cad60(path: str | os.PathLike[str], *, units: Units = None, fps: float 
     return Skeleton(
         positions=positions,
         fps=fps,
-        confidence=confidence,
+        confidence=grid_confidence,
         source=origin,
         start_time=(int(frame[0]) - 1) / fps,
         meta=meta,

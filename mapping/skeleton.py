@@ -182,9 +182,9 @@ class Skeleton:
         ):
             raise CaptureError(f"{src}: fps must be a positive number, got {self.fps!r}")
         check_frame_rate(self.fps, what=str(src), error=CaptureError)
-        frames = int(np.shape(self.positions)[0]) if np.ndim(self.positions) else 0
-        check_frames(frames, what=str(src), error=CaptureError)
-        check_duration(frames, float(self.fps), what=str(src), error=CaptureError)
+        n_frames = int(np.shape(self.positions)[0]) if np.ndim(self.positions) else 0
+        check_frames(n_frames, what=str(src), error=CaptureError)
+        check_duration(n_frames, float(self.fps), what=str(src), error=CaptureError)
         try:
             p = np.array(self.positions, dtype=float, copy=True)
         except (TypeError, ValueError) as e:

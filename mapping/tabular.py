@@ -297,8 +297,8 @@ def write_npz(path: str | os.PathLike[str], skeleton: Skeleton) -> Path:
     """Write a skeleton as NPZ (positions in metres z up, fps, start_time, joints, confidence if any)."""
     arrays: dict[str, np.ndarray] = {
         "positions": skeleton.positions,
-        "fps": np.float64(skeleton.fps),
-        "start_time": np.float64(skeleton.start_time),
+        "fps": np.asarray(skeleton.fps, dtype=np.float64),
+        "start_time": np.asarray(skeleton.start_time, dtype=np.float64),
         "joints": np.array(SKELETON_JOINTS),
         "units": np.array("m"),
         "up": np.array("z"),
@@ -306,7 +306,7 @@ def write_npz(path: str | os.PathLike[str], skeleton: Skeleton) -> Path:
     if skeleton.confidence is not None:
         arrays["confidence"] = skeleton.confidence
     buf = io.BytesIO()
-    np.savez_compressed(buf, **arrays)
+    np.savez_compressed(buf, **arrays)  # type: ignore[arg-type]  # numpy stubs match **kwds to allow_pickle: bool
     path = Path(path)
     atomic_write_bytes(path, buf.getvalue())
     return path

@@ -12,7 +12,7 @@ import math
 import threading
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from typing import Any
 
 import numpy as np
@@ -86,7 +86,7 @@ class RunConfig:
         if not (isinstance(self.fall_check, (int, float)) and math.isfinite(self.fall_check) and 0 <= self.fall_check <= 10):
             raise RunConfigError(f"fall_check must be within 0..10 s, got {self.fall_check!r}")
         cfg_cls = options_class(self.algorithm)
-        valid = {f for f in cfg_cls.__dataclass_fields__}
+        valid = {f.name for f in fields(cfg_cls)}
         unknown = sorted(set(self.options) - valid)
         if unknown:
             raise RunConfigError(f"unknown {self.algorithm} option(s) {unknown}; valid options: {', '.join(sorted(valid))}")
@@ -216,6 +216,7 @@ class OptimizationRun:
         if config.budget_evals is not None:
             self.budget = int(config.budget_evals)
         else:
+            assert config.budget_sim_time is not None  # RunConfig requires budget_evals or budget_sim_time
             self.budget = max(1, int(config.budget_sim_time // ep))
         self._stop = threading.Event()
         self._lock = threading.Lock()

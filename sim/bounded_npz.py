@@ -35,6 +35,7 @@ _READ_ERRORS = (
 
 def _read_member(zf: zipfile.ZipFile, info: zipfile.ZipInfo, budget: int, fail) -> np.ndarray:
     with zf.open(info) as f:
+        assert isinstance(f, zipfile.ZipExtFile)  # read mode always opens a ZipExtFile (typed IO[bytes]), which has readinto
         version = np.lib.format.read_magic(f)
         if version == (1, 0):
             shape, fortran, dtype = np.lib.format.read_array_header_1_0(f)
@@ -52,7 +53,7 @@ def _read_member(zf: zipfile.ZipFile, info: zipfile.ZipInfo, budget: int, fail) 
             raise fail(f"declares shape {tuple(shape)} ({format_bytes(nbytes)}), over the {format_bytes(MAX_NPZ_BYTES)}"
                        " an archive may hold")
         out = np.empty(count, dtype=dtype)
-        view = memoryview(out).cast("B") if nbytes else memoryview(b"")
+        view = out.data.cast("B") if nbytes else memoryview(b"")
         got = 0
         while got < nbytes:
             n = f.readinto(view[got:])

@@ -231,7 +231,7 @@ class Motion:
         if self.skeleton is not None:
             arrays["skeleton"] = self.skeleton
         buf = io.BytesIO()
-        np.savez_compressed(buf, **arrays)
+        np.savez_compressed(buf, **arrays)  # type: ignore[arg-type]  # numpy stubs match **kwds to allow_pickle: bool
         return buf.getvalue()
 
     def save(self, path: str | os.PathLike[str]) -> Path:

@@ -35,6 +35,7 @@ import threading
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field, fields
+from typing import TypedDict, Unpack
 
 import mujoco
 import numpy as np
@@ -152,7 +153,14 @@ class EpisodeConfig:
         return int(round(self.hold_time / AGENT_CYCLE))
 
 
-def episode_config(robot: "str | RobotProfile | None" = None, **protocol: float) -> EpisodeConfig:
+class EpisodeProtocol(TypedDict, total=False):
+    """The keyword arguments of :func:`episode_config`: the protocol fields of :class:`EpisodeConfig`."""
+
+    settle_time: float
+    hold_time: float
+
+
+def episode_config(robot: "str | RobotProfile | None" = None, **protocol: Unpack[EpisodeProtocol]) -> EpisodeConfig:
     """The episode of a robot profile (default ``"simspark"``: equal to ``EpisodeConfig()``).
 
     The robot fixes the controller kind and speed limits, the fall thresholds and the drag;
@@ -230,7 +238,8 @@ class Replay:
             return None if arrays[0] is None else np.concatenate(arrays)
 
         names = [f.name for f in fields(cls) if f.name != "num_motion_frames"]
-        return cls(**{n: cat(n) for n in names}, num_motion_frames=parts[0].num_motion_frames)
+        # cat gives None only for the optional arrays (None in every part), which the dataclass cannot express per key
+        return cls(**{n: cat(n) for n in names}, num_motion_frames=parts[0].num_motion_frames)  # type: ignore[arg-type]
 
     def candidate(self, i: int) -> "Replay":
         """The replay of candidate ``i`` alone (batch size 1)."""

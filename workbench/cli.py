@@ -13,9 +13,13 @@ import importlib
 import signal
 import sys
 import threading
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from types import FrameType
 
 from nao_workbench.sim.errors import WorkbenchError
+
+# What signal.signal accepts and returns (typeshed's private signal._HANDLER).
+SignalHandler = Callable[[int, FrameType | None], object] | int | signal.Handlers | None
 
 COMMANDS: tuple[str, ...] = ("demo", "map", "export", "optimize", "runs", "grid", "report", "robustness", "serve")
 """Subcommand modules under :mod:`workbench.commands`, in help order."""
@@ -53,11 +57,11 @@ def main(argv: Sequence[str] | None = None) -> int:
             signal.signal(sig, handler)
 
 
-def _stop_signals_interrupt() -> dict[int, object]:
+def _stop_signals_interrupt() -> dict[int, SignalHandler]:
     """Make SIGTERM and SIGHUP raise KeyboardInterrupt in the main thread, as Ctrl-C does; returns the old handlers."""
     if threading.current_thread() is not threading.main_thread():
         return {}
-    previous = {}
+    previous: dict[int, SignalHandler] = {}
     for name in ("SIGTERM", "SIGHUP"):
         sig = getattr(signal, name, None)
         if sig is not None:

@@ -221,7 +221,8 @@ class _FrameBodySet:
                 mesh = _geom_mesh(m, int(g))
                 if mesh is None:
                     continue
-                rgb = color or tuple(int(255 * c) for c in m.geom_rgba[g][:3])
+                rgba = m.geom_rgba[g]
+                rgb = color or (int(255 * rgba[0]), int(255 * rgba[1]), int(255 * rgba[2]))
                 server.scene.add_mesh_simple(
                     f"{root}/{name}/g{int(g)}", mesh.vertices, mesh.faces, color=rgb, opacity=opacity,
                     position=m.geom_pos[g], wxyz=m.geom_quat[g], flat_shading=False,
@@ -230,6 +231,7 @@ class _FrameBodySet:
 
     def show(self, tr: Track, i: int, ghost: bool) -> None:
         pos, quat = (tr.ghost_pos, tr.ghost_quat) if ghost else (tr.robot_pos, tr.robot_quat)
+        assert pos is not None and quat is not None  # the ghost is shown only for a track that has one
         self.set_pose(pos[i], quat[i])
 
     def set_pose(self, pos: np.ndarray, quat: np.ndarray) -> None:
@@ -275,6 +277,7 @@ class _BatchedBodySet:
         self.groups: list[tuple[viser.BatchedMeshHandle, np.ndarray]] = []
         for key, cols in groups.items():
             mesh = _UNIT_SHAPES[key]() if key in _UNIT_SHAPES else _geom_mesh(m, int(self.geoms[cols[0]]))
+            assert mesh is not None  # drawn_geoms keeps only geoms that have a mesh
             idx = np.array(cols, dtype=int)
             n = len(idx)
             rgb = (np.tile(np.array(color, np.uint8), (n, 1)) if color is not None else
@@ -290,6 +293,7 @@ class _BatchedBodySet:
 
     def show(self, tr: Track, i: int, ghost: bool) -> None:
         pos, quat = (tr.ghost_geom_pos, tr.ghost_geom_quat) if ghost else (tr.robot_geom_pos, tr.robot_geom_quat)
+        assert pos is not None and quat is not None  # the ghost is shown only for a track that has one
         self.set_pose(pos[i], quat[i])
 
     def set_pose(self, pos: np.ndarray, quat: np.ndarray) -> None:
@@ -389,6 +393,7 @@ class Scene:
                 if tr.ghost_pos is not None and self._ghost_on:
                     self.ghost.show(tr, i, ghost=True)
                 if tr.skeleton_segments is not None:
+                    assert tr.skeleton_points is not None  # Track.build sets points and segments together
                     self.bones.points = tr.skeleton_segments[i]
                     self.joints.points = tr.skeleton_points[i]
             self.frame_index = i

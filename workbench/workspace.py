@@ -12,11 +12,12 @@ import re
 import threading
 import uuid
 from pathlib import Path
+from typing import cast
 
 import numpy as np
 
 from nao_workbench.mapping.source import SourceSpec, load_source
-from nao_workbench.optim.basis import BasisSpec, TraceModel
+from nao_workbench.optim.basis import BasisKind, BasisSpec, TraceModel
 from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.sim.fitness import joint_error_per_frame, torso_error_per_frame
 from nao_workbench.sim.joints import LEG_JOINTS
@@ -158,7 +159,7 @@ class Workspace:
         if key == "captured":
             tr = self.replay_track("captured", motion.angles)
         elif key == "initial":
-            spec = BasisSpec(basis, int(num_params))
+            spec = BasisSpec(cast(BasisKind, basis), int(num_params))  # BasisSpec rejects a kind not in BASIS_KINDS
             if motion.num_frames < max(2, spec.num_params):
                 raise WorkbenchError(f"the motion has {motion.num_frames} frames; N = {num_params} needs at least {max(2, num_params)}")
             traces = TraceModel.fit(spec, motion.angles, joints).traces()

@@ -128,8 +128,8 @@ def geom_xml(name: str, geom: tuple, contact: bool, color: str) -> str:
         return ""  # mass-only sphere: inertia only, no geom, no contact
     common = f'name="{name}_geom" rgba="{color}" contype="2" conaffinity="1" group="1"'
     if geom[0] == "box":
-        size = sim_to_model(tuple(v / 2 for v in geom[1]))
-        size = tuple(abs(v) for v in size)
+        half = sim_to_model(tuple(v / 2 for v in geom[1]))
+        size = tuple(abs(v) for v in half)
         return f'<geom type="box" size="{fmt(size)}" {common}/>'
     if geom[0] == "sphere":
         return f'<geom type="sphere" size="{geom[1]:.9g}" {common}/>'
@@ -177,6 +177,7 @@ def chain_xml(side: str, order: tuple[str, ...], indent: int) -> str:
         par = SIDE_BODIES[part][0]
         parent_abs[part] = (0.0, 0.0, 0.0) if par == "torso" else side_abs(SIDE_BODIES[par][1], side)
     inner = ""
+    axis: tuple[float, float, float] | None  # model-frame axis; None only where HIP_YAW_PITCH_AXIS supplies it
     for depth, part in reversed(list(enumerate(order))):
         _, abs_sim, mass, geom, contact = SIDE_BODIES[part]
         jn, anchor, axis, rng_r, rng_l = SIDE_JOINTS[part]

@@ -44,14 +44,14 @@ import hashlib
 import json
 import math
 import tomllib
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
-from nao_workbench.optim.basis import BASIS_KINDS, BasisSpec
+from nao_workbench.optim.basis import BASIS_KINDS, BasisKind, BasisSpec
 from nao_workbench.optim.experiments.robust_problem import RobustSpec
 from nao_workbench.optim.methods import METHOD_NAMES, Method, get_method
-from nao_workbench.optim.optimizers import OPTIMIZER_NAMES, options_class
+from nao_workbench.optim.optimizers import OPTIMIZER_NAMES, OptimizerName, options_class
 from nao_workbench.optim.run import RunConfig
 from nao_workbench.optim.settings import RUN_SETTINGS
 from nao_workbench.sim.errors import WorkbenchError
@@ -132,7 +132,8 @@ _PERTURB = set(PerturbationConfig.__dataclass_fields__)
 
 class _Errors:
     def __init__(self, file: str) -> None:
-        self.file, self.items = file, []
+        self.file = file
+        self.items: list[str] = []
 
     def add(self, field: str, message: str) -> None:
         self.items.append(f"{self.file}: {field}: {message}")
@@ -227,15 +228,16 @@ def parse_grid(doc: dict[str, Any], *, file: str = "grid.toml", base_dir: Path |
             if not path.is_file():
                 err.add(f + ".path", f"no such file {p!r}")
                 continue
-            seg = {}
+            seg: dict[str, float | None] = {}
             for k in ("start", "end"):
                 v = m.get(k)
                 if v is not None and (not _is_num(v) or v < 0):
                     err.add(f"{f}.{k}", f"must be a time >= 0 s, got {v!r}")
                 else:
                     seg[k] = None if v is None else float(v)
-            if seg.get("start") is not None and seg.get("end") is not None and seg["end"] <= seg["start"]:
-                err.add(f + ".end", f"must be after start ({seg['start']} s), got {seg['end']}")
+            start, end = seg.get("start"), seg.get("end")
+            if start is not None and end is not None and end <= start:
+                err.add(f + ".end", f"must be after start ({start} s), got {end}")
             mname = m.get("name", path.stem)
             if not isinstance(mname, str) or not mname:
                 err.add(f + ".name", f"must be non-empty text, got {mname!r}")
@@ -308,7 +310,7 @@ def parse_grid(doc: dict[str, Any], *, file: str = "grid.toml", base_dir: Path |
             if not isinstance(o, dict):
                 err.add(f, "must be a table")
                 continue
-            valid = set(options_class(algo).__dataclass_fields__)
+            valid = {fd.name for fd in fields(options_class(algo))}
             _unknown(err, f + ".", o, valid)
             try:
                 options_class(algo)(**{k: v for k, v in o.items() if k in valid})
@@ -468,7 +470,9 @@ def _expand(spec: GridSpec, loaded: list[tuple[MotionEntry, Motion, str]], metho
                 for seed in spec.seeds:
                     try:
                         own = entry.evals is not None
-                        cfg = RunConfig(basis=basis, num_params=n, algorithm=algo, popsize=spec.popsize,
+                        # bases and algorithms were checked against BASIS_KINDS and OPTIMIZER_NAMES when the spec was read
+                        cfg = RunConfig(basis=cast(BasisKind, basis), num_params=n, algorithm=cast(OptimizerName, algo),
+                                        popsize=spec.popsize,
                                         sigma0=spec.sigma0, budget_evals=entry.evals if own else spec.budget_evals,
                                         budget_sim_time=None if own else spec.budget_sim_time, seed=seed,
                                         options=dict(spec.options.get(algo, {})), **method.run_fields())

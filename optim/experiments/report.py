@@ -19,6 +19,7 @@ import re
 from collections.abc import Callable, Iterable
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -155,6 +156,12 @@ def group_runs(records: Iterable[RunRecord], robust_of: Callable[[RunRecord], st
     return dict(sorted(groups.items()))
 
 
+def _verdicts(r: RunRecord) -> dict[str, Any]:
+    """The verdicts of an assessed run (one of ``judged`` in :func:`summarise`)."""
+    assert r.assessment is not None  # only runs with an assessment are judged
+    return r.assessment["verdicts"]
+
+
 def summarise(
     records: Iterable[RunRecord],
     *,
@@ -177,7 +184,7 @@ def summarise(
         judged = [r for r in runs if r.assessment is not None]
 
         def share(name: str, judged: list[RunRecord] = judged) -> float | None:
-            return float(np.mean([r.assessment["verdicts"][name]["success"] for r in judged])) if judged else None
+            return float(np.mean([_verdicts(r)[name]["success"] for r in judged])) if judged else None
 
         def mean_of(get: Callable[[RunRecord], float | None], judged: list[RunRecord] = judged) -> float | None:
             vals = [v for v in (get(r) for r in judged) if v is not None]
@@ -194,11 +201,11 @@ def summarise(
             labelled=len(labelled), robustness=float(np.mean(shares)) if shares else None, assessed=len(shares),
             method=method, success=share("result"), assessed_success=len(judged),
             kept_ratio=mean_of(lambda r: r.kept_ratio),
-            stand_joint_err=mean_of(lambda r: r.assessment["verdicts"]["stand_still"]["joint_error"]),
+            stand_joint_err=mean_of(lambda r: _verdicts(r)["stand_still"]["joint_error"]),
             stand_success=share("stand_still"), hold0_success=share("hold_frame0"),
-            fit_success=share("fit") if all("fit" in r.assessment["verdicts"] for r in judged) else None,
+            fit_success=share("fit") if all("fit" in _verdicts(r) for r in judged) else None,
             label_agreement=float(np.mean([(r.label == "success") == r.success for r in agree])) if agree else None,
-            mpjpe_mm=mean_of(lambda r: r.assessment["verdicts"]["result"]["mpjpe_mm"]),
+            mpjpe_mm=mean_of(lambda r: _verdicts(r)["result"]["mpjpe_mm"]),
             wall_s=float(np.mean([r.wall_s for r in runs if r.wall_s is not None])) if any(r.wall_s for r in runs) else None,
         ))
     return rows

@@ -119,7 +119,7 @@ class RobustProblem:
 
         terms = FitnessTerms(
             total=mean(t.total), torso=mean(t.torso), joint=mean(t.joint),
-            fallen=mean(t.fallen.astype(float)) >= 0.5, diverged=t.diverged.reshape(P, K).any(axis=1),
+            fallen=mean(t.fallen.astype(float)) >= 0.5, diverged=np.asarray(t.diverged.reshape(P, K).any(axis=1)),
         )
         return Evaluation(terms=terms, replay=r.rows(np.arange(P) * K), targets=targets)
 

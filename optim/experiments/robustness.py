@@ -80,8 +80,10 @@ def assess_motion(
     eng = engine or PerturbedReplayEngine()
     sets = sample_perturbations(cfg, trials, commanded.num_frames, eng.model.nbody, np.random.default_rng(seed))
     r = eng.replay_perturbed(np.repeat(commanded.angles[None], trials, axis=0), sets)
-    kw = {} if joints is None else {"joints": tuple(joints)}
-    t = fitness(r, reference.angles, reference.torso, **kw)
+    if joints is None:
+        t = fitness(r, reference.angles, reference.torso)
+    else:
+        t = fitness(r, reference.angles, reference.torso, joints=tuple(joints))
     return RobustnessResult(trials, seed, float(np.mean(~r.fallen)), r.fallen.copy(), t.total, cfg)
 
 

@@ -34,8 +34,9 @@ class MotionPanel:
         for src in initial_sources:
             p = Path(src)
             self._paths[f"file: {p.name}"] = str(p.resolve())
-        for rel in list_capture_files(captures_dir):
-            self._paths.setdefault(f"captures: {rel}", str(captures_dir / rel))
+        if captures_dir is not None:  # list_capture_files(None) is empty
+            for rel in list_capture_files(captures_dir):
+                self._paths.setdefault(f"captures: {rel}", str(captures_dir / rel))
         if uploads_dir.is_dir():
             for f in sorted(uploads_dir.iterdir()):
                 if f.is_file() and not f.name.startswith("."):  # dot files: uploads being validated
@@ -55,8 +56,16 @@ class MotionPanel:
         self.shared = gui.add_checkbox("Shared HipYawPitch", initial_value=False)
         self.load = gui.add_button("Load motion", icon=viser.Icon.DOWNLOAD, color="blue")
         self.info = gui.add_markdown("")
-        self.load.on_click(lambda ev: state.guard(ev, "Load motion", self.load_selected))
-        self.upload.on_upload(lambda ev: state.guard(ev, "Upload", lambda: self._on_upload(ev)))
+
+        # viser types click and upload handlers as returning None; state.guard's bool is not needed here
+        def on_load(ev: viser.GuiEvent) -> None:
+            state.guard(ev, "Load motion", self.load_selected)
+
+        def on_upload(ev: viser.GuiEvent) -> None:
+            state.guard(ev, "Upload", lambda: self._on_upload(ev))
+
+        self.load.on_click(on_load)
+        self.upload.on_upload(on_upload)
         state.subscribe("motion", self.describe)
 
     # ------------------------------------------------------------------ actions

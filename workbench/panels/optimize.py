@@ -86,9 +86,20 @@ class OptimizePanel:
         for handle in (*self.widgets.values(), self.adaptation_sampling, self.method, self.arms):
             handle.on_update(lambda _ev: state.set_settings(self.settings()))
         state.set_settings(self.settings())
-        self.start.on_click(lambda ev: state.guard(ev, "Start", self.start_run))
-        self.stop.on_click(lambda ev: state.guard(ev, "Stop", self.stop_run))
-        self.replay_best.on_click(lambda ev: state.guard(ev, "Replay best", self.show_best))
+
+        # viser types click handlers as returning None; state.guard's bool is not needed here
+        def on_start(ev: viser.GuiEvent) -> None:
+            state.guard(ev, "Start", self.start_run)
+
+        def on_stop(ev: viser.GuiEvent) -> None:
+            state.guard(ev, "Stop", self.stop_run)
+
+        def on_replay_best(ev: viser.GuiEvent) -> None:
+            state.guard(ev, "Replay best", self.show_best)
+
+        self.start.on_click(on_start)
+        self.stop.on_click(on_stop)
+        self.replay_best.on_click(on_replay_best)
 
     # ------------------------------------------------------------------ settings
     def settings(self) -> RunSettings:

@@ -55,10 +55,24 @@ class ResultsPanel:
         self.export = gui.add_button("Download export", icon=viser.Icon.FILE_DOWNLOAD)
         self.export_status = gui.add_markdown("")
         self.summary = gui.add_markdown("")
-        self.refresh_button.on_click(lambda ev: state.guard(ev, "Refresh", self.refresh))
-        self.replay.on_click(lambda ev: state.guard(ev, "Replay run", self.replay_selected))
-        self.save_label.on_click(lambda ev: state.guard(ev, "Save label", self.store_label))
-        self.export.on_click(lambda ev: state.guard(ev, "Export", lambda: self.download(ev)))
+
+        # viser types click handlers as returning None; state.guard's bool is not needed here
+        def on_refresh(ev: viser.GuiEvent) -> None:
+            state.guard(ev, "Refresh", self.refresh)
+
+        def on_replay(ev: viser.GuiEvent) -> None:
+            state.guard(ev, "Replay run", self.replay_selected)
+
+        def on_save_label(ev: viser.GuiEvent) -> None:
+            state.guard(ev, "Save label", self.store_label)
+
+        def on_export(ev: viser.GuiEvent) -> None:
+            state.guard(ev, "Export", lambda: self.download(ev))
+
+        self.refresh_button.on_click(on_refresh)
+        self.replay.on_click(on_replay)
+        self.save_label.on_click(on_save_label)
+        self.export.on_click(on_export)
         self.run.on_update(lambda _ev: state.select_run(None if self.run.value == NO_RUNS else str(self.run.value)))
         state.subscribe("selected_run", self._on_selected)
         state.subscribe("runs", self.refresh_quietly)
@@ -109,11 +123,12 @@ class ResultsPanel:
                 s = "**Summary** (paper Table 1/2 columns; success: human labels / not fallen)\n\n"
                 s += "| motion | basis | N | algorithm | runs | evals | min err | avg err | std | torso err | joint err | success (human) | success (auto) |\n"
                 s += "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n"
-                for r in srows:
-                    human = f"{_pct(r.success_labels)} of {r.labelled}" if r.labelled else "–"
-                    s += (f"| {r.motion} | {r.basis} | {r.N} | {ALGORITHM_LABELS.get(r.algorithm, r.algorithm)} | {r.runs} | {r.evals:.0f} | {_f(r.min_err, 3)} | "
-                          f"{_f(r.avg_err, 3)} | {_f(r.std, 3)} | {_f(r.torso_err, 3)} | {_f(r.joint_err, 3)} | {human} | "
-                          f"{_pct(r.success_auto)} |\n")
+                for row in srows:
+                    human = f"{_pct(row.success_labels)} of {row.labelled}" if row.labelled else "–"
+                    s += (f"| {row.motion} | {row.basis} | {row.N} | {ALGORITHM_LABELS.get(row.algorithm, row.algorithm)} | {row.runs} | "
+                          f"{row.evals:.0f} | {_f(row.min_err, 3)} | "
+                          f"{_f(row.avg_err, 3)} | {_f(row.std, 3)} | {_f(row.torso_err, 3)} | {_f(row.joint_err, 3)} | {human} | "
+                          f"{_pct(row.success_auto)} |\n")
                 self.summary.content = s
             else:
                 self.summary.content = ""
