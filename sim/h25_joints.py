@@ -18,6 +18,9 @@ from nao_workbench.sim.joints import JOINT_NAMES
 
 __all__ = [
     "H25_V5_RANGES_DEG",
+    "SPEED_BY_KIND",
+    "EFFORT_BY_KIND",
+    "STALL_BY_KIND",
     "H25_SPEED_LIMITS",
     "H25_EFFORTS",
     "H25_STALL_TORQUES",
@@ -52,14 +55,17 @@ H25_V5_RANGES_DEG: dict[str, tuple[float, float]] = {
 }
 """(lower, upper) per NAOqi joint, deg."""
 
-_SPEED = {"HeadYaw": 8.26797, "HeadPitch": 7.19407, "ShoulderPitch": 8.26797, "ShoulderRoll": 7.19407,
+SPEED_BY_KIND: dict[str, float] = {  # no-load joint speed = URDF velocity limit, rad/s (nao-model.md §2.2)
+   "HeadYaw": 8.26797, "HeadPitch": 7.19407, "ShoulderPitch": 8.26797, "ShoulderRoll": 7.19407,
           "ElbowYaw": 8.26797, "ElbowRoll": 7.19407, "HipYawPitch": 4.16174, "HipRoll": 4.16174,
           "HipPitch": 6.40239, "KneePitch": 6.40239, "AnklePitch": 6.40239, "AnkleRoll": 4.16174}
-_EFFORT = {"HeadYaw": 1.547, "HeadPitch": 1.532, "ShoulderPitch": 1.329, "ShoulderRoll": 1.7835,
+EFFORT_BY_KIND: dict[str, float] = {  # URDF effort, N m
+   "HeadYaw": 1.547, "HeadPitch": 1.532, "ShoulderPitch": 1.329, "ShoulderRoll": 1.7835,
            "ElbowYaw": 1.547, "ElbowRoll": 1.532, "HipYawPitch": 3.348, "HipRoll": 3.348,
            "HipPitch": 3.023, "KneePitch": 3.023, "AnklePitch": 3.023, "AnkleRoll": 3.348}
 
-_STALL = {"HeadYaw": 2.27, "HeadPitch": 2.61, "ShoulderPitch": 2.27, "ShoulderRoll": 2.61,
+STALL_BY_KIND: dict[str, float] = {  # stall torque at the joint, N m (V3.2 motor table)
+   "HeadYaw": 2.27, "HeadPitch": 2.61, "ShoulderPitch": 2.27, "ShoulderRoll": 2.61,
           "ElbowYaw": 2.27, "ElbowRoll": 2.61, "HipYawPitch": 11.97, "HipRoll": 11.97,
           "HipPitch": 7.78, "KneePitch": 7.78, "AnklePitch": 7.78, "AnkleRoll": 11.97}
 
@@ -68,11 +74,11 @@ def _kind(name: str) -> str:
     return name if name.startswith("Head") else name[1:]
 
 
-H25_SPEED_LIMITS: tuple[float, ...] = tuple(_SPEED[_kind(n)] for n in JOINT_NAMES)
+H25_SPEED_LIMITS: tuple[float, ...] = tuple(SPEED_BY_KIND[_kind(n)] for n in JOINT_NAMES)
 """(22,) joint speed limits, rad/s (URDF velocity), in :data:`sim.joints.JOINT_NAMES` order."""
-H25_EFFORTS: tuple[float, ...] = tuple(_EFFORT[_kind(n)] for n in JOINT_NAMES)
+H25_EFFORTS: tuple[float, ...] = tuple(EFFORT_BY_KIND[_kind(n)] for n in JOINT_NAMES)
 """(22,) URDF efforts (rated joint torques), N m, in :data:`sim.joints.JOINT_NAMES` order."""
-H25_STALL_TORQUES: tuple[float, ...] = tuple(_STALL[_kind(n)] for n in JOINT_NAMES)
+H25_STALL_TORQUES: tuple[float, ...] = tuple(STALL_BY_KIND[_kind(n)] for n in JOINT_NAMES)
 """(22,) joint stall torques, N m (V3.2 motor table: motor stall torque through each joint's gear), the
 model's torque caps."""
 H25_COUPLED_JOINTS: tuple[tuple[str, str], ...] = (("RHipYawPitch", "LHipYawPitch"),)

@@ -1,7 +1,8 @@
 """The house rules, read from the source: imports point one way and form no circle.
 
 Layers, bottom to top: ``sim`` < ``mapping`` < ``optim`` < ``export`` < ``workbench``. A module may
-import its own layer and the layers below it, never above; nothing imports ``workbench``. Every
+import its own layer and the layers below it, never above; nothing imports ``workbench``; the model
+generators under ``assets/`` may read ``sim``'s joint tables, nothing else in ``assets`` imports. Every
 import counts, also one inside a function (a lazy import is still a dependency). ``sim``,
 ``mapping`` and ``optim`` import without viser.
 """
@@ -70,6 +71,11 @@ def graph() -> dict[str, set[str]]:
     return {name: imports_of(path, name, known) for name, path in mods.items()}
 
 
+def _is_generator(module: str) -> bool:
+    """A model generator script (``assets/<robot>/make_*.py``): it may read the joint tables of ``sim``."""
+    return module.startswith(f"{NAMESPACE}.assets.") and module.rsplit(".", 1)[-1].startswith("make_")
+
+
 def layer(module: str) -> int | None:
     part = module.split(".")[1] if module.count(".") else ""
     return LAYERS.index(part) if part in LAYERS else None
@@ -89,7 +95,7 @@ def test_imports_point_down_the_layers():
             lt = layer(t)
             if lm is not None and lt is not None and lt > lm:
                 wrong.append(f"{mod} imports {t} ({LAYERS[lm]} must not depend on {LAYERS[lt]})")
-            if lm is None and lt is not None:
+            if lm is None and lt is not None and not (_is_generator(mod) and LAYERS[lt] == "sim"):
                 wrong.append(f"{mod} (assets) imports {t}")
     assert not wrong, "\n".join(wrong)
 

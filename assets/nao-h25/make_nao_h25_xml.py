@@ -14,6 +14,8 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+from nao_workbench.sim.h25_joints import EFFORT_BY_KIND, H25_V5_RANGES_DEG, SPEED_BY_KIND, STALL_BY_KIND
+
 HERE = Path(__file__).resolve().parent
 
 # Simulation settings (chosen and measured: see README.md, "Motors").
@@ -25,29 +27,9 @@ SATURATION_ERROR = 0.05  # rad: the servo's torque reaches the stall torque at t
 # Joints (nao-model.md §2.2): range V5 deg (left, right), URDF velocity limit rad/s, URDF effort N m.
 # NAOqi names and signs are native: the axis is the same on both sides, ranges mirror.
 # ---------------------------------------------------------------------------------------------
-SPEED = {"HeadYaw": 8.26797, "HeadPitch": 7.19407, "ShoulderPitch": 8.26797, "ShoulderRoll": 7.19407,
-         "ElbowYaw": 8.26797, "ElbowRoll": 7.19407, "HipYawPitch": 4.16174, "HipRoll": 4.16174,
-         "HipPitch": 6.40239, "KneePitch": 6.40239, "AnklePitch": 6.40239, "AnkleRoll": 4.16174}
-# DC motor model (nao-model.md §2.2, V3.2 motor table [R4]): stall torque at the joint, N m; the
-# no-load joint speed is SPEED. Back-EMF damping = stall / no-load speed, so the motor alone cannot
-# drive a joint faster than its no-load speed.
-STALL = {"HeadYaw": 2.27, "HeadPitch": 2.61, "ShoulderPitch": 2.27, "ShoulderRoll": 2.61,
-         "ElbowYaw": 2.27, "ElbowRoll": 2.61, "HipYawPitch": 11.97, "HipRoll": 11.97,
-         "HipPitch": 7.78, "KneePitch": 7.78, "AnklePitch": 7.78, "AnkleRoll": 11.97}
-EFFORT = {"HeadYaw": 1.547, "HeadPitch": 1.532, "ShoulderPitch": 1.329, "ShoulderRoll": 1.7835,
-          "ElbowYaw": 1.547, "ElbowRoll": 1.532, "HipYawPitch": 3.348, "HipRoll": 3.348,
-          "HipPitch": 3.023, "KneePitch": 3.023, "AnklePitch": 3.023, "AnkleRoll": 3.348}
-RANGE_DEG = {  # (lower, upper) per NAOqi joint
-    "HeadYaw": (-119.5, 119.5), "HeadPitch": (-38.5, 29.5),
-    "LShoulderPitch": (-119.5, 119.5), "LShoulderRoll": (-18.0, 76.0),
-    "LElbowYaw": (-119.5, 119.5), "LElbowRoll": (-88.5, -2.0),
-    "RShoulderPitch": (-119.5, 119.5), "RShoulderRoll": (-76.0, 18.0),
-    "RElbowYaw": (-119.5, 119.5), "RElbowRoll": (2.0, 88.5),
-    "LHipYawPitch": (-65.62, 42.44), "LHipRoll": (-21.74, 45.29), "LHipPitch": (-88.00, 27.73),
-    "LKneePitch": (-5.29, 121.04), "LAnklePitch": (-68.15, 52.86), "LAnkleRoll": (-22.79, 44.06),
-    "RHipYawPitch": (-65.62, 42.44), "RHipRoll": (-45.29, 21.74), "RHipPitch": (-88.00, 27.73),
-    "RKneePitch": (-5.29, 121.04), "RAnklePitch": (-67.97, 53.40), "RAnkleRoll": (-44.06, 22.79),
-}
+# The joint table (V5 ranges, speed limits, stall torques, efforts) is the project's own,
+# sim/h25_joints.py: the model and the replay read the same numbers.
+SPEED, STALL, EFFORT, RANGE_DEG = SPEED_BY_KIND, STALL_BY_KIND, EFFORT_BY_KIND, H25_V5_RANGES_DEG
 S2 = math.sqrt(0.5)
 AXES = {"HeadYaw": (0, 0, 1), "HeadPitch": (0, 1, 0), "ShoulderPitch": (0, 1, 0), "ShoulderRoll": (0, 0, 1),
         "ElbowYaw": (1, 0, 0), "ElbowRoll": (0, 0, 1), "HipRoll": (1, 0, 0), "HipPitch": (0, 1, 0),
