@@ -25,7 +25,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from bench.rollout import squat_motions  # noqa: E402
+from bench._common import squat_episodes as squat_motions  # noqa: E402
 from nao_workbench.optim.experiments.grid import load_grid, load_motions  # noqa: E402
 from nao_workbench.optim.methods import apply_method, get_method  # noqa: E402
 from nao_workbench.optim.run import OptimizationRun, RunConfig  # noqa: E402

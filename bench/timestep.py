@@ -17,7 +17,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import numpy as np  # noqa: E402
 
-from bench.rollout import squat_motions  # noqa: E402
+from bench._common import squat_episodes as squat_motions  # noqa: E402
 from nao_workbench.sim.joints import JOINT_NAMES  # noqa: E402
 from nao_workbench.sim.model import load_model  # noqa: E402
 from nao_workbench.sim.rollout import ReplayEngine  # noqa: E402
