@@ -29,6 +29,7 @@ from nao_workbench.workbench.player import Player
 from nao_workbench.workbench.scene import Scene
 from nao_workbench.workbench.state import WorkbenchState
 from nao_workbench.workbench.upload_guard import guard_uploads
+from nao_workbench.workbench.video_view import VideoView
 from nao_workbench.workbench.workspace import UPLOAD_LIMIT, Workspace, upload_too_large
 
 __all__ = ["App", "build_app", "DEFAULT_HOST", "DEFAULT_PORT", "default_captures_dir"]
@@ -67,6 +68,7 @@ class App:
     motion: MotionPanel
     optimize: OptimizePanel
     results: ResultsPanel
+    video: VideoView
     _closed: threading.Event = field(default_factory=threading.Event)
 
     @property
@@ -100,6 +102,7 @@ class App:
     def close(self, *, stop_run: bool = True) -> None:
         """Stop the player (and any run, waiting for it) so the server can be stopped."""
         self._closed.set()
+        self.video.close()
         self.player.close()
         if stop_run and self.optimize.active is not None:
             self.optimize.active.run.stop()
@@ -154,6 +157,7 @@ def build_app(
     messages = gui.add_markdown("Nao Motion Workbench — choose a motion under **Motion**, press **Load motion**, then **Play**.")
     state.subscribe("message", lambda: _show_messages(state, messages))
     timeline = TimelinePanel(server, state, player, scene, display)
+    video = VideoView(server, state, player)
     tabs = gui.add_tab_group()
     with tabs.add_tab("Motion", viser.Icon.WALK):
         motion = MotionPanel(server, state, display, captures_dir=captures, initial_sources=list(initial_sources),
@@ -164,7 +168,7 @@ def build_app(
         results = ResultsPanel(server, state, store, display)
     app = App(server=server, store=store, state=state, scene=scene, player=player, workspace=workspace, display=display,
               optimizer_engine=engine, messages=messages, timeline=timeline, motion=motion, optimize=optimize,
-              results=results)
+              results=results, video=video)
     results.refresh_quietly()
     app.start_store_watch()
     guard_uploads(server, upload_limit,

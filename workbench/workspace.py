@@ -17,6 +17,7 @@ from typing import cast
 import numpy as np
 
 from nao_workbench.mapping.source import SourceSpec, load_source
+from nao_workbench.mapping.video import VIDEO_EXTENSIONS
 from nao_workbench.optim.basis import BasisKind, BasisSpec, TraceModel
 from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.sim.fitness import joint_error_per_frame, torso_error_per_frame
@@ -28,7 +29,7 @@ from nao_workbench.workbench.scene import Track
 
 __all__ = ["Workspace", "sanitise_filename", "CAPTURE_EXTENSIONS", "list_capture_files", "UPLOAD_LIMIT", "store_upload", "upload_too_large"]
 
-CAPTURE_EXTENSIONS = (".bvh", ".txt", ".csv", ".npz")
+CAPTURE_EXTENSIONS = (".bvh", ".txt", ".csv", ".npz", *VIDEO_EXTENSIONS)
 UPLOAD_LIMIT = MAX_UPLOAD_BYTES
 """Largest accepted upload, bytes (:data:`sim.limits.MAX_UPLOAD_BYTES`)."""
 

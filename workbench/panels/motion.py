@@ -46,7 +46,7 @@ class MotionPanel:
         self.source = gui.add_dropdown("Capture", options=tuple(self._paths), initial_value=first,
                                        hint=f"demo motions, files under {captures_dir or '(no captures folder)'}, and uploads")
         self.upload = gui.add_upload_button("Upload capture", icon=viser.Icon.UPLOAD,
-                                            hint=f"BVH, CAD-60 .txt, CSV or NPZ; at most {format_bytes(self.upload_limit)}")
+                                            hint=f"BVH, CAD-60 .txt, CSV, NPZ or a video (the video extra); at most {format_bytes(self.upload_limit)}")
         self.start = gui.add_number("Segment start (s)", initial_value=0.0, min=0.0, step=0.1)
         self.end = gui.add_number("Segment end (s)", initial_value=0.0, min=0.0, step=0.1, hint="0 = to the end of the capture")
         self.smooth = gui.add_number("Low-pass (Hz)", initial_value=0.0, min=0.0, max=25.0, step=0.5,
