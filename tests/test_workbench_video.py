@@ -63,3 +63,13 @@ def test_the_video_frame_follows_the_timeline_with_the_landmarks_drawn(tmp_path,
     finally:
         app.close()
         server.stop()
+
+
+def test_a_video_upload_is_validated_and_offered(tmp_path, monkeypatch):
+    from nao_workbench.workbench.workspace import UPLOAD_LIMIT, store_upload
+
+    video = _demo_video()
+    monkeypatch.setenv("NAO_WORKBENCH_CACHE_DIR", str(tmp_path / "cache"))
+    path = store_upload(tmp_path / "uploads", "my kick.mp4", video.read_bytes(), UPLOAD_LIMIT)
+    assert path.name == "my_kick.mp4" and path.read_bytes() == video.read_bytes()
+    assert [p.name for p in (tmp_path / "uploads").iterdir()] == ["my_kick.mp4"]  # no temporary file left
