@@ -36,7 +36,7 @@ MODEL_PATH = Path(str(resources.files("nao_workbench.assets") / "nao" / "nao.xml
 """The SimSpark Nao MJCF, package data of :mod:`nao_workbench.assets` (a real file in a wheel or a checkout)."""
 AGENT_CYCLE = 0.02
 """SimSpark agent cycle, s: one control update per cycle (50 Hz)."""
-STAND_HEIGHT = 0.385
+STAND_HEIGHT = ROBOTS["simspark"].stand_height
 """Torso-centre height above the ground in the zero pose, m (nao-model.md §1.2)."""
 
 QPOS_JOINT0 = 7  # qpos index of the first hinge (after the free joint)

@@ -53,7 +53,7 @@ from nao_workbench.sim.model import (
     standing_qpos,
 )
 from nao_workbench.sim.orientation import rpy_from_quat
-from nao_workbench.sim.robots import ControllerKind, RobotProfile
+from nao_workbench.sim.robots import ROBOTS, SIMSPARK_MAX_SPEED, ControllerKind, RobotProfile
 from nao_workbench.sim.robots import robot as robot_profile
 
 __all__ = [
@@ -67,8 +67,8 @@ __all__ = [
     "episode_config",
 ]
 
-MAX_SPEED = 6.1395
-"""SimSpark hinge speed clamp, rad/s."""
+MAX_SPEED = SIMSPARK_MAX_SPEED
+"""SimSpark hinge speed clamp, rad/s (:data:`sim.robots.SIMSPARK_MAX_SPEED`)."""
 
 
 @dataclass(frozen=True)
@@ -113,8 +113,8 @@ class FallCriteria:
             a deep squat keeps it above 0.25, a sitting or lying Nao is below 0.2).
     """
 
-    max_tilt: float = math.radians(60.0)
-    min_height: float = 0.20
+    max_tilt: float = ROBOTS["simspark"].fall_max_tilt
+    min_height: float = ROBOTS["simspark"].fall_min_height
 
 
 @dataclass(frozen=True)
@@ -125,7 +125,7 @@ class EpisodeConfig:
     """Time commanding frame 0 before the motion starts, s."""
     hold_time: float = 0.5
     """Time the last frame is held after the motion, s (errors still accumulate)."""
-    drag: float = 0.01
+    drag: float = ROBOTS["simspark"].drag
     """SimSpark body drag coefficient (N s/m and N m s/rad)."""
     controller: ControllerConfig = field(default_factory=ControllerConfig)
     fall: FallCriteria = field(default_factory=FallCriteria)
