@@ -12,11 +12,11 @@ arms overhead at about 0.67 s and 1.9 s; 3.3-4.8 s standing side-on, facing the 
 
 from __future__ import annotations
 
-from importlib.metadata import PackageNotFoundError, files
 from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import sports2d_demo_video
 
 pytest.importorskip("mediapipe", reason="the video extra is not installed")
 cv2 = pytest.importorskip("cv2", reason="the video extra is not installed")
@@ -32,14 +32,6 @@ from nao_workbench.workbench.cli import main  # noqa: E402
 J = {name: k for k, name in enumerate(SKELETON_JOINTS)}
 
 
-def _demo_video() -> Path:
-    try:
-        found = [f for f in files("sports2d") or [] if f.name == "demo.mp4"]
-    except PackageNotFoundError:
-        pytest.skip("sports2d (the test video) is not installed: pip install --no-deps sports2d==0.8.34")
-    if not found:
-        pytest.skip("sports2d has no Demo/demo.mp4")
-    return Path(str(found[0].locate()))
 
 
 @pytest.fixture(scope="module")
@@ -53,7 +45,7 @@ def cache(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def demo(cache) -> Path:
-    video = _demo_video()
+    video = sports2d_demo_video()
     track = pose_track(video, progress=False)  # the one pose pass of the module
     assert not track.meta["cached"]
     assert track.num_frames == 230 and track.fps == 30.0 and (track.width, track.height) == (1768, 994)

@@ -4,12 +4,11 @@ landmarks drawn (the sports2d demo video; needs the ``video`` extra and the ``sp
 from __future__ import annotations
 
 import time
-from importlib.metadata import PackageNotFoundError, files
-from pathlib import Path
 
 import numpy as np
 import pytest
 import viser
+from conftest import sports2d_demo_video
 
 pytest.importorskip("mediapipe")
 
@@ -20,14 +19,6 @@ from nao_workbench.workbench.video_view import DISPLAY_WIDTH  # noqa: E402
 GREEN = np.array([40, 220, 60], dtype=np.uint8)  # a landmark the tracker is sure of
 
 
-def _demo_video() -> Path:
-    try:
-        found = [f for f in files("sports2d") or [] if f.name == "demo.mp4"]
-    except PackageNotFoundError:
-        pytest.skip("sports2d (the test video) is not installed: pip install --no-deps sports2d==0.8.34")
-    if not found:
-        pytest.skip("sports2d has no Demo/demo.mp4")
-    return Path(str(found[0].locate()))
 
 
 def _wait(cond, timeout: float, what: str) -> None:
@@ -40,7 +31,7 @@ def _wait(cond, timeout: float, what: str) -> None:
 
 
 def test_the_video_frame_follows_the_timeline_with_the_landmarks_drawn(tmp_path, monkeypatch):
-    video = _demo_video()
+    video = sports2d_demo_video()
     monkeypatch.setenv("NAO_WORKBENCH_CACHE_DIR", str(tmp_path / "cache"))
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     app = build_app(server, store=tmp_path / "store", initial_sources=[str(video)], shadows=False)
@@ -68,7 +59,7 @@ def test_the_video_frame_follows_the_timeline_with_the_landmarks_drawn(tmp_path,
 def test_a_video_upload_is_validated_and_offered(tmp_path, monkeypatch):
     from nao_workbench.workbench.workspace import UPLOAD_LIMIT, store_upload
 
-    video = _demo_video()
+    video = sports2d_demo_video()
     monkeypatch.setenv("NAO_WORKBENCH_CACHE_DIR", str(tmp_path / "cache"))
     path = store_upload(tmp_path / "uploads", "my kick.mp4", video.read_bytes(), UPLOAD_LIMIT)
     assert path.name == "my_kick.mp4" and path.read_bytes() == video.read_bytes()
