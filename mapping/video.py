@@ -75,6 +75,7 @@ __all__ = [
     "read_video",
     "load_video",
     "video_frame",
+    "track_frame",
 ]
 
 VIDEO_EXTENSIONS: tuple[str, ...] = (".mp4", ".m4v", ".mov", ".avi", ".webm", ".mkv")
@@ -633,6 +634,12 @@ def video_frame(
     pose pass (run once if it is not cached, with the same settings as the reader's).
     """
     track = pose_track(path, settings, source_fps=source_fps, cache_dir=cache_dir, progress=False)
+    return track_frame(track, time_s)
+
+
+def track_frame(track: PoseTrack, time_s: float) -> VideoFrame:
+    """The frame of ``track``'s video nearest to ``time_s`` (s, clamped to the video) and its landmarks
+    (for a viewer that holds the track: no cache lookup per frame)."""
     index = int(np.clip(round(float(time_s) * track.fps), 0, track.num_frames - 1))
     cv2, _ = _modules(track.source)
     p = Path(track.source)

@@ -2,8 +2,9 @@
 timeline's time is shown with the landmarks the tracker found drawn on it, so a user sees what the
 tracker saw.
 
-Frames come from :func:`mapping.video.video_frame` (the cached pose pass) on a worker thread; only
-the newest requested time is drawn, so scrubbing never queues decoding work.
+Frames come from :func:`mapping.video.track_frame` on a worker thread (the pose track is read from
+the cache once per motion); only the newest requested time is drawn, so scrubbing never queues
+decoding work.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import viser
 
-from nao_workbench.mapping.video import is_video_file, video_frame
+from nao_workbench.mapping.video import PoseTrack, is_video_file, pose_track, track_frame
 from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.workbench.player import Player
 from nao_workbench.workbench.state import WorkbenchState
@@ -50,6 +51,7 @@ class VideoView:
         self.rendered = 0  # frames drawn so far (for tests)
         self.shown_index: int | None = None  # video frame on display
         self._path: str | None = None
+        self._track: PoseTrack | None = None  # the pose pass of _path, read on the worker
         self._start = 0.0  # capture time of the motion's frame 0, s
         self._fps = 50.0
         self._frames = 0
@@ -65,7 +67,7 @@ class VideoView:
         motion, spec = self.state.motion, self.state.spec
         path = spec.source if spec is not None and is_video_file(spec.source) and Path(spec.source).is_file() else None
         with self._cv:
-            self._path = path
+            self._path, self._track = path, None
             if motion is not None and path is not None:
                 seg = motion.meta.get("segment", {}) if isinstance(motion.meta.get("segment"), dict) else {}
                 self._start = float(seg.get("first_frame_s", 0.0) or 0.0)
@@ -93,7 +95,13 @@ class VideoView:
             if path is None or t is None:
                 continue
             try:
-                vf = video_frame(path, t)
+                track = self._track
+                if track is None:
+                    track = pose_track(path, progress=False)
+                    with self._cv:
+                        if self._path == path:
+                            self._track = track
+                vf = track_frame(track, t)
             except WorkbenchError as e:
                 self.state.post(f"video view: {e}", error=True)
                 continue
