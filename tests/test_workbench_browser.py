@@ -3,17 +3,13 @@
 Order matters (one page, one app): load and play a demo, screenshot, bad input, a short CMA-ES
 run with a scrub during it and Stop, export download, label, label after a restart.
 
-No test asserts a time. On a slow or loaded machine (2 cores, software WebGL drawing a few frames
-per second, another CPU-bound process beside it) every step waits, with a generous limit, for
-state it can observe: a text in the page, a value on the server's handles, a run's status in the
-store. A broken feature still fails: the state never comes. Latencies are printed (``-s``).
+No test asserts a time (see :mod:`browser_support`); latencies are printed (``-s``).
 """
 
 from __future__ import annotations
 
 import shutil
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -23,91 +19,19 @@ pytestmark = pytest.mark.browser
 
 playwright_sync = pytest.importorskip("playwright.sync_api")
 
+from browser_support import ARTIFACTS, CHROMIUM, STATE_S, browser_session, choose, fill, tab, wait_until  # noqa: E402
+
 from nao_workbench.export import read_dense_csv  # noqa: E402
 from nao_workbench.workbench.app import build_app  # noqa: E402
-
-REPO = Path(__file__).resolve().parents[1]
-ARTIFACTS = REPO / "test-artifacts"
-CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
-ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-        "--disable-component-update", "--disable-sync", "--no-first-run"]
-ARGS += ["--disable-renderer-backgrounding", "--disable-background-timer-throttling",
-         "--disable-backgrounding-occluded-windows"]  # a second tab must not throttle the first
-SLOW = 120_000
-"""ms: limit of every page action and page wait. Generous on purpose: on a loaded 2-core machine the
-page draws ~1-2 frames/s (SwiftShader), and Playwright waits for two equal frames before a click."""
-STATE_S = 120.0
-"""s: limit of every wait on server-side state (a run's generations, a stored label)."""
 
 if CHROMIUM is None:
     pytest.skip("Debian chromium not installed (apt-get install -y chromium)", allow_module_level=True)
 
 
-def wait_until(cond, timeout=STATE_S, step=0.02, what="condition"):
-    """Poll ``cond`` until it holds; fail after ``timeout`` s (a limit for a broken feature, not a speed test)."""
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if cond():
-            return
-        time.sleep(step)
-    raise AssertionError(f"timed out after {timeout} s waiting for {what}")
-
-
 @pytest.fixture(scope="module")
 def env(tmp_path_factory):
-    store = tmp_path_factory.mktemp("store")
-    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
-    app = build_app(server, store=store, captures_dir=None, upload_limit=100_000, shadows=False)
-    pw = playwright_sync.sync_playwright().start()
-    browser = pw.chromium.launch(executable_path=CHROMIUM, args=ARGS)
-    ctx = browser.new_context(accept_downloads=True, viewport={"width": 1100, "height": 720})
-    ctx.set_default_timeout(SLOW)
-    page = ctx.new_page()
-    page.goto(f"http://127.0.0.1:{server.get_port()}/")
-    env = {"server": server, "app": app, "page": page, "store": store, "browser": browser, "ctx": ctx,
-           "url": f"http://127.0.0.1:{server.get_port()}/"}
-    yield env
-    app.close()
-    ctx.close()
-    browser.close()
-    pw.stop()
-    server.stop()
-
-
-def tab(page, name):
-    page.get_by_role("tab", name=name).click()
-
-
-def choose(page, label, option):
-    page.get_by_role("combobox", name=label).click()
-    page.get_by_role("option", name=option, exact=True).click()
-
-
-def field(page, label):
-    """The input a viser label names (its ``for`` id; text inputs may wrap the input)."""
-    row = page.locator(f"label:text-is('{label}')").first.locator("xpath=ancestor::p/../..")
-    return row.locator("input:not([type=hidden]), textarea").first
-
-
-def fill(page, label, value, handle=None):
-    """Type ``value`` into the field ``label``; with ``handle``, wait until the server has it.
-
-    On this 2-core box with software WebGL a value typed while the page is busy is now and then not
-    sent (the page shows it, the server never hears of it); typing it again, as a user would, works.
-    """
-    for attempt in range(3):
-        box = field(page, label)
-        box.fill(str(value))
-        box.press("Enter")
-        if handle is None:
-            return
-        try:
-            wait_until(lambda: handle.value == value, timeout=10 if attempt < 2 else STATE_S, what=f"{label} = {value}")
-            return
-        except AssertionError:
-            if attempt == 2:
-                raise
-            box.fill("")
+    with browser_session(tmp_path_factory.mktemp("store")) as env:
+        yield env
 
 
 def test_page_loads(env):
