@@ -7,8 +7,8 @@
    generation that improved it (the test's replays are counted in the wall time, and also reported
    apart). Goal (issue 15): <= 60 s on 2 cores (the paper: ~30 min on 4 cores for "mostly stable").
 3. ``early-stop``: evaluations per second and the success share over seeds, with and without the
-   early stop of fallen candidates (everything else the ``ours`` method), CMA-ES and PSO, balance
-   and kick, the runs of one seed interleaved. Goal (issue 15): >= 1.5x evaluations per second with
+   early stop of fallen candidates (everything else the ``ours`` method), and with the old charge
+   rule (:data:`EARLY_STOP_VARIANTS`), CMA-ES and PSO, balance and kick, the runs of one seed interleaved. Goal (issue 15): >= 1.5x evaluations per second with
    no loss in success.
 
 Run: ``python bench/optimize.py [--parts speed,success,early-stop] [--seeds 5] [--budget 1500]``.
@@ -74,26 +74,38 @@ def time_to_success(motion: Motion, config: RunConfig, engine: ReplayEngine) -> 
     return {**box, "final_evals": res.evaluations, "final_success": res.success}
 
 
+EARLY_STOP_VARIANTS = ("on", "held", "off")
+"""``on``: early stop with the lying-down charge (:data:`sim.fitness.FALLEN_TORSO_ERROR`, the ``ours``
+method); ``held``: early stop charging the frozen state's own error (the rule before 2026-12-16,
+kept here to show why it changed); ``off``: every candidate simulated to its end (the paper)."""
+
+
 def early_stop_table(motions: dict[str, Motion], seeds: int, budget: int, engine: ReplayEngine) -> None:
     print(f"\nearly stop of fallen candidates ({seeds} seeds, {budget} evaluations, sigmoid N = 8, the 'ours' method"
-          " otherwise; success = the success test)")
+          f" otherwise; success = the success test; load average {os.getloadavg()[0]:.1f})")
+    print("on: stopped at the fall, the rest charged as lying down; held: stopped, charged the frozen state (old rule);"
+          " off: simulated to the end")
     print(f"{'motion':8s} {'algorithm':9s} {'early stop':10s} {'evals/s':>8s} {'success':>8s} {'mean best':>10s}")
     for name in ("balance", "kick"):
         for algo in ("cmaes", "pso"):
-            stats = {True: [], False: []}
+            stats: dict[str, list] = {v: [] for v in EARLY_STOP_VARIANTS}
             for seed in range(1, seeds + 1):
-                for early in (True, False):
-                    cfg = replace(apply_method(RunConfig(algorithm=algo, budget_evals=budget, seed=seed), "ours"), early_stop=early)
+                for variant in EARLY_STOP_VARIANTS:  # one seed's runs side by side: the load is shared alike
+                    cfg = replace(apply_method(RunConfig(algorithm=algo, budget_evals=budget, seed=seed), "ours"),
+                                  early_stop=variant != "off")
+                    run = OptimizationRun(motions[name], cfg, engine=engine)
+                    if variant == "held":
+                        run.problem.fallen_torso = None
                     t0 = time.perf_counter()
-                    res = OptimizationRun(motions[name], cfg, engine=engine).run()
-                    stats[early].append((res.evaluations / (time.perf_counter() - t0), bool(res.success), res.best_error))
-            for early in (True, False):
-                s = stats[early]
-                print(f"{name:8s} {algo:9s} {'on' if early else 'off':10s} {sum(x[0] for x in s) / len(s):8.1f}"
+                    res = run.run()
+                    stats[variant].append((res.evaluations / (time.perf_counter() - t0), bool(res.success), res.best_error))
+            for variant in EARLY_STOP_VARIANTS:
+                s = stats[variant]
+                print(f"{name:8s} {algo:9s} {variant:10s} {sum(x[0] for x in s) / len(s):8.1f}"
                       f" {sum(x[1] for x in s):4d}/{len(s):<3d} {sum(x[2] for x in s) / len(s):10.4f}")
-            on = sum(x[0] for x in stats[True]) / seeds
-            off = sum(x[0] for x in stats[False]) / seeds
-            print(f"{'':8s} {algo:9s} ratio on/off {on / off:.2f}x")
+            on = sum(x[0] for x in stats["on"]) / seeds
+            off = sum(x[0] for x in stats["off"]) / seeds
+            print(f"{'':8s} {algo:9s} ratio on/off {on / off:.2f}x", flush=True)
 
 
 def main() -> None:

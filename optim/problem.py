@@ -13,7 +13,7 @@ import numpy as np
 
 from nao_workbench.optim.basis import BasisSpec, TraceModel
 from nao_workbench.sim.errors import WorkbenchError
-from nao_workbench.sim.fitness import FitnessTerms, fall_penalty_share, fitness
+from nao_workbench.sim.fitness import FALLEN_TORSO_ERROR, FitnessTerms, fall_penalty_share, fitness
 from nao_workbench.sim.joints import LEG_JOINTS
 from nao_workbench.sim.metrics import scored_window
 from nao_workbench.sim.motion import CONTROL_FPS, Motion
@@ -40,8 +40,10 @@ class StabilisationProblem:
         joints: joints whose basis parameters are optimised (default: the 12 leg joints).
         error_joints: joints over which the joint error is measured (default: the optimised ones).
         engine: the replay engine (a new one on all cores if None).
-        early_stop: stop each candidate's physics at its fall (:attr:`sim.rollout.EpisodeConfig.stop_fallen`;
-            its remaining frames are charged the error of its state at the fall); the paper: False.
+        early_stop: stop each candidate's physics at its fall (:attr:`sim.rollout.EpisodeConfig.stop_fallen`);
+            its remaining frames are charged the joint error of its state at the fall and the torso
+            error of a robot lying down (:data:`sim.fitness.FALLEN_TORSO_ERROR`), about what a full
+            replay charges; the paper: False (every candidate simulated to its end).
         fall_penalty: rad^2 added per share of frames after a fall (:func:`sim.fitness.fitness`); the paper: 0.
         residual: the commanded trace is the *captured* trace plus the basis model's change from
             the least-squares fit (``captured + model(x) - model(x0)``), so the search starts from the
@@ -79,6 +81,7 @@ class StabilisationProblem:
         self.error_joints = tuple(error_joints) if error_joints else self.joints
         self.engine = engine or ReplayEngine()
         self.early_stop = bool(early_stop)
+        self.fallen_torso: float | None = FALLEN_TORSO_ERROR if self.early_stop else None
         self.fall_penalty = float(fall_penalty)
         self.residual = bool(residual)
         self.fall_check_frames = int(round(fall_check / AGENT_CYCLE))
@@ -117,12 +120,13 @@ class StabilisationProblem:
         n = self.fall_check_frames
         if not n:
             r = self.engine.replay(targets, stop_fallen=self.early_stop)
-            terms = fitness(r, self.motion.angles, self.motion.torso, self.error_joints, fall_penalty=self.fall_penalty)
+            terms = fitness(r, self.motion.angles, self.motion.torso, self.error_joints, fall_penalty=self.fall_penalty,
+                            fallen_torso=self.fallen_torso)
             return Evaluation(terms=terms, replay=r, targets=targets)
         t = targets if targets.ndim == 3 else targets[None]
         full = self.engine.replay(np.concatenate([t, np.repeat(t[:, -1:], n, axis=1)], axis=1), stop_fallen=self.early_stop)
         r = scored_window(full, t.shape[1] + self.engine.config.hold_cycles)
-        terms = fitness(r, self.motion.angles, self.motion.torso, self.error_joints)
+        terms = fitness(r, self.motion.angles, self.motion.torso, self.error_joints, fallen_torso=self.fallen_torso)
         penalty = np.where(terms.diverged, 0.0, fall_penalty_share(full, self.fall_penalty))
         terms = FitnessTerms(total=terms.total + penalty, torso=terms.torso, joint=terms.joint, fallen=full.fallen.copy(),
                              diverged=terms.diverged, penalty=penalty)

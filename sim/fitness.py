@@ -19,10 +19,17 @@ from nao_workbench.sim.errors import MotionError
 from nao_workbench.sim.joints import LEG_JOINTS, NUM_JOINTS, joint_indices
 from nao_workbench.sim.rollout import Replay
 
-__all__ = ["DIVERGED_PENALTY", "FitnessTerms", "fall_penalty_share", "fitness", "joint_error_per_frame", "torso_error_per_frame", "hold_extend"]
+__all__ = ["DIVERGED_PENALTY", "FALLEN_TORSO_ERROR", "FitnessTerms", "fall_frame", "fall_penalty_share", "fitness",
+           "joint_error_per_frame", "torso_error_per_frame", "hold_extend"]
 
 DIVERGED_PENALTY = 100.0
 """Total error given to a diverged replay, rad^2 (no real replay exceeds ~20: (pi)^2 per term at worst)."""
+
+FALLEN_TORSO_ERROR = (np.pi / 2) ** 2
+"""Torso error charged per frame after a fall when the fallen robot was not simulated further, rad^2:
+a right angle on both roll and pitch, i.e. a robot lying down. Full replays of fallen candidates of
+the whole balance and kick motions measure 2.2-2.5 rad^2 per frame after the fall (2.47 here), so a
+stopped candidate costs about what the paper's full replay would charge it (docs/results/early-stop.md)."""
 
 
 def hold_extend(x: np.ndarray, num_frames: int) -> np.ndarray:
@@ -55,11 +62,17 @@ def torso_error_per_frame(replay: Replay, captured_torso: np.ndarray | None) -> 
     return np.mean((replay.torso_rpy[:, :, :2] - ref[None]) ** 2, axis=2)
 
 
+def fall_frame(replay: Replay) -> np.ndarray:
+    """(B,) index of each candidate's first fallen recorded frame (``num_frames`` if it did not fall in them)."""
+    F = replay.num_frames
+    first = np.where(np.isfinite(replay.fall_time), np.ceil(np.nan_to_num(replay.fall_time, nan=0.0) / 0.02 - 1e-9) - 1, F)
+    return np.where(replay.fallen, np.clip(first, 0, F), F).astype(int)
+
+
 def fall_penalty_share(replay: Replay, fall_penalty: float) -> np.ndarray:
     """(B,) ``fall_penalty`` x the share of the recorded frames from each candidate's fall to the end (0 if none)."""
     F = replay.num_frames
-    first = np.where(np.isfinite(replay.fall_time), np.ceil(np.nan_to_num(replay.fall_time, nan=0.0) / 0.02 - 1e-9) - 1, F)
-    share = (F - np.clip(first, 0, F)) / F
+    share = (F - fall_frame(replay)) / F
     return np.where(replay.fallen, fall_penalty * share, 0.0)
 
 
@@ -83,18 +96,25 @@ def fitness(
     joints: tuple[str, ...] = LEG_JOINTS,
     *,
     fall_penalty: float = 0.0,
+    fallen_torso: float | None = None,
 ) -> FitnessTerms:
     """The paper's fitness of each replayed candidate (lower is better).
 
     ``fall_penalty`` (rad^2, default 0: the paper's fitness) is added to ``total`` for every frame
     from a candidate's fall to the end, as a share of the frames: ``penalty = fall_penalty x
-    (frames from the fall) / frames``, so an earlier fall always ranks worse. A replay whose fallen
-    candidates were stopped at the fall (:attr:`sim.rollout.EpisodeConfig.stop_fallen`) repeats
-    the state at the fall, so the remaining frames are charged the joint and torso error of that
-    state (its per-frame error held to the end) plus this penalty.
+    (frames from the fall) / frames``, so an earlier fall always ranks worse.
+
+    A replay whose fallen candidates were stopped at the fall
+    (:attr:`sim.rollout.EpisodeConfig.stop_fallen`) repeats the state at the fall, so its remaining
+    frames are charged that state's joint error, and its torso error unless ``fallen_torso`` (rad^2
+    per frame, e.g. :data:`FALLEN_TORSO_ERROR`) is given: then every frame from the fall on is
+    charged that constant torso error, as for a robot lying down, about what a full replay charges.
     """
     je = joint_error_per_frame(replay, captured_angles, joints).mean(axis=1)
-    te = torso_error_per_frame(replay, captured_torso).mean(axis=1)
+    te_frames = torso_error_per_frame(replay, captured_torso)
+    if fallen_torso is not None:
+        te_frames = np.where(np.arange(replay.num_frames)[None] >= fall_frame(replay)[:, None], fallen_torso, te_frames)
+    te = te_frames.mean(axis=1)
     bad = replay.diverged | ~np.isfinite(je) | ~np.isfinite(te)
     je = np.where(bad, DIVERGED_PENALTY / 2, je)
     te = np.where(bad, DIVERGED_PENALTY / 2, te)

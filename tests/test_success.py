@@ -12,7 +12,7 @@ import pytest
 from nao_workbench.mapping.retarget import MappingOptions, map_capture
 from nao_workbench.optim.basis import BasisSpec, TraceModel
 from nao_workbench.optim.success import SuccessCriteria, assess
-from nao_workbench.sim.fitness import fitness
+from nao_workbench.sim.fitness import FALLEN_TORSO_ERROR, fitness
 from nao_workbench.sim.joints import LEG_JOINTS, joint_indices
 from nao_workbench.sim.metrics import reference_features
 from nao_workbench.sim.rollout import ReplayEngine
@@ -101,6 +101,28 @@ def test_early_stop_changes_only_fallen_candidates(mocap_dir):
     assert t_fast.total[1] == t_full.total[1]
     assert t_fast.penalty[0] > 0 and t_fast.penalty[1] == 0
     assert t_fast.total[0] > t_full.total[1]  # the fallen candidate still ranks behind the standing one
+
+
+def test_a_stopped_fallen_candidate_is_charged_like_a_full_replay(mocap_dir):
+    """The early-stop charge (torso of a robot lying down from the fall on) costs a stopped fallen
+    candidate about what the paper's full replay charges it; the frozen state's own torso error
+    (the rule before) charges it about half, which ranked fallen candidates too close to standing ones."""
+    motion = _motion(mocap_dir, KICK)
+    rng = np.random.default_rng(0)
+    targets = np.stack([motion.angles, motion.angles * 0.8]
+                       + [motion.angles + 0.1 * rng.standard_normal(22) for _ in range(4)])
+    eng = ReplayEngine()
+    full, fast = eng.replay(targets), eng.replay(targets, stop_fallen=True)
+    assert full.fallen.all()
+    paper = fitness(full, motion.angles, motion.torso, fall_penalty=1.0).total
+    held = fitness(fast, motion.angles, motion.torso, fall_penalty=1.0).total
+    lying = fitness(fast, motion.angles, motion.torso, fall_penalty=1.0, fallen_torso=FALLEN_TORSO_ERROR)
+    ratio = lying.total / paper
+    assert np.all(np.abs(ratio - 1) < 0.25), ratio
+    assert np.all(held / paper < 0.75), held / paper
+    # the charge replaces the torso error from the fall frame on, nothing before it
+    cut = fitness(fast, motion.angles, motion.torso, fallen_torso=1e3)
+    assert np.all(cut.torso > lying.torso) and np.array_equal(cut.joint, lying.joint)
 
 
 def test_store_migrates_old_files_and_keeps_the_verdict(tmp_path, mocap_dir):
