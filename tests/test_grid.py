@@ -203,3 +203,47 @@ def test_robust_grid_runs_and_reports_its_setting(spec_path, tmp_path, capsys):
     assert run.evaluations == 12
     write_report(store, tmp_path / "rep")
     assert "| lean | cmaes | K=2 |" in (tmp_path / "rep" / "summary.md").read_text()
+
+
+def test_a_stopped_grid_driver_ends_its_runs_at_once(tmp_path):
+    """SIGTERM to ``nao-workbench grid`` stops it without waiting for the run in flight (it could not
+    finish: 10^6 evaluations) and marks that run interrupted (failed), so a resume runs it again."""
+    import contextlib
+    import signal
+    import subprocess
+    import time
+
+    _motion("lean", "LHipPitch", -0.4).save(tmp_path / "lean.npz")
+    spec = tmp_path / "long.toml"
+    spec.write_text('name = "long"\nbases = ["sigmoid"]\nnum_params = [4]\nalgorithms = ["cmaes"]\nseeds = [1]\n'
+                    'popsize = 6\n[budget]\nevals = 1000000\n[[motions]]\npath = "lean.npz"\nname = "lean"\n')
+    store_dir = tmp_path / "store"
+    proc = subprocess.Popen([sys.executable, "-m", "nao_workbench.workbench.cli", "grid", str(spec), "--store", str(store_dir),
+                             "--workers", "1"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    try:
+        end = time.monotonic() + 120
+        while time.monotonic() < end:  # wait for the run to be in flight (its generations are not stored until it ends)
+            if (store_dir / "runs.sqlite").exists():
+                with sqlite3.connect(store_dir / "runs.sqlite") as con:
+                    if con.execute("SELECT count(*) FROM runs WHERE status='running'").fetchone()[0]:
+                        break
+            time.sleep(0.2)
+        else:
+            raise AssertionError("the grid's run never started")
+        time.sleep(2.0)  # the worker is simulating
+        proc.send_signal(signal.SIGTERM)
+        _out, err = proc.communicate(timeout=60)  # before: waited for the run, i.e. forever here
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, signal.SIGKILL)  # the driver and any worker left behind
+        if proc.returncode is None:
+            proc.communicate()
+    assert proc.returncode == 130, err
+    assert "interrupted" in err
+    store = RunStore(store_dir)
+    try:
+        (rec,) = store.list_runs()
+        assert rec.status == "failed" and rec.error.startswith("interrupted"), (rec.status, rec.error)
+    finally:
+        store.close()

@@ -176,8 +176,18 @@ class _LocalBackend:
                     out.append((h, None, WorkbenchError(f"worker process lost {attempt + 1} times")))
         return out
 
-    def close(self) -> None:
-        self._pool.shutdown(wait=True, cancel_futures=True)
+    def close(self, abort: bool = False) -> None:
+        """Shut the pool down; ``abort`` (the driver was interrupted) terminates the workers' runs in flight
+        instead of waiting minutes for them (their results are lost anyway: the runs are marked interrupted)."""
+        if not abort:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            return
+        processes = list(getattr(self._pool, "_processes", {}).values())  # ProcessPoolExecutor keeps no public handle
+        self._pool.shutdown(wait=False, cancel_futures=True)
+        for proc in processes:
+            proc.terminate()
+        for proc in processes:
+            proc.join(timeout=10)
 
 
 def _warm_up() -> int:
@@ -236,7 +246,7 @@ class _RayBackend:
                 out.append((h, None, e))
         return out
 
-    def close(self) -> None:
+    def close(self, abort: bool = False) -> None:
         for ref in list(self._refs):
             self._ray.cancel(ref, force=True)
         if self._owned:
@@ -283,6 +293,7 @@ def run_grid(
             inflight: dict[Any, Any] = {}
             failed: list[tuple[str, str, str]] = []
             done = evals = 0
+            aborted = False
             try:
                 while pending or inflight:
                     # two runs queued per worker: a worker never waits while the driver stores a result
@@ -308,11 +319,12 @@ def run_grid(
                         if progress is not None:
                             progress(GridProgress(len(tasks), skipped, done, len(failed), evals, time.perf_counter() - t0))
             except BaseException:
+                aborted = True
                 for _task, rid in inflight.values():
                     store.fail_run(rid, "interrupted: the grid driver stopped before this run finished")
                 raise
             finally:
-                backend.close()
+                backend.close(abort=aborted)
         return GridSummary(len(tasks), skipped, done + len(failed), tuple(failed), run_ids, evals,
                            time.perf_counter() - t0, backend.name, backend.capacity)
     finally:
