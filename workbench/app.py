@@ -21,12 +21,14 @@ import viser
 from nao_workbench.optim.store import RunStore
 from nao_workbench.sim.rollout import ReplayEngine
 from nao_workbench.workbench.display import Display
+from nao_workbench.workbench.first_load import FirstLoad, FirstLoadRun
 from nao_workbench.workbench.panels.motion import MotionPanel
 from nao_workbench.workbench.panels.optimize import OptimizePanel
 from nao_workbench.workbench.panels.results import ResultsPanel
 from nao_workbench.workbench.panels.timeline import TimelinePanel
+from nao_workbench.workbench.panels.view import AboutText, ViewPanel
 from nao_workbench.workbench.player import Player
-from nao_workbench.workbench.scene import Scene
+from nao_workbench.workbench.scene import CAMERA_FOV, Scene, camera_pose
 from nao_workbench.workbench.state import WorkbenchState
 from nao_workbench.workbench.upload_guard import guard_uploads
 from nao_workbench.workbench.video_view import VideoView
@@ -69,7 +71,10 @@ class App:
     optimize: OptimizePanel
     results: ResultsPanel
     video: VideoView
+    view: ViewPanel
+    about: AboutText
     _closed: threading.Event = field(default_factory=threading.Event)
+    first_load: FirstLoad | None = None
 
     @property
     def last_message(self) -> str:
@@ -128,6 +133,7 @@ def build_app(
     upload_limit: int = UPLOAD_LIMIT,
     load_initial: bool = True,
     shadows: bool = True,
+    first_load: FirstLoadRun | None = None,
 ) -> App:
     """Build the workbench on ``server``: scene, player, panels; load the first source (a demo by default).
 
@@ -138,14 +144,19 @@ def build_app(
         upload_limit: largest upload, bytes.
         load_initial: load the first source now.
         shadows: let the default lights cast shadows (off: cheaper frames on software WebGL).
+        first_load: on the first loaded demo, show a stabilised version beside its captured replay: the best
+            stored successful run, else one optimised now in the background with these settings
+            (:mod:`workbench.first_load`; ``nao-workbench serve`` does; None: off, as in the tests).
     """
     store = store if isinstance(store, RunStore) else RunStore(store)
     captures = Path(captures_dir) if captures_dir is not None else None
     gui = server.gui
     gui.configure_theme(control_width="large", show_share_button=False, dark_mode=False,
                         brand_color=(28, 126, 214))
-    server.initial_camera.position = (1.0, -0.85, 0.62)
-    server.initial_camera.look_at = (0.0, 0.12, 0.26)
+    position, look_at = camera_pose("reset", (0.0, 0.0, 0.28))  # the standing robot fills ~60 % of the view height
+    server.initial_camera.fov = float(CAMERA_FOV)
+    server.initial_camera.position = tuple(position)
+    server.initial_camera.look_at = tuple(look_at)
     if not shadows:  # cheaper frames for software-WebGL browsers (headless tests)
         server.scene.configure_default_lights(True, cast_shadow=False)
     state = WorkbenchState()
@@ -156,6 +167,7 @@ def build_app(
     engine = ReplayEngine(nthread=optimizer_threads())
     messages = gui.add_markdown("Nao Motion Workbench — choose a motion under **Motion**, press **Load motion**, then **Play**.")
     state.subscribe("message", lambda: _show_messages(state, messages))
+    about = AboutText(server, state, player, scene)
     timeline = TimelinePanel(server, state, player, scene, display)
     video = VideoView(server, state, player)
     tabs = gui.add_tab_group()
@@ -166,13 +178,20 @@ def build_app(
         optimize = OptimizePanel(server, state, store, engine, display)
     with tabs.add_tab("Results", viser.Icon.TABLE):
         results = ResultsPanel(server, state, store, display)
+    with tabs.add_tab("View", viser.Icon.CAMERA):
+        view = ViewPanel(server, state, player, scene, display)
     app = App(server=server, store=store, state=state, scene=scene, player=player, workspace=workspace, display=display,
               optimizer_engine=engine, messages=messages, timeline=timeline, motion=motion, optimize=optimize,
-              results=results, video=video)
+              results=results, video=video, view=view, about=about)
     results.refresh_quietly()
     app.start_store_watch()
     guard_uploads(server, upload_limit,
                   lambda client, name, size: state.post(upload_too_large(name, size, upload_limit), error=True, client=client))
     if load_initial:
         state.guard(None, "Load motion", motion.load_selected)
+        if first_load is not None and state.motion is not None:
+            def start_first_load() -> None:
+                app.first_load = FirstLoad(state, display, optimize, about, first_load)
+
+            state.guard(None, "First start", start_first_load)
     return app

@@ -1,8 +1,9 @@
 """`Display`: puts replays of the current motion on the player, and keeps the shared state in step.
 
-It is the one writer of the current motion (:meth:`load`, :meth:`show_result`) and of what the
-player shows (:meth:`show`). Panels call it; they learn of its changes through
-:class:`~nao_workbench.workbench.state.WorkbenchState`.
+It is the one writer of the current motion (:meth:`load`, :meth:`show_result`), of what the
+player shows (:meth:`show`) and of the second robot beside it (:meth:`compare_with`: the captured
+replay, the initial fit or a stored run of the same motion, on the same timeline). Panels call it;
+they learn of its changes through :class:`~nao_workbench.workbench.state.WorkbenchState`.
 """
 
 from __future__ import annotations
@@ -21,7 +22,12 @@ from nao_workbench.workbench.scene import Track
 from nao_workbench.workbench.state import WorkbenchState
 from nao_workbench.workbench.workspace import Workspace
 
-__all__ = ["Display"]
+__all__ = ["Display", "COMPARE_NONE", "COMPARE_FIXED", "RUN_PREFIX"]
+
+COMPARE_NONE = "none"
+COMPARE_FIXED: tuple[str, ...] = ("captured", "initial fit")
+"""Replays of the current motion that can stand beside the shown one; stored runs follow as ``run <id>``."""
+RUN_PREFIX = "run "
 
 
 def _same_motion(a: Motion | None, b: Motion) -> bool:
@@ -37,11 +43,69 @@ class Display:
         self.player = player
         self.store = store
         self.result_track: Track | None = None
+        self._run_tracks: dict[str, Track] = {}
 
     def _set_motion(self, motion: Motion, spec: SourceSpec | None) -> None:
         self.workspace.set_motion(motion, spec)
         self.result_track = None
+        self._run_tracks = {}
+        self.player.scene.set_compare(None)
+        self.state.set_compare(None)
         self.state.set_motion(motion, spec)
+
+    # ------------------------------------------------------------------ side by side
+    def compare_choices(self) -> tuple[str, ...]:
+        """What can stand beside the shown replay: none, the captured replay, the initial fit, and each
+        stored run with a result on the current motion (``run <id>``), newest first."""
+        motion = self.state.motion
+        if motion is None:
+            return (COMPARE_NONE,)
+        runs = []
+        for rec in self.store.list_runs():
+            if rec.best_motion is None or rec.motion_name != motion.name:
+                continue
+            try:
+                same = _same_motion(self.store.load_motion(rec.id, "source"), motion)
+            except WorkbenchError:
+                continue
+            if same:
+                runs.append(f"{RUN_PREFIX}{rec.id}")
+        return (COMPARE_NONE, *COMPARE_FIXED, *runs)
+
+    def compare_with(self, which: str) -> None:
+        """Put ``which`` (:meth:`compare_choices`) beside the shown replay, on the same timeline; ``"none"`` removes it."""
+        if which == COMPARE_NONE:
+            self.player.scene.set_compare(None)
+            self.state.set_compare(None)
+            return
+        if which == "captured":
+            track = self.workspace.track("captured")
+        elif which == "initial fit":
+            st = self.state.settings
+            track = self.workspace.track("initial", basis=st.value("basis"), num_params=st.value("num_params"), joints=st.joints)
+        elif which.startswith(RUN_PREFIX):
+            track = self._run_track(which[len(RUN_PREFIX):])
+        else:
+            raise WorkbenchError(f"unknown comparison {which!r}; valid: {', '.join(self.compare_choices())}")
+        self.player.scene.set_compare(track)
+        self.state.set_compare(which)
+
+    def _run_track(self, run_id: str) -> Track:
+        """The replay of stored run ``run_id``'s best on the current motion (which must be the run's own)."""
+        track = self._run_tracks.get(run_id)
+        if track is not None:
+            return track
+        rec = self.store.get_run(run_id)
+        if rec.best_motion is None:
+            raise WorkbenchError(f"run {run_id} has no result yet (status {rec.status})")
+        if not _same_motion(self.state.motion, self.store.load_motion(run_id, "source")):
+            current = self.state.motion.name if self.state.motion is not None else "nothing"
+            raise WorkbenchError(f"run {run_id} is a result on {rec.motion_name}, not on the loaded {current}; "
+                                 "load its motion (Results: Replay run) to compare on it")
+        track = self.workspace.replay_track(f"run {run_id}", self.store.load_motion(run_id, "best").angles,
+                                            joints=tuple(rec.config.joints))
+        self._run_tracks[run_id] = track
+        return track
 
     def _put(self, track: Track, shown: str, *, keep_time: bool = True) -> None:
         self.player.set_track(track, keep_time=keep_time)

@@ -25,11 +25,14 @@ import numpy as np
 import trimesh
 import viser
 
+from nao_workbench.mapping.frames import NAO_SKELETON_POINTS, robot_torso_rotation, unit
+from nao_workbench.sim.errors import ModelError
 from nao_workbench.sim.model import load_model, qpos_for_pose
 from nao_workbench.sim.motion import SKELETON_JOINTS
 
 __all__ = ["Track", "Scene", "DrawMode", "DRAW_MODES", "body_poses", "link_poses", "drawn_bodies", "drawn_geoms",
-           "SKELETON_BONES", "skeleton_display_points"]
+           "SKELETON_BONES", "robot_points", "aligned_skeleton", "align_to_heading", "fall_text",
+           "CameraPreset", "CAMERA_PRESETS", "camera_pose", "COMPARE_OFFSET"]
 
 DrawMode = Literal["batched", "frames"]
 DRAW_MODES: tuple[str, ...] = get_args(DrawMode)
@@ -45,12 +48,6 @@ SKELETON_BONES: tuple[tuple[str, str], ...] = (
     ("l_hip", "r_hip"),
 )
 _BONE_IDX = np.array([[SKELETON_JOINTS.index(a), SKELETON_JOINTS.index(b)] for a, b in SKELETON_BONES])
-
-ROBOT_HEIGHT = 0.57
-"""Approximate standing height of the Nao, m (the skeleton is scaled to it)."""
-BESIDE_OFFSET = np.array([0.0, 0.55, 0.0])
-"""Where the skeleton stands in 'beside' mode, relative to the robot's start, m."""
-
 
 def _geom_mesh(m: mujoco.MjModel, g: int) -> trimesh.Trimesh | None:
     t, s = m.geom_type[g], m.geom_size[g]
@@ -110,15 +107,147 @@ def body_poses(m: mujoco.MjModel, qpos: np.ndarray, bodies: np.ndarray) -> tuple
     return bpos, bquat
 
 
-def skeleton_display_points(skeleton: np.ndarray, *, height: float = ROBOT_HEIGHT) -> np.ndarray:
-    """(T, 15, 3) skeleton scaled to the robot's height, its first-frame hip centre at x = y = 0, feet at z = 0."""
-    s = np.asarray(skeleton, dtype=float)
-    hips = s[0, [SKELETON_JOINTS.index("l_hip"), SKELETON_JOINTS.index("r_hip")]].mean(axis=0)
-    z0 = float(np.nanmin(s[:, :, 2]))
-    stature = float(np.nanmax(s[0, :, 2]) - np.nanmin(s[0, :, 2]))
-    k = height / stature if stature > 0.2 else 1.0
-    out = (s - np.array([hips[0], hips[1], z0])) * k
+BESIDE_OFFSET = np.array([0.0, 0.55, 0.0])
+"""Where the skeleton stands in 'beside' mode, relative to the robot it follows, m (world axes)."""
+COMPARE_OFFSET = np.array([0.0, -0.7, 0.0])
+"""Where the second robot of a side-by-side comparison stands, relative to the first, m (world axes)."""
+
+# The skeleton drawn on the robot: the points carried by the torso are the robot's own (root, hips,
+# shoulders), each limb bone hangs from its parent with the robot's length and the capture's direction,
+# measured in the body frame the mapping reads that limb against (arms: upper body, legs: lower body).
+_TORSO_POINTS = ("torso", "neck", "l_shoulder", "r_shoulder", "l_hip", "r_hip")
+_LIMB_BONES: tuple[tuple[str, str, str], ...] = (
+    ("neck", "head", "upper"),
+    ("l_shoulder", "l_elbow", "upper"), ("l_elbow", "l_hand", "upper"),
+    ("r_shoulder", "r_elbow", "upper"), ("r_elbow", "r_hand", "upper"),
+    ("l_hip", "l_knee", "lower"), ("l_knee", "l_foot", "lower"),
+    ("r_hip", "r_knee", "lower"), ("r_knee", "r_foot", "lower"),
+)
+_J = SKELETON_JOINTS.index
+
+
+def _point_ids(m: mujoco.MjModel) -> list[tuple[str, int]]:
+    """(kind, id) in ``m`` of each OpenNI point's stand-in (:data:`mapping.frames.NAO_SKELETON_POINTS`)."""
+    ids = []
+    for joint in SKELETON_JOINTS:
+        kind, name = NAO_SKELETON_POINTS[joint]
+        try:
+            ids.append((kind, int({"body": m.body, "joint": m.joint, "site": m.site}[kind](name).id)))
+        except KeyError:
+            raise ModelError(f"the robot model has no {kind} {name!r} (the skeleton point {joint!r})") from None
+    return ids
+
+
+def robot_points(m: mujoco.MjModel, qpos: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The robot's own 15 OpenNI points for each qpos row (F, nq): (F, 15, 3) m, world frame, then the
+    torso body's position (F, 3) and rotation matrix (F, 3, 3) (columns: its forward, left, up axes)."""
+    qpos = np.atleast_2d(np.asarray(qpos, dtype=float))
+    ids = _point_ids(m)
+    torso = m.body("torso").id
+    d = mujoco.MjData(m)
+    F = qpos.shape[0]
+    pts, tpos, trot = np.empty((F, len(ids), 3)), np.empty((F, 3)), np.empty((F, 3, 3))
+    for i in range(F):
+        d.qpos[:] = qpos[i]
+        mujoco.mj_kinematics(m, d)
+        for j, (kind, ident) in enumerate(ids):
+            pts[i, j] = d.xpos[ident] if kind == "body" else d.xanchor[ident] if kind == "joint" else d.site_xpos[ident]
+        tpos[i] = d.xpos[torso]
+        trot[i] = d.xmat[torso].reshape(3, 3)
+    return pts, tpos, trot
+
+
+def _rest_points(m: mujoco.MjModel) -> np.ndarray:
+    """(15, 3) the robot's points at the zero pose in its torso's coordinates, m."""
+    q = np.zeros(m.nq)
+    q[3] = 1.0
+    pts, tpos, trot = robot_points(m, q)
+    return (pts[0] - tpos[0]) @ trot[0]
+
+
+def aligned_skeleton(skeleton: np.ndarray, qpos: np.ndarray, m: mujoco.MjModel) -> np.ndarray:
+    """The human skeleton drawn on the robot, per robot frame: (F, 15, 3) m, world frame.
+
+    Root, hips, shoulders and neck are the robot's (they ride on its torso, whatever the physics does
+    with it); every limb bone (neck-head, shoulder-elbow-hand, hip-knee-foot) has the robot's length and
+    the capture's direction, taken in the human body frame the mapping reads that limb against (arms:
+    upper body, legs: lower body, :func:`mapping.frames.robot_torso_rotation`) and put in the robot torso's
+    frame. Poses are thus compared joint by joint: for a robot posed with the mapped angles the skeleton's
+    elbows, hands, knees and feet land on the robot's (up to the mapping's clamps and table step).
+
+    Args:
+        skeleton: (T, 15, 3) captured positions, m (:data:`SKELETON_JOINTS` order).
+        qpos: (F, nq) robot states; frame ``i`` uses capture frame ``min(i, T - 1)`` (the hold repeats the last).
+        m: the robot model (its points: :data:`mapping.frames.NAO_SKELETON_POINTS`).
+    """
+    pts, _tpos, trot = robot_points(m, qpos)
+    return _aligned(np.asarray(skeleton, dtype=float), pts, trot, _rest_points(m))
+
+
+def _aligned(s: np.ndarray, pts: np.ndarray, trot: np.ndarray, rest: np.ndarray) -> np.ndarray:
+    """:func:`aligned_skeleton` from the robot's points (F, 15, 3) and torso rotations (F, 3, 3)."""
+    F = pts.shape[0]
+    idx = np.minimum(np.arange(F), s.shape[0] - 1)
+    frames = {"upper": robot_torso_rotation(s, "upper"), "lower": robot_torso_rotation(s, "lower")}
+    out = np.empty((F, len(SKELETON_JOINTS), 3))
+    for j in _TORSO_POINTS:
+        out[:, _J(j)] = pts[:, _J(j)]
+    for a, b, frame in _LIMB_BONES:
+        length = float(np.linalg.norm(rest[_J(b)] - rest[_J(a)]))
+        local = np.einsum("tji,tj->ti", frames[frame], unit(s[:, _J(b)] - s[:, _J(a)]))  # R^T d: robot-torso axes
+        out[:, _J(b)] = out[:, _J(a)] + length * np.einsum("fij,fj->fi", trot, local[idx])
     return out
+
+
+def align_to_heading(pos: np.ndarray, quat: np.ndarray, torso_pos: np.ndarray, torso_rot: np.ndarray
+                     ) -> tuple[np.ndarray, np.ndarray]:
+    """Poses (F, n, 3) / (F, n, 4) standing at the origin, moved per frame to the robot's torso position
+    (x, y) and turned to its heading (yaw of ``torso_rot`` (F, 3, 3)); heights and tilts are kept."""
+    yaw = np.arctan2(torso_rot[:, 1, 0], torso_rot[:, 0, 0])
+    c, s = np.cos(yaw), np.sin(yaw)
+    x, y = pos[..., 0], pos[..., 1]
+    out_pos = np.stack([c[:, None] * x - s[:, None] * y + torso_pos[:, None, 0],
+                        s[:, None] * x + c[:, None] * y + torso_pos[:, None, 1], pos[..., 2]], axis=-1)
+    w, z = np.cos(yaw / 2)[:, None], np.sin(yaw / 2)[:, None]  # (w, 0, 0, z) * q
+    qw, qx, qy, qz = quat[..., 0], quat[..., 1], quat[..., 2], quat[..., 3]
+    out_quat = np.stack([w * qw - z * qz, w * qx - z * qy, w * qy + z * qx, w * qz + z * qw], axis=-1)
+    return out_pos, out_quat
+
+
+def fall_text(fallen: bool, fall_time: float, *, settle_time: float = 0.5) -> str:
+    """The robot's fate in words. ``fall_time`` is the replay's (s from the motion start; negative: during
+    the settle, when the robot moves from the zero pose to the motion's first frame for ``settle_time``)."""
+    if not fallen:
+        return "stays up"
+    if not np.isfinite(fall_time):
+        return "**falls**"
+    if fall_time <= 0:
+        into = settle_time + fall_time
+        return (f"**falls during the settle**, {into:.2f} s after the start, before the motion begins: moving from "
+                f"the zero pose to the motion's first frame already tips it over")
+    return f"**falls** at {fall_time:.2f} s into the motion"
+
+
+CameraPreset = Literal["front", "side", "top", "reset"]
+CAMERA_PRESETS: tuple[str, ...] = get_args(CameraPreset)
+CAMERA_FOV = np.deg2rad(45.0)
+"""Vertical field of view of the presets, rad (narrower than three.js's 75 deg: a 0.57 m robot fills the view)."""
+_VIEW_DIRS = {"front": np.array([1.0, 0.0, 0.12]), "side": np.array([0.0, -1.0, 0.12]),
+              "top": np.array([0.02, 0.0, 1.0]), "reset": np.array([1.0, -0.8, 0.45])}
+
+
+def camera_pose(preset: str, target: np.ndarray | tuple[float, float, float], *, width: float = 0.0, height: float = 0.57
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """Camera (position, look_at), m, for ``preset`` (:data:`CAMERA_PRESETS`) around ``target`` (the middle
+    of what is shown): far enough that a robot of ``height`` m fills about 60 % of the view height, and
+    ``width`` m of side-by-side robots fit across it."""
+    if preset not in _VIEW_DIRS:
+        raise ValueError(f"unknown camera preset {preset!r}; valid: {', '.join(CAMERA_PRESETS)}")
+    target = np.asarray(target, dtype=float)
+    span = max(height / 0.6, (width + 0.4) / 1.1)  # m of the scene across the view's height
+    dist = span / (2 * np.tan(CAMERA_FOV / 2))
+    d = _VIEW_DIRS[preset]
+    return target + dist * d / np.linalg.norm(d), target.copy()
 
 
 @dataclass(frozen=True, eq=False)
@@ -134,8 +263,13 @@ class Track:
         skeleton_points: (F, 15, 3) float32 display skeleton, or None.
         skeleton_segments: (F, nbones, 2, 3) float32, or None.
         torso_error, joint_error: (F,) per-frame errors, rad^2.
-        fallen: the robot fell; fall_time: when (s from the motion start) or NaN.
+        torso_pos: (F, 3) the robot torso's centre, m (camera framing).
+        fallen: the robot fell; fall_time: when (s from the motion start; negative: during the settle) or NaN.
         fps: frame rate (50).
+        settle_time: the replay's settle before the motion (frame 0 commanded from the zero pose), s.
+
+    The ghost stands at the robot's torso position and heading (soles on the ground), and the skeleton
+    rides on the robot (:func:`aligned_skeleton`), so the three are compared where the robot is.
     """
 
     label: str
@@ -153,7 +287,14 @@ class Track:
     joint_error: np.ndarray
     fallen: bool
     fall_time: float
+    torso_pos: np.ndarray
     fps: float = 50.0
+    settle_time: float = 0.5
+
+    @property
+    def fate(self) -> str:
+        """Whether and when the robot falls, in words (:func:`fall_text`)."""
+        return fall_text(self.fallen, self.fall_time, settle_time=self.settle_time)
 
     @property
     def num_frames(self) -> int:
@@ -177,6 +318,7 @@ class Track:
         fall_time: float,
         model: mujoco.MjModel | None = None,
         fps: float = 50.0,
+        settle_time: float = 0.5,
     ) -> "Track":
         """Precompute a track from one replay's qpos (F, nq), its targets (T, 22) and skeleton (T, 15, 3)."""
         m = model or load_model()
@@ -184,6 +326,7 @@ class Track:
         F = qpos.shape[0]
         f32 = np.float32
         rp, rq, rgp, rgq = link_poses(m, qpos, bodies, geoms)
+        pts, tpos, trot = robot_points(m, qpos)
         gp = gq = ggp = ggq = None
         if targets is not None:
             t = np.asarray(targets, dtype=float)
@@ -191,18 +334,18 @@ class Track:
             uniq, inv = np.unique(idx, return_inverse=True)
             gq_rows = np.stack([qpos_for_pose(t[k], m) for k in uniq])
             gp, gq, ggp, ggq = (a[inv] for a in link_poses(m, gq_rows, bodies, geoms))
+            gp, gq = align_to_heading(gp, gq, tpos, trot)
+            ggp, ggq = align_to_heading(ggp, ggq, tpos, trot)
             ggp, ggq = ggp.astype(f32), ggq.astype(f32)
         sp = ss = None
         if skeleton is not None:
-            pts = skeleton_display_points(skeleton)
-            idx = np.minimum(np.arange(F), pts.shape[0] - 1)
-            sp = np.ascontiguousarray(pts[idx], dtype=np.float32)
+            sp = np.ascontiguousarray(_aligned(np.asarray(skeleton, dtype=float), pts, trot, _rest_points(m)), dtype=np.float32)
             ss = np.ascontiguousarray(sp[:, _BONE_IDX], dtype=np.float32)
         return cls(
             label=label, robot_pos=rp, robot_quat=rq, robot_geom_pos=rgp.astype(f32), robot_geom_quat=rgq.astype(f32),
             ghost_pos=gp, ghost_quat=gq, ghost_geom_pos=ggp, ghost_geom_quat=ggq, skeleton_points=sp,
             skeleton_segments=ss, torso_error=np.asarray(torso_error, float), joint_error=np.asarray(joint_error, float),
-            fallen=bool(fallen), fall_time=float(fall_time), fps=fps,
+            fallen=bool(fallen), fall_time=float(fall_time), torso_pos=tpos, fps=fps, settle_time=float(settle_time),
         )
 
 
@@ -340,8 +483,16 @@ class Scene:
             "/skeleton/joints", np.zeros((len(SKELETON_JOINTS), 3), np.float32), colors=(220, 40, 40),
             point_size=0.018, point_shape="circle", precision="float32",
         )
+        # the second robot of a side-by-side comparison (captured vs result, run A vs run B), hidden until used
+        self.compare_root = s.add_frame("/compare", show_axes=False, position=COMPARE_OFFSET, visible=False)
+        self.compare = body_set(server, self.model, "/compare", opacity=None, color=None)
+        label_at = (0.0, 0.0, 0.68)
+        self.robot_label = s.add_label("/robot_label", "", position=label_at, anchor="bottom-center", visible=False)
+        self.compare_label = s.add_label("/compare/label", "", position=label_at, anchor="bottom-center")
         self.track: Track | None = None
+        self.compare_track: Track | None = None
         self.frame_index = -1
+        self.compare_frame_index = -1
         self._ghost_on = False
         self._beside = False
         self.set_skeleton_beside(False)
@@ -352,6 +503,7 @@ class Scene:
         with server.atomic():
             self.robot.set_pose(p[0], q[0])
             self.ghost.set_pose(p[0], q[0])
+            self.compare.set_pose(p[0], q[0])
         self.ghost_root.visible = False
 
     # ------------------------------------------------------------------ toggles
@@ -365,7 +517,7 @@ class Scene:
             self.show(self.frame_index)  # the ghost is not updated while hidden
 
     def set_skeleton_beside(self, beside: bool) -> None:
-        """Skeleton overlaid on the robot (False) or standing beside it (True)."""
+        """Skeleton on the robot (False) or following it at :data:`BESIDE_OFFSET` (True)."""
         self._beside = bool(beside)
         self.skeleton_root.position = BESIDE_OFFSET if beside else np.zeros(3)
 
@@ -381,13 +533,32 @@ class Scene:
         if track is not None:
             self.show(0)
 
+    def set_compare(self, track: Track | None) -> None:
+        """Show ``track`` as a second robot at :data:`COMPARE_OFFSET`, on the same frame as the first (None: hide it)."""
+        with self._lock:
+            self.compare_track = track
+            self.compare_frame_index = -1
+            self.compare_root.visible = track is not None
+            self.robot_label.visible = track is not None
+            if track is not None:
+                self.compare_label.text = track.label
+        self._label_main()
+        if track is not None and self.frame_index >= 0:
+            self.show(self.frame_index)
+
+    def _label_main(self) -> None:
+        tr = self.track
+        if tr is not None and self.compare_track is not None:
+            self.robot_label.text = tr.label
+
     def show(self, i: int) -> int:
-        """Display frame ``i`` (clipped) of the current track; returns the index shown."""
+        """Display frame ``i`` (clipped) of the current track, and of the compared one; returns the index shown."""
         with self._lock:
             tr = self.track
             if tr is None:
                 return -1
             i = int(min(max(i, 0), tr.num_frames - 1))
+            cmp = self.compare_track
             with self.server.atomic():
                 self.robot.show(tr, i, ghost=False)
                 if tr.ghost_pos is not None and self._ghost_on:
@@ -396,9 +567,33 @@ class Scene:
                     assert tr.skeleton_points is not None  # Track.build sets points and segments together
                     self.bones.points = tr.skeleton_segments[i]
                     self.joints.points = tr.skeleton_points[i]
+                if cmp is not None:
+                    k = min(i, cmp.num_frames - 1)
+                    self.compare.show(cmp, k, ghost=False)
+                    self.compare_frame_index = k
+            if self.frame_index < 0:
+                self._label_main()
             self.frame_index = i
             return i
 
     def torso_position(self) -> np.ndarray:
         """Position the server last sent for the robot's torso (its frame, or its geom when batched), m (for tests)."""
         return self.robot.first_position()
+
+    def compare_torso_position(self) -> np.ndarray:
+        """The same for the compared robot, in world coordinates (its offset included), m (for tests)."""
+        return self.compare.first_position() + np.asarray(self.compare_root.position, dtype=float)
+
+    def focus(self) -> tuple[np.ndarray, float]:
+        """Where the shown robots stand at the current frame: (middle point (3,), m; width across them, m)."""
+        with self._lock:
+            tr, i = self.track, max(self.frame_index, 0)
+            if tr is None:
+                return np.array([0.0, 0.0, 0.28]), 0.0
+            torso = tr.torso_pos[min(i, tr.num_frames - 1)]
+            if self.compare_track is None:
+                return np.array([torso[0], torso[1], 0.28]), 0.0
+            c = self.compare_track
+            other = c.torso_pos[min(i, c.num_frames - 1)] + COMPARE_OFFSET
+            mid = 0.5 * (torso + other)
+            return np.array([mid[0], mid[1], 0.28]), float(np.linalg.norm((torso - other)[:2]))

@@ -28,7 +28,7 @@ from nao_workbench.sim.motion import Motion
 
 __all__ = ["WorkbenchState", "Topic", "TOPICS", "ShowName", "SHOW_NAMES", "Message", "RunSettings"]
 
-Topic = Literal["motion", "settings", "selected_run", "shown", "message", "runs"]
+Topic = Literal["motion", "settings", "selected_run", "shown", "message", "runs", "compare"]
 TOPICS: tuple[str, ...] = get_args(Topic)
 
 log = logging.getLogger("nao-workbench")
@@ -91,6 +91,7 @@ class WorkbenchState:
         self._settings = RunSettings()
         self._selected_run: str | None = None
         self._shown: ShowName = "captured"
+        self._compare: str | None = None
         self._message = Message("")
         self.last_error = ""
 
@@ -128,6 +129,11 @@ class WorkbenchState:
         return self._shown
 
     @property
+    def compare(self) -> str | None:
+        """What the second robot beside the shown one replays (None: no second robot)."""
+        return self._compare
+
+    @property
     def message(self) -> Message:
         return self._message
 
@@ -161,6 +167,13 @@ class WorkbenchState:
             self._shown = shown
         if changed:
             self._publish("shown")
+
+    def set_compare(self, compare: str | None) -> None:
+        with self._lock:
+            changed = compare != self._compare
+            self._compare = compare
+        if changed:
+            self._publish("compare")
 
     def runs_changed(self) -> None:
         """The run store changed (a run started, ended or was labelled)."""

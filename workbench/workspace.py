@@ -145,6 +145,7 @@ class Workspace:
         return Track.build(
             label, r.qpos[0], targets=angles, skeleton=motion.skeleton, torso_error=te, joint_error=je,
             fallen=bool(r.fallen[0]), fall_time=float(r.fall_time[0]), model=self.engine.model, fps=motion.fps,
+            settle_time=self.engine.config.settle_time,
         )
 
     def track(self, key: str, *, basis: str = "sigmoid", num_params: int = 8, joints: tuple[str, ...] = LEG_JOINTS) -> Track:

@@ -38,7 +38,11 @@ def run(args: argparse.Namespace) -> int:
     if captures_dir is not None and not Path(captures_dir).is_dir():
         raise WorkbenchError(f"--captures-dir {captures_dir}: no such folder")
     server = viser.ViserServer(host=args.host, port=args.port, verbose=False)
-    app = build_app(server, store=args.store or default_store_dir(), captures_dir=captures_dir, initial_sources=list(args.captures))
+    from nao_workbench.workbench.first_load import FirstLoadRun
+
+    first = FirstLoadRun() if not args.captures else None  # the demo: shown beside a stabilised version
+    app = build_app(server, store=args.store or default_store_dir(), captures_dir=captures_dir,
+                    initial_sources=list(args.captures), first_load=first)
     host = "127.0.0.1" if args.host in ("0.0.0.0", "") else args.host
     print(f"Nao Motion Workbench: http://{host}:{server.get_port()}/  (store {app.store.root}; Ctrl-C to stop)", flush=True)
     try:

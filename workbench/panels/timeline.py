@@ -89,9 +89,8 @@ class TimelinePanel:
             self.status.content = "*no motion loaded*"
             return
         self.frame.max = max(tr.num_frames - 1, 1)
-        fell = f"**fell** at {tr.fall_time:.2f} s" if tr.fallen else "stays up"
         self.status.content = (
-            f"**{tr.label}** — {tr.num_frames} frames ({tr.duration:.2f} s at {tr.fps:g} Hz, motion + hold); robot {fell}; "
+            f"**{tr.label}** — {tr.num_frames} frames ({tr.duration:.2f} s at {tr.fps:g} Hz, motion + hold); robot {tr.fate}; "
             f"mean torso err {tr.torso_error.mean():.4f}, joint err {tr.joint_error.mean():.4f} rad²"
         )
         t = np.arange(tr.num_frames) / tr.fps

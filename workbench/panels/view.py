@@ -1,0 +1,139 @@
+"""View panel: camera presets (front, side, top, reset) and follow-torso, the second robot beside the
+shown one ("Compare with"), and the text above the panels that says what the scene shows (:class:`AboutText`)."""
+
+from __future__ import annotations
+
+import contextlib
+import threading
+
+import numpy as np
+import viser
+
+from nao_workbench.workbench.display import COMPARE_NONE, Display
+from nao_workbench.workbench.player import Player
+from nao_workbench.workbench.scene import CAMERA_FOV, CAMERA_PRESETS, Scene, camera_pose
+from nao_workbench.workbench.state import WorkbenchState
+
+__all__ = ["ViewPanel", "AboutText", "frame_view", "FOLLOW_STEP"]
+
+FOLLOW_STEP = 0.005
+"""m: the follow-torso camera moves once the torso has moved this far (not on every frame)."""
+
+
+def frame_view(server: viser.ViserServer, scene: Scene, preset: str, clients: list[viser.ClientHandle] | None = None) -> None:
+    """Point the camera of ``clients`` (default: every tab) at what the scene shows, from ``preset``;
+    ``reset`` is also where viser's own Reset View returns."""
+    target, width = scene.focus()
+    position, look_at = camera_pose(preset, target, width=width)
+    if preset == "reset":
+        server.initial_camera.position = tuple(position)
+        server.initial_camera.look_at = tuple(look_at)
+    for client in clients if clients is not None else list(server.get_clients().values()):
+        with contextlib.suppress(Exception), client.atomic():  # a tab that closed, or one that has not reported its camera yet
+            client.camera.fov = float(CAMERA_FOV)
+            client.camera.up_direction = (0.0, 0.0, 1.0)
+            client.camera.position = tuple(position)
+            client.camera.look_at = tuple(look_at)
+
+
+class ViewPanel:
+    """Camera and comparison widgets; the comparison itself is :meth:`Display.compare_with`."""
+
+    def __init__(self, server: viser.ViserServer, state: WorkbenchState, player: Player, scene: Scene,
+                 display: Display) -> None:
+        self.server, self.state, self.player, self.scene, self.display = server, state, player, scene, display
+        self._lock = threading.Lock()
+        self._followed: np.ndarray | None = None
+        gui = server.gui
+        self.camera = gui.add_button_group("Camera", options=CAMERA_PRESETS,
+                                           hint="front, side or top view of the robot(s); reset: the first view")
+        self.follow = gui.add_checkbox("Follow torso", initial_value=False,
+                                       hint="the camera moves with the robot's torso (keeping its direction)")
+        self.compare = gui.add_dropdown(
+            "Compare with", options=display.compare_choices(), initial_value=COMPARE_NONE,
+            hint="a second robot beside the shown one, on the same timeline: the captured replay, the "
+                 "initial fit, or a stored run of this motion (run A vs run B: show run A with Results: Replay run)")
+        def on_camera(ev: viser.GuiEvent) -> None:
+            state.guard(ev, "Camera", lambda: frame_view(server, scene, str(self.camera.value)))
+
+        self.camera.on_click(on_camera)
+        self.follow.on_update(lambda _ev: self._start_follow())
+        self.compare.on_update(self._on_compare)
+        player.on_frame(self._on_frame)
+        state.subscribe("motion", self._refresh_choices)
+        state.subscribe("runs", self._refresh_choices)
+        state.subscribe("compare", self._on_state_compare)
+
+    # ------------------------------------------------------------------ comparison
+    def _on_compare(self, ev: viser.GuiEvent) -> None:
+        which = str(self.compare.value)
+        if which == (self.state.compare or COMPARE_NONE):
+            return  # the state's value written back
+        if self.state.guard(ev, "Compare with", lambda: self.display.compare_with(which)):
+            frame_view(self.server, self.scene, "reset", [ev.client] if ev.client is not None else None)
+        else:
+            self.compare.value = self.state.compare or COMPARE_NONE  # refused: the dropdown says what is shown
+
+    def _on_state_compare(self) -> None:
+        which = self.state.compare or COMPARE_NONE
+        if which not in self.compare.options:
+            self.compare.options = (*self.compare.options, which)
+        self.compare.value = which
+
+    def _refresh_choices(self) -> None:
+        choices = self.display.compare_choices()
+        current = self.state.compare or COMPARE_NONE
+        if current not in choices:
+            choices = (*choices, current)
+        if tuple(self.compare.options) != choices:
+            self.compare.options = choices
+            self.compare.value = current
+
+    # ------------------------------------------------------------------ follow
+    def _start_follow(self) -> None:
+        self._followed = self.scene.focus()[0] if self.follow.value else None
+
+    def _on_frame(self, _i: int) -> None:
+        last = self._followed
+        if last is None or not self.follow.value:
+            return
+        target = self.scene.focus()[0]
+        step = target - last
+        if float(np.linalg.norm(step)) < FOLLOW_STEP:
+            return
+        self._followed = target
+        for client in list(self.server.get_clients().values()):
+            with contextlib.suppress(Exception):  # position moves look_at with it: the view direction is kept
+                client.camera.position = np.asarray(client.camera.position) + step
+
+
+class AboutText:
+    """The short text above the panels: what the scene shows and what to try (kept up to date)."""
+
+    def __init__(self, server: viser.ViserServer, state: WorkbenchState, player: Player, scene: Scene) -> None:
+        self.state, self.player, self.scene = state, player, scene
+        self.note = ""
+        self.markdown = server.gui.add_markdown(self.text())
+        player.on_track(self.refresh)
+        state.subscribe("compare", self.refresh)
+
+    def set_note(self, note: str) -> None:
+        """A line about what is going on (the first start's background run), shown under the description."""
+        self.note = note
+        self.refresh()
+
+    def text(self) -> str:
+        motion, tr, cmp = self.state.motion, self.player.track, self.scene.compare_track
+        if motion is None or tr is None:
+            return "Choose a motion under **Motion** and press **Load motion**."
+        what = (f"**{motion.name}**: the Nao replays *{tr.label}* in MuJoCo physics and {tr.fate}. The pale ghost "
+                "is the target pose at the robot's place, the orange skeleton the human capture drawn on the robot "
+                "(the robot's bone lengths, the capture's directions), so poses compare joint by joint.")
+        if cmp is not None:
+            what += f" Beside it (label above each): *{cmp.label}*, which {cmp.fate}, on the same timeline."
+        tips = ("*Try*: **Play** or drag **Frame**; **View**: camera presets, **Compare with** (captured, "
+                "initial fit, another run); **Optimize**: **Start** stabilises the motion.")
+        return "  \n".join(x for x in (what, self.note, tips) if x)
+
+    def refresh(self) -> None:
+        self.markdown.content = self.text()
