@@ -180,4 +180,4 @@ def test_first_view_frames_the_robot():
     assert pts[:, 2].max() < 0.57
     for preset in ("front", "side", "top"):
         p, la = camera_pose(preset, (0.0, 0.0, 0.28))
-        assert not np.allclose(p, position) and np.allclose(la, look_at)
+        assert not np.allclose(p, position) and abs(np.linalg.norm(p - la) - np.linalg.norm(position - look_at)) < 1e-9

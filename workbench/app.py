@@ -26,7 +26,7 @@ from nao_workbench.workbench.panels.motion import MotionPanel
 from nao_workbench.workbench.panels.optimize import OptimizePanel
 from nao_workbench.workbench.panels.results import ResultsPanel
 from nao_workbench.workbench.panels.timeline import TimelinePanel
-from nao_workbench.workbench.panels.view import AboutText, ViewPanel
+from nao_workbench.workbench.panels.view import AboutText, ViewPanel, frame_view
 from nao_workbench.workbench.player import Player
 from nao_workbench.workbench.scene import CAMERA_FOV, Scene, camera_pose
 from nao_workbench.workbench.state import WorkbenchState
@@ -191,7 +191,8 @@ def build_app(
         state.guard(None, "Load motion", motion.load_selected)
         if first_load is not None and state.motion is not None:
             def start_first_load() -> None:
-                app.first_load = FirstLoad(state, display, optimize, about, first_load)
+                app.first_load = FirstLoad(state, display, optimize, about, first_load,
+                                           reframe=lambda: frame_view(server, scene, "reset"))
 
             state.guard(None, "First start", start_first_load)
     return app

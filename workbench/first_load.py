@@ -11,6 +11,7 @@ hard-coded: what is shown is a run of this tool, and the text says whether it pa
 from __future__ import annotations
 
 import threading
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from nao_workbench.workbench.display import RUN_PREFIX, Display
@@ -37,15 +38,20 @@ class FirstLoad:
     run of the same motion, or the result of a short run started now (``run``; None: only a stored one)."""
 
     def __init__(self, state: WorkbenchState, display: Display, optimize: OptimizePanel, about: AboutText,
-                 run: FirstLoadRun | None = FirstLoadRun()) -> None:
+                 run: FirstLoadRun | None = FirstLoadRun(), *, reframe: Callable[[], None] = lambda: None) -> None:
+        """``reframe``: points the cameras at what is shown (both robots) once the result stands beside the capture."""
         self.state, self.display, self.optimize, self.about = state, display, optimize, about
+        self.reframe = reframe
         self.run_id: str | None = None
         self.motion = state.motion
-        self.shown = False
+        self.done = threading.Event()
+        """Set once the stabilised version is shown (or, if the user moved on meanwhile, said to be ready)."""
+        self._claimed = False
         self._lock = threading.Lock()
         best = self._best_stored()
         if best is not None:
             self._show(best, "the best stored successful run of this motion")
+            self.done.set()
         elif run is not None and self.motion is not None:
             self._start(run)
 
@@ -67,34 +73,37 @@ class FirstLoad:
             self.state.set_settings(o.settings())
         self.run_id = o.active.run_id if o.active is not None else None
         self.state.subscribe("runs", self._on_runs)
-        self.about.set_note(f"First start: the captured replay above falls; run **{self.run_id}** ({run.budget} "
-                            "evaluations, see **Optimize**) is stabilising it in the background and will stand beside it.")
+        self.about.set_note(f"First start: run **{self.run_id}** ({run.budget} evaluations, see **Optimize**) is "
+                            "stabilising this motion in the background; its result will stand beside the captured replay.")
 
     def _on_runs(self) -> None:
         rid = self.run_id
-        if rid is None or self.shown:
+        if rid is None or self._claimed:
             return
         rec = self.display.store.get_run(rid)
         if rec.status == "running" or rec.best_motion is None:
             return
         with self._lock:
-            if self.shown:
+            if self._claimed:
                 return
-            self.shown = True
-        if self.state.motion is not self.motion or self.state.shown != "captured" or self.state.compare is not None:
-            self.about.set_note("")
-            self.state.post(f"the first start's run {rid} has ended ({rec.status}); compare it under View: Compare with")
-            return
-        self._show(rid, f"run {rid}, optimised at this first start ({rec.evaluations} evaluations)")
+            self._claimed = True
+        try:
+            if self.state.motion is not self.motion or self.state.shown != "captured" or self.state.compare is not None:
+                self.about.set_note("")
+                self.state.post(f"the first start's run {rid} has ended ({rec.status}); compare it under View: Compare with")
+                return
+            self._show(rid, f"run {rid}, optimised at this first start ({rec.evaluations} evaluations)")
+        finally:
+            self.done.set()
 
     def _show(self, run_id: str, what: str) -> None:
         def show() -> None:
             self.display.replay_run(run_id)
             self.display.compare_with("captured")
+            self.reframe()
 
         if self.state.guard(None, "First start", show):
             rec = self.display.store.get_run(run_id)
             verdict = ("passes the success test (stays up and keeps the motion)" if rec.success
                        else "does not pass the success test")
-            self.about.set_note(f"Shown: {what}, which {verdict}; beside it the captured replay. "
-                                "Pick another under **View: Compare with**.")
+            self.about.set_note(f"Shown: {what}, which {verdict}; beside it the captured replay.")

@@ -107,10 +107,11 @@ def body_poses(m: mujoco.MjModel, qpos: np.ndarray, bodies: np.ndarray) -> tuple
     return bpos, bquat
 
 
-BESIDE_OFFSET = np.array([0.0, 0.55, 0.0])
+BESIDE_OFFSET = np.array([0.0, 0.45, 0.0])
 """Where the skeleton stands in 'beside' mode, relative to the robot it follows, m (world axes)."""
-COMPARE_OFFSET = np.array([0.0, -0.7, 0.0])
-"""Where the second robot of a side-by-side comparison stands, relative to the first, m (world axes)."""
+COMPARE_OFFSET = np.array([0.0, -0.75, 0.0])
+"""Where the second robot of a side-by-side comparison stands, relative to the first, m (world axes: on its
+right, which is the view's left from the front and the first view: away from the control panel)."""
 
 # The skeleton drawn on the robot: the points carried by the torso are the robot's own (root, hips,
 # shoulders), each limb bone hangs from its parent with the robot's length and the capture's direction,
@@ -233,7 +234,10 @@ CAMERA_PRESETS: tuple[str, ...] = get_args(CameraPreset)
 CAMERA_FOV = np.deg2rad(45.0)
 """Vertical field of view of the presets, rad (narrower than three.js's 75 deg: a 0.57 m robot fills the view)."""
 _VIEW_DIRS = {"front": np.array([1.0, 0.0, 0.12]), "side": np.array([0.0, -1.0, 0.12]),
-              "top": np.array([0.02, 0.0, 1.0]), "reset": np.array([1.0, -0.8, 0.45])}
+              "top": np.array([0.02, 0.0, 1.0]), "reset": np.array([1.0, 0.5, 0.4])}
+PANEL_SHIFT = 0.3
+"""Share of the view's height by which the presets move what is shown to the left of the view's centre
+(the control panel covers the right third of a 1100-pixel-wide window)."""
 
 
 def camera_pose(preset: str, target: np.ndarray | tuple[float, float, float], *, width: float = 0.0, height: float = 0.57
@@ -244,10 +248,12 @@ def camera_pose(preset: str, target: np.ndarray | tuple[float, float, float], *,
     if preset not in _VIEW_DIRS:
         raise ValueError(f"unknown camera preset {preset!r}; valid: {', '.join(CAMERA_PRESETS)}")
     target = np.asarray(target, dtype=float)
-    span = max(height / 0.6, (width + 0.4) / 1.1)  # m of the scene across the view's height
+    span = max(height / 0.6, (width + 0.45) / 0.95)  # m of the scene across the view's height
     dist = span / (2 * np.tan(CAMERA_FOV / 2))
-    d = _VIEW_DIRS[preset]
-    return target + dist * d / np.linalg.norm(d), target.copy()
+    d = _VIEW_DIRS[preset] / np.linalg.norm(_VIEW_DIRS[preset])
+    right = np.array([-d[1], d[0], 0.0]) / np.hypot(d[0], d[1])  # the view's rightward axis
+    look_at = target + PANEL_SHIFT * span * right
+    return look_at + dist * d, look_at
 
 
 @dataclass(frozen=True, eq=False)

@@ -126,14 +126,14 @@ class AboutText:
         motion, tr, cmp = self.state.motion, self.player.track, self.scene.compare_track
         if motion is None or tr is None:
             return "Choose a motion under **Motion** and press **Load motion**."
-        what = (f"**{motion.name}**: the Nao replays *{tr.label}* in MuJoCo physics and {tr.fate}. The pale ghost "
-                "is the target pose at the robot's place, the orange skeleton the human capture drawn on the robot "
-                "(the robot's bone lengths, the capture's directions), so poses compare joint by joint.")
-        if cmp is not None:
-            what += f" Beside it (label above each): *{cmp.label}*, which {cmp.fate}, on the same timeline."
-        tips = ("*Try*: **Play** or drag **Frame**; **View**: camera presets, **Compare with** (captured, "
-                "initial fit, another run); **Optimize**: **Start** stabilises the motion.")
-        return "  \n".join(x for x in (what, self.note, tips) if x)
+        lines = [f"**{motion.name}** in MuJoCo physics: *{tr.label}* {tr.fate}"
+                 + (f"; beside it *{cmp.label}* {cmp.fate}, on the same timeline." if cmp is not None else ".")]
+        lines.append("Ghost: the target pose at the robot's place; orange: the human skeleton on the robot "
+                     "(its bone lengths, the capture's directions), to compare joint by joint.")
+        if self.note:
+            lines.append(self.note)
+        lines.append("*Try*: **Play**, drag **Frame**; **View**: camera, **Compare with**; **Optimize**: **Start**.")
+        return "  \n".join(lines)
 
     def refresh(self) -> None:
         self.markdown.content = self.text()
