@@ -2,8 +2,8 @@
 
 1. **Frame cost** (server side, no browser): ``Scene.show(i)`` (one ``server.atomic()`` block) for
    the ``"frames"`` drawing (one viser frame per body, the first implementation) and the
-   ``"batched"`` drawing (one batched mesh per geom shape), ghost hidden and shown, in interleaved
-   rounds so that both meet the same machine load. Prints mean / p95 ms and messages per frame.
+   ``"batched"`` drawing (one batched mesh per geom shape), ghost hidden, shown, and shown with the
+   comparison's second robot, in interleaved rounds so that all meet the same machine load. Prints mean / p95 ms and messages per frame.
 2. **Scrub latency, server side**: the web app on a local server; a websocket client speaking the
    browser's protocol moves the Frame slider; a probe in the server's websocket loop stamps the
    scrub message's arrival and the moment the window carrying the new robot pose has been written
@@ -80,17 +80,20 @@ def frame_cost(frames: int, rounds: int = 4) -> bool:
         ws_server.queue_message = counting  # count what one frame sends
         scenes[draw], counts[draw] = scene, n
     try:
-        times = {(d, g): [] for d in DRAW_MODES for g in (False, True)}
-        msgs = {(d, g): 0 for d in DRAW_MODES for g in (False, True)}
+        cases = {"robot": "robot + skeleton                      ", "ghost": "robot + ghost + skeleton              ",
+                 "compare": "robot + ghost + skeleton + second robot"}
+        times = {(d, c): [] for d in DRAW_MODES for c in cases}
+        msgs = {(d, c): 0 for d in DRAW_MODES for c in cases}
         per = max(1, frames // rounds)
         b0, p0 = _busy_jiffies()
         w0 = time.perf_counter()
         k = 0
         for _ in range(rounds):
-            for ghost in (False, True):
+            for case in cases:
                 for draw in (DRAW_MODES if _ % 2 == 0 else DRAW_MODES[::-1]):
                     scene = scenes[draw]
-                    scene.set_ghost_visible(ghost)
+                    scene.set_ghost_visible(case != "robot")
+                    scene.set_compare(track if case == "compare" else None)  # the side-by-side view's second robot
                     for i in range(10):  # warm-up
                         scene.show(k + i)
                     c0 = counts[draw][0]
@@ -98,25 +101,24 @@ def frame_cost(frames: int, rounds: int = 4) -> bool:
                         i = (k + j) % track.num_frames
                         t = time.perf_counter()
                         scene.show(i)
-                        times[(draw, ghost)].append(time.perf_counter() - t)
-                    msgs[(draw, ghost)] += counts[draw][0] - c0
+                        times[(draw, case)].append(time.perf_counter() - t)
+                    msgs[(draw, case)] += counts[draw][0] - c0
             k += per
         other = _other_load(b0, p0, time.perf_counter() - w0)
         print(f"frame update cost, {per * rounds} frames each, {rounds} interleaved rounds; other processes' load "
               f"{other:.2f} cores")
         ok = True
         p95 = {}
-        for ghost in (False, True):
+        for case, title in cases.items():
             for draw in DRAW_MODES:
-                ms = np.asarray(times[(draw, ghost)]) * 1e3
-                p95[(draw, ghost)] = float(np.percentile(ms, 95))
-                nmsg = msgs[(draw, ghost)] / len(ms)
-                print(f"  {draw:8s} {'robot + ghost + skeleton' if ghost else 'robot + skeleton        '}: {_stats(ms)}; "
-                      f"{nmsg:.1f} messages/frame")
+                ms = np.asarray(times[(draw, case)]) * 1e3
+                p95[(draw, case)] = float(np.percentile(ms, 95))
+                nmsg = msgs[(draw, case)] / len(ms)
+                print(f"  {draw:8s} {title}: {_stats(ms)}; {nmsg:.1f} messages/frame")
                 if draw == "batched":
-                    ok = ok and p95[(draw, ghost)] <= FRAME_GOAL_MS
-            print(f"  -> p95 frames / batched = {p95[('frames', ghost)] / p95[('batched', ghost)]:.1f}x "
-                  f"({'ghost shown' if ghost else 'ghost hidden'}; goal p95 <= {FRAME_GOAL_MS:g} ms for batched)")
+                    ok = ok and p95[(draw, case)] <= FRAME_GOAL_MS
+            print(f"  -> p95 frames / batched = {p95[('frames', case)] / p95[('batched', case)]:.1f}x "
+                  f"({title.strip()}; goal p95 <= {FRAME_GOAL_MS:g} ms for batched)")
         return ok
     finally:
         for s in servers:
