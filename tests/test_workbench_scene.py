@@ -78,6 +78,9 @@ def test_skeleton_lands_on_the_robot_posed_with_the_mapped_angles(mocap_dir, cli
         ok = reach[j]
         print(f"  {j:10s} {100 * worst[j][ok].max(initial=0):5.2f} / {100 * worst[j].max():5.2f}  ({100 * ok.mean():5.1f} %)")
         assert worst[j][ok].max(initial=0) <= ALIGNED, f"{j} is {worst[j][ok].max():.3f} m from the robot's"
+    if path != "cmu/05_14.bvh":  # no leg clamped beyond reach here: hips, knees, ankles, shoulders at every frame
+        for j in ("l_hip", "r_hip", "l_knee", "r_knee", "l_foot", "r_foot", "l_shoulder", "r_shoulder"):
+            assert worst[j].max() <= ALIGNED, j
     # the measure can fail: the same skeleton half a second late is far from the robot somewhere
     late = np.minimum(np.arange(motion.num_frames) + 25, motion.num_frames - 1)
     shifted = Track.build("late", _q, targets=None, skeleton=motion.skeleton[late], torso_error=np.zeros(len(_q)),
