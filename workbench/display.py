@@ -44,11 +44,13 @@ class Display:
         self.store = store
         self.result_track: Track | None = None
         self._run_tracks: dict[str, Track] = {}
+        self._on_motion: dict[str, bool] = {}  # run id -> its source is the current motion (read once per motion)
 
     def _set_motion(self, motion: Motion, spec: SourceSpec | None) -> None:
         self.workspace.set_motion(motion, spec)
         self.result_track = None
         self._run_tracks = {}
+        self._on_motion = {}
         self.player.scene.set_compare(None)
         self.state.set_compare(None)
         self.state.set_motion(motion, spec)
@@ -64,10 +66,13 @@ class Display:
         for rec in self.store.list_runs():
             if rec.best_motion is None or rec.motion_name != motion.name:
                 continue
-            try:
-                same = _same_motion(self.store.load_motion(rec.id, "source"), motion)
-            except WorkbenchError:
-                continue
+            same = self._on_motion.get(rec.id)
+            if same is None:
+                try:
+                    same = _same_motion(self.store.load_motion(rec.id, "source"), motion)
+                except WorkbenchError:
+                    same = False
+                self._on_motion[rec.id] = same
             if same:
                 runs.append(f"{RUN_PREFIX}{rec.id}")
         return (COMPARE_NONE, *COMPARE_FIXED, *runs)

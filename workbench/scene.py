@@ -1,9 +1,12 @@
-"""The 3-D scene: the Nao drawn from its MJCF geoms, its kinematic-target ghost, the human skeleton, a ground grid.
+"""The 3-D scene: the Nao drawn from its MJCF geoms, its kinematic-target ghost, the human skeleton, a ground
+grid, and a second robot for side-by-side comparison (:meth:`Scene.set_compare`) on the same frame.
 
 Everything a displayed frame needs is precomputed once per replay (:class:`Track`): body and geom
-poses of the robot (from ``mj_kinematics`` of each recorded ``Replay.qpos`` row) and of the ghost
-(the target angles standing on the ground), and the skeleton's segments. :meth:`Scene.show` is then
-array indexing plus handle assignments inside one ``server.atomic()`` block.
+poses of the robot (from ``mj_kinematics`` of each recorded ``Replay.qpos`` row), of the ghost (the
+target angles standing on the ground at the robot's place and heading, :func:`align_to_heading`),
+and the skeleton drawn on the robot (:func:`aligned_skeleton`). :meth:`Scene.show` is then array
+indexing plus handle assignments inside one ``server.atomic()`` block. :func:`camera_pose` gives
+the camera presets, :func:`fall_text` the robot's fate in words.
 
 Two ways to draw a robot (:data:`DRAW_MODES`):
 
