@@ -236,7 +236,9 @@ CameraPreset = Literal["front", "side", "top", "reset"]
 CAMERA_PRESETS: tuple[str, ...] = get_args(CameraPreset)
 CAMERA_FOV = np.deg2rad(45.0)
 """Vertical field of view of the presets, rad (narrower than three.js's 75 deg: a 0.57 m robot fills the view)."""
-_VIEW_DIRS = {"front": np.array([1.0, 0.0, 0.12]), "side": np.array([0.0, -1.0, 0.12]),
+# From the target to the camera. The side view looks at the robot's left a little from the front: a
+# compared robot (on the right, :data:`COMPARE_OFFSET`) stands behind it, offset on the view.
+_VIEW_DIRS = {"front": np.array([1.0, 0.0, 0.12]), "side": np.array([0.6, 1.0, 0.15]),
               "top": np.array([0.02, 0.0, 1.0]), "reset": np.array([1.0, 0.5, 0.4])}
 PANEL_SHIFT = 0.3
 """Share of the view's height by which the presets move what is shown to the left of the view's centre
