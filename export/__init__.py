@@ -20,6 +20,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+from nao_workbench.export._common import portable_info, portable_motion
 from nao_workbench.export.basis import read_basis, render_basis
 from nao_workbench.export.config import ExportCfg, KeyframeCfg, SimSparkCfg
 from nao_workbench.export.dense_csv import read_dense_csv, render_dense_csv
@@ -158,7 +159,8 @@ def export_motion(
     paths = output_paths(fmt, out_path)
     check_output_paths(paths, force=force, error=ExportError)
     _warn_label(info)
-    texts = spec.render(motion, info, cfg or ExportCfg())
+    # exported files name captures by file name: no folder of this machine travels with them
+    texts = spec.render(portable_motion(motion), portable_info(info), cfg or ExportCfg())
     for p, suffix in zip(paths, spec.suffixes):
         try:
             atomic_write_bytes(p, texts[suffix].encode("utf-8"))

@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import json
 import math
+import ntpath
+import posixpath
 import warnings
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -14,6 +17,35 @@ from nao_workbench.export.info import ExportInfo
 from nao_workbench.sim import joints
 from nao_workbench.sim.joints import JOINT_NAMES
 from nao_workbench.sim.motion import CONTROL_FPS, Motion
+
+
+def _is_absolute_path(text: str) -> bool:
+    return posixpath.isabs(text) or (ntpath.isabs(text) and ntpath.splitdrive(text)[0] != "")
+
+
+def portable(value: Any) -> Any:
+    """``value`` (JSON-like: dicts, lists, text) with every absolute file path reduced to its file name, so
+    an export names the capture it came from without revealing the folders of the machine that made it."""
+    if isinstance(value, str):
+        return ntpath.basename(posixpath.basename(value)) if _is_absolute_path(value) else value
+    if isinstance(value, dict):
+        return {k: portable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return type(value)(portable(v) for v in value)
+    return value
+
+
+def portable_motion(motion: Motion) -> Motion:
+    """``motion`` with :func:`portable` source and metadata (the angles untouched)."""
+    return replace(motion, source=portable(motion.source), meta=portable(dict(motion.meta)))
+
+
+def portable_info(info: ExportInfo | None) -> ExportInfo | None:
+    """``info`` with a :func:`portable` source capture."""
+    if info is None or info.source_capture is None:
+        return info
+    return replace(info, source_capture=portable(info.source_capture))
+
 
 EXPORT_FPS = CONTROL_FPS
 """Rate of every dense export and of every reader's output, Hz (SimSpark's 20 ms cycle)."""

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import io
 import time
+import zipfile
 from types import SimpleNamespace
 
 import numpy as np
@@ -13,6 +15,7 @@ from nao_workbench.export import read_dense_csv
 from nao_workbench.mapping.demo import DEMO_MOTIONS, demo_skeleton
 from nao_workbench.workbench.app import DEFAULT_HOST, build_app
 from nao_workbench.workbench.cli import COMMANDS, build_parser
+from nao_workbench.workbench.panels.results import label_doubts
 from nao_workbench.workbench.workspace import sanitise_filename
 
 
@@ -69,7 +72,7 @@ def test_demo_skeletons_are_deterministic_adult_kinect_like():
 
 def test_starts_with_a_demo_and_plays(app):
     assert app.state.motion is not None and app.player.num_frames > 100
-    app.timeline.frame.value = 0
+    app.timeline.time.value = 0.0
     p0 = app.scene.torso_position()
     app.timeline.play.value = True
     time.sleep(0.6)
@@ -79,7 +82,7 @@ def test_starts_with_a_demo_and_plays(app):
 
 
 def test_scrub_speed_and_toggles(app):
-    app.timeline.frame.value = 40
+    app.timeline.time.value = 0.8  # s: frame 40 at 50 Hz
     assert app.player.frame_index == 40
     app.timeline.speed.value = "0.25x"
     assert app.player.speed == 0.25
@@ -147,9 +150,12 @@ def test_run_streams_stops_labels_and_exports(app, server, tmp_path_factory):
     assert rid in app.results.table.content and "CMA-ES" in app.results.summary.content
     # export (unlabelled -> warning in the page)
     name, data, notes = app.results.export_bytes(rid, "csv")
-    out = tmp_path_factory.mktemp("exp") / name
-    out.write_bytes(data)
-    m = read_dense_csv(out)
+    assert name == f"{rid}.csv.zip"  # the CSV and its JSON sidecar in one download
+    out = tmp_path_factory.mktemp("exp")
+    with zipfile.ZipFile(io.BytesIO(data)) as z:
+        assert sorted(z.namelist()) == [f"{rid}.csv", f"{rid}.csv.json"]
+        z.extractall(out)
+    m = read_dense_csv(out / f"{rid}.csv")
     assert m.num_frames == 51
     app.results.export.value = True
     assert "unlabelled" in app.results.export_status.content
@@ -157,6 +163,9 @@ def test_run_streams_stops_labels_and_exports(app, server, tmp_path_factory):
     app.results.label.value = "success"
     app.results.note.value = "clean kick"
     app.results.save_label.value = True
+    if label_doubts(app.store.get_run(rid)):  # a short run that falls or fails the success test: asked first
+        assert app.results.pending == (rid, "success", "clean kick") and app.store.get_run(rid).label is None
+        app.results.confirm(True)
     assert app.store.get_run(rid).label == "success"
     s2 = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     try:

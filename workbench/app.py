@@ -112,11 +112,11 @@ class App:
 def _show_messages(state: WorkbenchState, messages: viser.GuiMarkdownHandle) -> None:
     """The message line every tab sees, and a notification in the tab that acted."""
     m = state.message
-    messages.content = ("**⚠ Error:** " if m.error else "ℹ ") + m.text
+    title, color, seconds = ("Error", "red", 8.0) if m.error else ("Warning", "yellow", None) if m.warning else ("Info", "blue", 8.0)
+    messages.content = {"Error": "**⚠ Error:** ", "Warning": "**⚠ Warning:** "}.get(title, "ℹ ") + m.text
     if m.client is not None:
-        with contextlib.suppress(Exception):  # the tab may have closed
-            m.client.add_notification("Error" if m.error else "Info", m.text, auto_close_seconds=8.0,
-                                      color="red" if m.error else "blue")
+        with contextlib.suppress(Exception):  # the tab may have closed; a warning stays until closed
+            m.client.add_notification(title, m.text, auto_close_seconds=seconds, color=color)
 
 
 def build_app(

@@ -33,6 +33,7 @@ class Player:
         self._playing = False
         self._listeners: list[Callable[[int], None]] = []
         self._track_listeners: list[Callable[[], None]] = []
+        self._playing_listeners: list[Callable[[bool], None]] = []
         self._tick = 1.0 / tick_hz
         self._stop = threading.Event()
         self._wake = threading.Event()
@@ -62,6 +63,24 @@ class Player:
     def on_track(self, fn: Callable[[], None]) -> None:
         self._track_listeners.append(fn)
 
+    def on_playing(self, fn: Callable[[bool], None]) -> None:
+        """``fn(playing)`` after playback starts or stops (a pause, the end of a clip without loop)."""
+        self._playing_listeners.append(fn)
+
+    def _set_playing(self, playing: bool) -> None:
+        changed = playing != self._playing
+        self._playing = playing
+        if changed:
+            for fn in list(self._playing_listeners):
+                with contextlib.suppress(Exception):
+                    fn(playing)
+
+    @property
+    def time(self) -> float:
+        """The cursor's time, s from the first frame of the track."""
+        tr = self._track
+        return self._frame / tr.fps if tr is not None else 0.0
+
     def set_track(self, track: Track | None, *, keep_time: bool = True) -> None:
         """Display ``track``; the cursor keeps its time (clipped) unless ``keep_time`` is False."""
         with self._lock:
@@ -86,11 +105,24 @@ class Player:
                 return
             if self._frame >= self._track.num_frames - 1:
                 self._time = 0.0
-            self._playing = True
+            self._set_playing(True)
         self._wake.set()
 
     def pause(self) -> None:
-        self._playing = False
+        self._set_playing(False)
+
+    def toggle(self) -> None:
+        """Play if paused, pause if playing."""
+        if self._playing:
+            self.pause()
+        else:
+            self.play()
+
+    def step(self, frames: int) -> int:
+        """Pause and move the cursor by ``frames`` (negative: back), clipped; returns the frame shown."""
+        self.pause()
+        with self._lock:
+            return self.seek(self._frame + int(frames))
 
     def seek(self, frame: int) -> int:
         """Move the cursor to ``frame`` (clipped) and display it; returns the frame shown."""
@@ -131,10 +163,10 @@ class Player:
                         self._time = self._time % max(tr.duration, 1e-9)
                     else:
                         self._time = tr.duration
-                        self._playing = False
+                        self._set_playing(False)
                 self._show(int(round(self._time * tr.fps)))
 
     def close(self) -> None:
         self._stop.set()
         self._wake.set()
-        self._playing = False
+        self._set_playing(False)

@@ -40,11 +40,13 @@ SHOW_NAMES: tuple[str, ...] = get_args(ShowName)
 
 @dataclass(frozen=True)
 class Message:
-    """A line for every tab (``error``: shown as an error); ``client``: the tab that acted, if any."""
+    """A line for every tab (``error``: shown as an error, ``warning``: as a warning of something that
+    worked); ``client``: the tab that acted, if any."""
 
     text: str
     error: bool = False
     client: Any = None
+    warning: bool = False
 
 
 @dataclass(frozen=True)
@@ -179,10 +181,10 @@ class WorkbenchState:
             self.post(f"{what} failed: {type(e).__name__}: {e}", error=True, client=client)
         return False
 
-    def post(self, text: str, *, error: bool = False, client: Any = None) -> None:
+    def post(self, text: str, *, error: bool = False, warning: bool = False, client: Any = None) -> None:
         """Show ``text`` to every tab (and as a notification in ``client``'s tab)."""
         with self._lock:
-            self._message = Message(text, error, client)
+            self._message = Message(text, error, client, warning)
             if error:
                 self.last_error = text
         self._publish("message")

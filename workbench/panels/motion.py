@@ -1,11 +1,15 @@
-"""Motion panel: pick a demo or a capture (server folder or upload), the segment, the mapping options; load it."""
+"""Motion panel: pick a demo or a capture (server folder or upload), the segment (two handles on the
+capture's own timeline, or typed seconds), the mapping options; load it."""
 
 from __future__ import annotations
 
+import math
 import threading
 from pathlib import Path
+from typing import Any
 
 import viser
+from viser._messages import GuiSliderMark
 
 from nao_workbench.mapping.demo import DEMO_MOTIONS, DEMO_PREFIX
 from nao_workbench.mapping.retarget import MappingOptions
@@ -17,7 +21,51 @@ from nao_workbench.workbench.display import Display
 from nao_workbench.workbench.state import WorkbenchState
 from nao_workbench.workbench.workspace import list_capture_files, store_upload
 
-__all__ = ["MotionPanel"]
+__all__ = ["MotionPanel", "clip_duration", "parse_seconds", "START_LABEL", "END_LABEL"]
+
+START_LABEL = "Segment start (s)"
+END_LABEL = "Segment end (s)"
+SEGMENT_STEP = 0.02
+"""s: the segment handles' step (one 50 Hz frame)."""
+_CLIP_SLACK = 1e-3
+"""s: an end this close past the clip's last frame is the clip's end (rounding of a typed or dragged value)."""
+
+
+def clip_duration(source: str) -> float | None:
+    """The time of the last frame of ``source`` in its own clock, s (None: a video, whose length needs its pose pass)."""
+    from nao_workbench.mapping.capture import detect_format, read_capture
+    from nao_workbench.mapping.demo import demo_skeleton
+    from nao_workbench.mapping.source import is_motion_file
+    from nao_workbench.mapping.video import VIDEO_FORMATS
+    from nao_workbench.sim.motion import Motion
+
+    if source.startswith(DEMO_PREFIX):
+        return float(demo_skeleton(source[len(DEMO_PREFIX):]).times[-1])
+    path = Path(source)
+    if is_motion_file(path):
+        return Motion.load(path).duration
+    if detect_format(path) in VIDEO_FORMATS:
+        return None
+    return float(read_capture(path).times[-1])
+
+
+def parse_seconds(value: Any, label: str) -> float | None:
+    """A segment field's value as seconds >= 0 (None: empty); the error names the field and what it holds."""
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        v = float(value)
+    else:
+        text = str(value).strip()
+        if not text:
+            return None
+        try:
+            v = float(text)
+        except ValueError:
+            raise WorkbenchError(f"{label}: {text!r} is not a number of seconds (e.g. 1.5; empty = the whole clip)") from None
+    if not math.isfinite(v):
+        raise WorkbenchError(f"{label}: {value!r} is not a finite number of seconds")
+    if v < 0:
+        raise WorkbenchError(f"{label}: {v:g} s is before the start of the capture; give a time >= 0 s")
+    return v
 
 
 class MotionPanel:
@@ -47,8 +95,14 @@ class MotionPanel:
                                        hint=f"demo motions, files under {captures_dir or '(no captures folder)'}, and uploads")
         self.upload = gui.add_upload_button("Upload capture", icon=viser.Icon.UPLOAD,
                                             hint=f"BVH, CAD-60 .txt, CSV, NPZ or a video (the video extra); at most {format_bytes(self.upload_limit)}")
-        self.start = gui.add_number("Segment start (s)", initial_value=0.0, min=0.0, step=0.1)
-        self.end = gui.add_number("Segment end (s)", initial_value=0.0, min=0.0, step=0.1, hint="0 = to the end of the capture")
+        self._clips: dict[str, float | None] = {}  # source -> clip length (s), probed once
+        self._from_handles = False  # the handles are writing the fields (both change at once: no check between)
+        self.segment = gui.add_multi_slider("Segment", min=0.0, max=1.0, step=SEGMENT_STEP, initial_value=(0.0, 1.0),
+                                            min_range=2 * SEGMENT_STEP,
+                                            hint="drag the handles: the part of the capture to load, s in its own clock")
+        self.start = gui.add_text(START_LABEL, initial_value="0", hint="s in the capture's clock; empty or 0 = from its start")
+        self.end = gui.add_text(END_LABEL, initial_value="", hint="s in the capture's clock; empty or 0 = to the end of the capture")
+        self.segment_info = gui.add_markdown("")
         self.smooth = gui.add_number("Low-pass (Hz)", initial_value=0.0, min=0.0, max=25.0, step=0.5,
                                      hint="zero-phase Butterworth before mapping; 6 Hz suits Kinect noise; 0 = off")
         self.sole = gui.add_checkbox("Sole-parallel ankles", initial_value=get_method(DEFAULT_METHOD).sole_parallel,
@@ -64,25 +118,134 @@ class MotionPanel:
         def on_upload(ev: viser.GuiEvent) -> None:
             state.guard(ev, "Upload", lambda: self._on_upload(ev))
 
+        def on_field(ev: viser.GuiEvent) -> None:
+            state.guard(ev, "Motion", self._on_field)
+
+        def on_handles(ev: viser.GuiEvent) -> None:
+            state.guard(ev, "Motion", self._on_handles)
+
+        def on_source(ev: viser.GuiEvent) -> None:
+            state.guard(ev, "Capture", self._probe_clip)
+
         self.load.on_click(on_load)
         self.upload.on_upload(on_upload)
+        self.start.on_update(on_field)
+        self.end.on_update(on_field)
+        self.segment.on_update(on_handles)
+        self.source.on_update(on_source)
         state.subscribe("motion", self.describe)
+        state.guard(None, "Capture", self._probe_clip)
+
+    # ------------------------------------------------------------------ segment
+    @property
+    def clip(self) -> float | None:
+        """Length of the selected capture's clock, s (None: not known before loading, a video)."""
+        return self._clips.get(self._paths.get(str(self.source.value), ""))
+
+    def segment_values(self) -> tuple[float | None, float | None]:
+        """(start, end) typed in the fields, s (None: from the start / to the end); a WorkbenchError names a
+        field holding no time, a negative one, an end before the start or a time beyond the clip."""
+        start = parse_seconds(self.start.value, START_LABEL)
+        end = parse_seconds(self.end.value, END_LABEL)
+        start = start or None  # 0 = from the start
+        end = end or None  # 0 = to the end
+        clip = self.clip
+        if clip is not None:
+            if start is not None and start >= clip:
+                raise WorkbenchError(f"{START_LABEL}: {start:g} s is beyond the clip, which ends at {clip:.2f} s")
+            if end is not None and end > clip + _CLIP_SLACK:
+                raise WorkbenchError(f"{END_LABEL}: {end:g} s is beyond the clip, which ends at {clip:.2f} s")
+        if start is not None and end is not None and not start < end:
+            raise WorkbenchError(f"{END_LABEL}: {end:g} s is not after the segment start ({start:g} s); "
+                                 "empty segment")
+        return start, end
+
+    def _describe_segment(self) -> None:
+        clip = self.clip
+        try:
+            start, end = self.segment_values()
+        except WorkbenchError as e:
+            self.segment_info.content = f"**⚠ {e}**"
+            return
+        a = start or 0.0
+        if clip is None:
+            to = f"{end:.2f} s" if end is not None else "the end"
+            self.segment_info.content = f"segment {a:.2f} s – {to} (the clip's length is known once loaded)"
+            return
+        b = min(end, clip) if end is not None else clip
+        self.segment_info.content = f"segment **{a:.2f}–{b:.2f} s** ({b - a:.2f} s) of a **{clip:.2f} s** clip"
+
+    def _on_field(self) -> None:
+        """A typed start or end: checked at once (the message names the field); the handles follow a valid one."""
+        if self._from_handles:
+            return
+        try:
+            start, end = self.segment_values()
+        finally:
+            self._describe_segment()
+        clip = self.clip
+        if clip is not None:
+            handles = (start or 0.0, min(end, clip) if end is not None else clip)
+            if tuple(self.segment.value) != handles:
+                self.segment.value = handles
+
+    def _on_handles(self) -> None:
+        """Dragged handles write the fields (the clip's end as an empty end: to the end); fields that already
+        say the same times are left as typed."""
+        clip = self.clip
+        if clip is None:
+            return
+        a, b = (float(v) for v in self.segment.value)
+        try:
+            start, end = self.segment_values()
+            same = abs((start or 0.0) - a) < 1e-6 and abs((end if end is not None else clip) - b) < 1e-6
+        except WorkbenchError:
+            same = False
+        if not same:
+            self._from_handles = True
+            try:
+                self.start.value = "0" if a <= 0 else f"{a:.2f}"
+                self.end.value = "" if b >= clip - SEGMENT_STEP / 2 else f"{b:.2f}"
+            finally:
+                self._from_handles = False
+        self._describe_segment()
+
+    def _probe_clip(self) -> None:
+        """Read the selected capture's length once and put the handles on its timeline."""
+        src = self._paths.get(str(self.source.value))
+        if src is None:
+            return
+        if src not in self._clips:
+            try:
+                self._clips[src] = clip_duration(src)
+            except WorkbenchError:
+                self._clips[src] = None  # Load motion says what is wrong with the file
+        clip = self._clips[src]
+        self.segment.disabled = clip is None
+        if clip is not None:
+            clip = max(clip, 2 * SEGMENT_STEP)
+            self.segment.max = clip
+            self.segment._marks = (GuiSliderMark(value=0.0, label="0 s"), GuiSliderMark(value=clip, label=f"{clip:.2f} s"))  # viser sets marks only at creation: the private prop
+            try:
+                start, end = self.segment_values()
+            except WorkbenchError:
+                start, end = None, None
+            handles = (min(start or 0.0, clip - 2 * SEGMENT_STEP), min(end, clip) if end is not None else clip)
+            if tuple(self.segment.value) != handles:
+                self.segment.value = handles
+        self._describe_segment()
 
     # ------------------------------------------------------------------ actions
     def spec(self) -> SourceSpec:
         label = self.source.value
         if label not in self._paths:
             raise WorkbenchError(f"unknown capture {label!r}")
-        start, end = float(self.start.value), float(self.end.value)
-        if start < 0 or end < 0:
-            raise WorkbenchError("segment start and end must be >= 0 s")
-        if end > 0 and not start < end:
-            raise WorkbenchError(f"empty segment: start ({start:g} s) must be before end ({end:g} s)")
+        start, end = self.segment_values()
         smooth = float(self.smooth.value)
         if not 0 <= smooth <= 25:
             raise WorkbenchError(f"low-pass cut-off must be within 0..25 Hz (0 = off), got {smooth:g}")
         return SourceSpec(
-            source=self._paths[label], start=start if start > 0 else None, end=end if end > 0 else None,
+            source=self._paths[label], start=start, end=end,
             mapping=MappingOptions(sole_parallel=bool(self.sole.value), shared_hip_yaw_pitch=bool(self.shared.value)),
             smooth_hz=smooth or None,
         )
@@ -123,7 +286,8 @@ class MotionPanel:
         with self._lock:
             self._paths[label] = str(path)
             self.source.options = tuple(self._paths)
+        self.start.value = "0"
+        self.end.value = ""
         self.source.value = label
-        self.start.value = 0.0
-        self.end.value = 0.0
+        self._probe_clip()
         self.load_selected()

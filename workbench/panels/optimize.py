@@ -74,13 +74,16 @@ class OptimizePanel:
         self.arms = gui.add_checkbox("Optimize arms too", initial_value=False, hint="legs are always optimized (12 joints)")
         self.start = gui.add_button("Start", icon=viser.Icon.PLAYER_PLAY, color="green")
         self.stop = gui.add_button("Stop", icon=viser.Icon.PLAYER_STOP, color="red", disabled=True)
-        self.replay_best = gui.add_button("Replay best so far", icon=viser.Icon.EYE)
+        self.replay_best = gui.add_button("Replay best so far", icon=viser.Icon.EYE, disabled=True,
+                                          hint="the running run's best candidate, or the selected run's result")
         self.status = gui.add_markdown("*idle*")
         self.curve = gui.add_uplot(
             data=(np.zeros(2), np.zeros(2), np.zeros(2)),
             series=({"label": "evaluations"}, {"label": "best", "stroke": "#e03131", "width": 2},
                     {"label": "mean", "stroke": "#1971c2", "width": 1}),
-            scales={"x": {"time": False}, "y": {"distr": 3}}, title="Learning curve (error, rad²)", height=200,
+            scales={"x": {"time": False}, "y": {"distr": 3}},
+            axes=({"label": "evaluations"}, {"label": "error (rad²)", "size": 60}),
+            title="Learning curve", height=200, padding=(14, 10, 0, 0), visible=False,
         )
         self.curve_updates = 0
         for handle in (*self.widgets.values(), self.adaptation_sampling, self.method, self.arms):
@@ -100,6 +103,21 @@ class OptimizePanel:
         self.start.on_click(on_start)
         self.stop.on_click(on_stop)
         self.replay_best.on_click(on_replay_best)
+        state.subscribe("selected_run", self._update_replay_best)
+        state.subscribe("runs", self._update_replay_best)
+
+    def _update_replay_best(self) -> None:
+        """Replay best so far is offered only where a best exists: the running run's, or the selected run's result."""
+        stored = self.active
+        if stored is not None:
+            has = stored.run.best_so_far() is not None
+        else:
+            rid = self.state.selected_run
+            try:
+                has = rid is not None and self.store.get_run(rid).best_motion is not None
+            except WorkbenchError:
+                has = False
+        self.replay_best.disabled = not has
 
     # ------------------------------------------------------------------ settings
     def settings(self) -> RunSettings:
@@ -135,13 +153,22 @@ class OptimizePanel:
             if motion is None:
                 raise WorkbenchError("load a motion first (Motion tab)")
             cfg = self.state.settings.config()
-            stored = start_stored_run(self.store, motion, cfg, engine=self.engine)
+            self.start.disabled = True
+            self.status.content = f"**starting** {cfg.variant()} on {motion.name}: replaying the baselines and the start…"
+            try:
+                stored = start_stored_run(self.store, motion, cfg, engine=self.engine)
+            except BaseException:
+                self.status.content = "*idle*"
+                raise
+            finally:
+                self.start.disabled = False
             self.active = stored
             self._curve = []
             self.curve_updates = 0
             self._t0 = time.perf_counter()
-            self.status.content = f"**running** {stored.run_id} — {cfg.variant()} on {motion.name}, starting…"
+            self.status.content = f"**running** {stored.run_id} — {cfg.variant()} on {motion.name}, first generation…"
             self.stop.disabled = False
+            self.curve.visible = False
             self._thread = stored.execute_in_thread(self._on_generation, self._on_done, nice=OPTIMIZER_NICE)
         self.state.select_run(stored.run_id)
         self.state.runs_changed()
@@ -185,7 +212,10 @@ class OptimizePanel:
         if len(a) == 1:
             a = np.vstack([a, a])
         self.curve.data = (a[:, 0], a[:, 1], np.minimum(a[:, 2], 1e3))
+        self.curve.visible = True
         self.curve_updates += 1
+        if self.replay_best.disabled:
+            self.replay_best.disabled = False
         stored = self.active
         rid = stored.run_id if stored else "?"
         self.status.content = (
@@ -213,3 +243,4 @@ class OptimizePanel:
         if stored is not None:
             self.state.select_run(rid)
         self.state.runs_changed()
+        self._update_replay_best()

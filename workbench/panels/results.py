@@ -1,27 +1,47 @@
-"""Results panel: the store's runs, replay of a run, human labels, the paper-style summary, export downloads."""
+"""Results panel: a run browser (sortable, filterable table; learning curves of several runs overlaid),
+replay, fast labelling (hotkeys, next unlabelled, a confirmation where the automatic verdicts disagree),
+the paper-style summary of comparable runs, exports (every file of a format in one download) and the
+command line that reproduces a run."""
 
 from __future__ import annotations
 
+import html
+import io
 import math
+import shlex
 import tempfile
 import threading
 import warnings
+import zipfile
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
+import numpy as np
 import viser
+from viser import uplot
 
 from nao_workbench.export import EXPORT_FORMATS, ExportWarning, export_motion, get_format
-from nao_workbench.export.source import export_info_from_record
+from nao_workbench.export.source import export_info_from_record, segment_of
+from nao_workbench.mapping.demo import DEMO_PREFIX
 from nao_workbench.optim.experiments.report import summarise
-from nao_workbench.optim.store import RunStore
+from nao_workbench.optim.store import RunRecord, RunStore
 from nao_workbench.sim.errors import WorkbenchError
+from nao_workbench.sim.joints import ARM_JOINTS
+from nao_workbench.workbench.commands._args import RUN_FLAGS
 from nao_workbench.workbench.display import Display
 from nao_workbench.workbench.state import WorkbenchState
 
-__all__ = ["ResultsPanel", "NO_RUNS", "LABEL_OPTIONS"]
+__all__ = ["ResultsPanel", "NO_RUNS", "LABEL_OPTIONS", "SORT_KEYS", "RunRow", "optimize_command", "label_doubts",
+           "comparable_key", "OVERLAY_COLOURS"]
 
 NO_RUNS = "(no runs)"
 LABEL_OPTIONS = ("unlabelled", "success", "failure")
+OVERLAY_COLOURS = ("#e03131", "#1971c2", "#2f9e44", "#f08c00", "#7048e8", "#0c8599")
+"""Colours of the overlaid learning curves (as many runs as colours)."""
+MAX_ROWS = 200
+"""Runs shown in the table (the filter finds the others)."""
 
 
 def _f(v: float | None, digits: int = 4) -> str:
@@ -36,6 +56,151 @@ def _pct(v: float | None) -> str:
     return "–" if v is None else f"{100 * v:.0f}%"
 
 
+def _yes(v: bool | None) -> str:
+    return "–" if v is None else ("yes" if v else "no")
+
+
+def _segment_text(rec: RunRecord) -> str:
+    seg = segment_of(rec.segment)
+    return f"{seg[0]:.2f}–{seg[1]:.2f} s" if seg else "whole"
+
+
+def _budget_text(rec: RunRecord) -> str:
+    c = rec.config
+    return f"{c.budget_sim_time:g} s sim" if c.budget_sim_time is not None else f"{c.budget_evals} ev"
+
+
+@dataclass(frozen=True)
+class RunRow:
+    """One run as the browser shows it: display text per column, and the value it sorts by."""
+
+    id: str
+    cells: dict[str, str]
+    keys: dict[str, Any]
+
+    @classmethod
+    def of(cls, rec: RunRecord, order: int) -> RunRow:
+        algo = ALGORITHM_LABELS.get(rec.variant, rec.variant)
+        cells = {
+            "run": rec.id, "motion": f"{rec.motion_name} {_segment_text(rec)}", "basis": rec.config.basis,
+            "N": str(rec.config.num_params), "algorithm": algo, "budget": _budget_text(rec), "status": rec.status,
+            "evals": str(rec.evaluations), "best err": _f(rec.best_error), "fell": _yes(rec.fallen),
+            "success": _yes(rec.success), "kept": _f(rec.kept_ratio, 2), "label": rec.label or "unlabelled",
+        }
+        big = math.inf
+
+        def num(v: float | None) -> float:
+            return big if v is None or math.isnan(v) else float(v)
+
+        keys = {
+            "newest": order, "run": rec.id, "motion": (rec.motion_name, segment_of(rec.segment) or (0.0, 0.0)),
+            "basis": rec.config.basis, "N": rec.config.num_params, "algorithm": algo,
+            "budget": (rec.config.budget_sim_time or 0.0, rec.config.budget_evals or 0), "status": rec.status,
+            "evals": rec.evaluations, "best err": num(rec.best_error), "fell": (rec.fallen is None, bool(rec.fallen)),
+            "success": (rec.success is None, not rec.success), "kept": num(rec.kept_ratio),
+            "label": (rec.label is None, rec.label or ""),
+        }
+        return cls(rec.id, cells, keys)
+
+    def matches(self, terms: Sequence[str]) -> bool:
+        """Every term found (case-insensitive) in some column; ``column:text`` looks in that column only."""
+        text = {k: v.lower() for k, v in self.cells.items()}
+        for term in terms:
+            col, sep, want = term.lower().partition(":")
+            if sep and col in text:
+                if want not in text[col]:
+                    return False
+            elif not any(term.lower() in v for v in text.values()):
+                return False
+        return True
+
+
+COLUMNS: tuple[str, ...] = ("run", "motion", "basis", "N", "algorithm", "budget", "status", "evals", "best err", "fell",
+                            "success", "kept", "label")
+"""Columns of the run browser (``motion`` holds the segment; ``kept``: the kept ratio of the success test)."""
+SORT_KEYS: tuple[str, ...] = ("newest", *(c for c in COLUMNS if c != "run"))
+"""What the table can be sorted by."""
+
+
+def label_doubts(rec: RunRecord) -> list[str]:
+    """Why labelling ``rec`` a success contradicts the automatic verdicts (empty: it does not)."""
+    out = []
+    if rec.fallen:
+        out.append("the robot **falls** in the replay")
+    elif rec.fallen_extended:
+        out.append("the robot **falls within 2 s after the hold**")
+    if rec.success is False:
+        reasons = ((rec.assessment or {}).get("verdicts", {}).get("result", {}) or {}).get("reasons") or []
+        out.append("the automatic **success test fails**" + (f" ({'; '.join(map(str, reasons))})" if reasons else ""))
+    return out
+
+
+def comparable_key(rec: RunRecord) -> tuple[str, str, str, str]:
+    """What runs must share to be summarised together (beside basis, N and algorithm, which the summary
+    groups by): the motion and its segment, the budget, and finished vs stopped."""
+    done = "stopped" if rec.status != "finished" else "finished"
+    return rec.motion_name, _segment_text(rec), _budget_text(rec), done
+
+
+def optimize_command(rec: RunRecord, source_meta: dict[str, Any] | None = None) -> str:
+    """The ``nao-workbench optimize`` command line that repeats run ``rec`` (its source, segment, mapping
+    options and every run setting; ``source_meta``: the stored source motion's ``meta``)."""
+    meta = source_meta or {}
+    c = rec.config
+    args = ["nao-workbench", "optimize", rec.motion_source]
+    seg = rec.segment or {}
+    demo = rec.motion_source.startswith(DEMO_PREFIX)
+    start = seg.get("start")
+    end = seg.get("end")
+    if demo:  # the demos record the times their frames cover, not the request
+        start = start if start is not None else (seg.get("first_frame_s") or None)
+        end = end if end is not None else seg.get("last_frame_s")
+    if start is not None:
+        args += ["--start", f"{float(start):g}"]
+    if end is not None:
+        args += ["--end", f"{float(end):g}"]
+    def sub(d: Any, key: str) -> dict[str, Any]:
+        v = d.get(key) if isinstance(d, dict) else None
+        return v if isinstance(v, dict) else {}
+
+    options = sub(sub(meta, "mapping"), "options")
+    smooth = sub(sub(meta, "capture"), "smoothing").get("cutoff_hz")
+    if smooth and not demo:
+        args += ["--smooth", f"{float(smooth):g}"]
+    if options.get("sole_parallel"):
+        args.append("--sole-parallel")
+    if options.get("shared_hip_yaw_pitch"):
+        args.append("--shared-hip-yaw-pitch")
+    for name, flag in RUN_FLAGS.items():
+        v = getattr(c, name)
+        if v is not None:
+            args += [flag, f"{v:g}" if isinstance(v, float) else str(v)]
+    if any(j in ARM_JOINTS for j in c.joints):
+        args.append("--arms")
+    if "adaptation_sampling" in c.options:
+        args += ["--adaptation-sampling", "on" if c.options["adaptation_sampling"] else "off"]
+    method = c.method()
+    if method != "custom":
+        args += ["--method", method]
+    return " ".join(shlex.quote(a) for a in args)
+
+
+def _best_so_far(evals: np.ndarray, best: np.ndarray, grid: np.ndarray) -> np.ndarray:
+    """The best error reached by each evaluation count of ``grid`` (NaN before the first and after the last generation)."""
+    acc = np.minimum.accumulate(best)
+    i = np.searchsorted(evals, grid, side="right") - 1
+    out = acc[np.clip(i, 0, len(acc) - 1)].astype(float)
+    out[(grid < evals[0]) | (grid > evals[-1])] = np.nan
+    return out
+
+
+def _overlay_series(ids: Sequence[str]) -> tuple[uplot.Series, ...]:
+    """The overlay plot's series: evaluations, then one per colour (labelled with its run, hidden when unused)."""
+    runs: list[uplot.Series] = [{"label": ids[k] if k < len(ids) else f"#{k + 1}", "stroke": c, "width": 2,
+                                 "show": k < len(ids)} for k, c in enumerate(OVERLAY_COLOURS)]
+    return ({"label": "evaluations"}, *runs)
+
+
 class ResultsPanel:
     """The store's runs; the Run dropdown publishes the selected run, and shows the state's selection."""
 
@@ -43,36 +208,72 @@ class ResultsPanel:
         self.state, self.store, self.display = state, store, display
         self._lock = threading.RLock()
         self._loaded: tuple[str, str | None, str] | None = None  # (run, label, note) last put in the widgets
+        self.overlay: list[str] = []  # runs whose learning curves are overlaid
+        self.pending: tuple[str, str, str] | None = None  # (run, label, note) waiting for a confirmation
+        self._modals: list[Any] = []
+        self.rows: list[RunRow] = []  # the table as shown (filtered, sorted)
         gui = server.gui
-        self.refresh_button = gui.add_button("Refresh runs", icon=viser.Icon.REFRESH)
-        self.table = gui.add_markdown("*no runs yet*")
-        self.run = gui.add_dropdown("Run", options=(NO_RUNS,), initial_value=NO_RUNS)
-        self.replay = gui.add_button("Replay run", icon=viser.Icon.PLAYER_PLAY)
-        self.label = gui.add_dropdown("Label", options=LABEL_OPTIONS, initial_value="unlabelled")
-        self.note = gui.add_text("Note", initial_value="")
-        self.save_label = gui.add_button("Save label", icon=viser.Icon.DEVICE_FLOPPY)
-        self.format = gui.add_dropdown("Export format", options=tuple(EXPORT_FORMATS), initial_value="csv")
-        self.export = gui.add_button("Download export", icon=viser.Icon.FILE_DOWNLOAD)
-        self.export_status = gui.add_markdown("")
-        self.summary = gui.add_markdown("")
+        with gui.add_folder("Run browser", expand_by_default=True):
+            self.filter = gui.add_text("Filter", initial_value="",
+                                       hint="words every shown run contains; column:text looks in one column "
+                                            "(e.g. status:finished label:unlabelled algorithm:cma)")
+            self.sort = gui.add_dropdown("Sort by", options=SORT_KEYS, initial_value="newest")
+            self.descending = gui.add_checkbox("Descending", initial_value=False, hint="newest: the newest first unless ticked")
+            self.refresh_button = gui.add_button("Refresh runs", icon=viser.Icon.REFRESH)
+            self.table = gui.add_html("<p><i>no runs yet</i></p>")
+            self.run = gui.add_dropdown("Run", options=(NO_RUNS,), initial_value=NO_RUNS)
+            self.verdict = gui.add_markdown("")
+            self.replay = gui.add_button("Replay run", icon=viser.Icon.PLAYER_PLAY)
+            self.next_unlabelled = gui.add_button("Next unlabelled run", icon=viser.Icon.PLAYER_TRACK_NEXT,
+                                                  hint="select and replay the newest run with no label (key N)")
+            self.compare = gui.add_button("Overlay learning curve", icon=viser.Icon.CHART_LINE,
+                                          hint=f"add the selected run's curve to the plot below (up to {len(OVERLAY_COLOURS)}); again: remove it")
+            self.clear_overlay = gui.add_button("Clear overlay", icon=viser.Icon.X)
+            self.curves = gui.add_uplot(
+                data=tuple(np.zeros(2) for _ in range(len(OVERLAY_COLOURS) + 1)),
+                series=_overlay_series([]),
+                scales={"x": {"time": False}, "y": {"distr": 3}},
+                axes=({"label": "evaluations"}, {"label": "best error (rad²)", "size": 60}),
+                title="Learning curves (best so far)", height=200, padding=(14, 10, 0, 0), visible=False,
+            )
+        with gui.add_folder("Label", expand_by_default=True):
+            self.label = gui.add_dropdown("Label", options=LABEL_OPTIONS, initial_value="unlabelled")
+            self.note = gui.add_text("Note", initial_value="")
+            self.save_label = gui.add_button("Save label", icon=viser.Icon.DEVICE_FLOPPY)
+            gui.add_markdown("Keys: **S** success · **F** failure (each stored, then the next unlabelled run) · **N** skip to the next unlabelled")
+        with gui.add_folder("Export", expand_by_default=True):
+            self.format = gui.add_dropdown("Export format", options=tuple(EXPORT_FORMATS), initial_value="csv")
+            self.export = gui.add_button("Download export", icon=viser.Icon.FILE_DOWNLOAD)
+            self.export_status = gui.add_markdown("")
+            self.command = gui.add_text("CLI command", initial_value="",
+                                        hint="the nao-workbench optimize command that repeats the selected run: select it and copy")
+        self.summary = gui.add_html("")
+        self.keys = (
+            gui.add_command("Label success", hotkey="S", description="label the selected run success, then the next unlabelled"),
+            gui.add_command("Label failure", hotkey="F", description="label the selected run failure, then the next unlabelled"),
+            gui.add_command("Next unlabelled run", hotkey="N", description="skip to the next run with no label"),
+        )
 
-        # viser types click handlers as returning None; state.guard's bool is not needed here
-        def on_refresh(ev: viser.GuiEvent) -> None:
-            state.guard(ev, "Refresh", self.refresh)
+        def guarded(what: str, fn: Callable[[Any], object]) -> Callable[[Any], None]:
+            # a GuiEvent or a CommandEvent (both carry .client); viser types callbacks as returning None
+            def cb(ev: Any) -> None:
+                state.guard(ev, what, lambda: fn(ev))
+            return cb
 
-        def on_replay(ev: viser.GuiEvent) -> None:
-            state.guard(ev, "Replay run", self.replay_selected)
-
-        def on_save_label(ev: viser.GuiEvent) -> None:
-            state.guard(ev, "Save label", self.store_label)
-
-        def on_export(ev: viser.GuiEvent) -> None:
-            state.guard(ev, "Export", lambda: self.download(ev))
-
-        self.refresh_button.on_click(on_refresh)
-        self.replay.on_click(on_replay)
-        self.save_label.on_click(on_save_label)
-        self.export.on_click(on_export)
+        self.refresh_button.on_click(guarded("Refresh", lambda _ev: self.refresh()))
+        self.replay.on_click(guarded("Replay run", lambda _ev: self.replay_selected()))
+        self.next_unlabelled.on_click(guarded("Next unlabelled run", lambda _ev: self.go_next_unlabelled()))
+        self.compare.on_click(guarded("Overlay", lambda _ev: self.toggle_overlay()))
+        self.clear_overlay.on_click(guarded("Overlay", lambda _ev: self.set_overlay([])))
+        self.save_label.on_click(guarded("Save label", lambda ev: self.request_label(
+            None if self.label.value == "unlabelled" else str(self.label.value), str(self.note.value), client=ev.client)))
+        self.export.on_click(guarded("Export", self.download))
+        self.keys[0].on_trigger(guarded("Label success", lambda ev: self.label_and_next("success", ev.client)))
+        self.keys[1].on_trigger(guarded("Label failure", lambda ev: self.label_and_next("failure", ev.client)))
+        self.keys[2].on_trigger(guarded("Next unlabelled run", lambda _ev: self.go_next_unlabelled()))
+        for h in (self.filter, self.sort, self.descending):
+            h.on_update(guarded("Run browser", lambda _ev: self.refresh()))
+        self.command.on_update(lambda _ev: self._show_command())  # a read-only field: an edit is put back
         self.run.on_update(lambda _ev: state.select_run(None if self.run.value == NO_RUNS else str(self.run.value)))
         state.subscribe("selected_run", self._on_selected)
         state.subscribe("runs", self.refresh_quietly)
@@ -88,50 +289,84 @@ class ResultsPanel:
         """:meth:`refresh`, a failure logged (a store read behind a notification must not break its sender)."""
         self.state.guard(None, "Refresh runs", self.refresh)
 
+    def _visible_rows(self, records: list[RunRecord]) -> list[RunRow]:
+        rows = [RunRow.of(r, k) for k, r in enumerate(records)]
+        terms = str(self.filter.value).split()
+        rows = [r for r in rows if r.matches(terms)]
+        key = str(self.sort.value) if self.sort.value in SORT_KEYS else "newest"
+        rows.sort(key=lambda r: r.keys[key], reverse=bool(self.descending.value))
+        return rows[:MAX_ROWS]
+
+    def _table_html(self, rows: list[RunRow], total: int) -> str:
+        if not rows:
+            return "<p><i>no runs yet</i></p>" if total == 0 else f"<p><i>no run of {total} matches the filter</i></p>"
+        selected = self.state.selected_run
+        head = "".join(f"<th style='text-align:left;padding:1px 3px;border-bottom:1px solid #adb5bd'>{html.escape(c)}</th>"
+                       for c in COLUMNS)
+        body = []
+        for r in rows:
+            bg = "background:#e7f5ff;" if r.id == selected else ""
+            cells = []
+            for c in COLUMNS:
+                text = html.escape(r.cells[c])
+                if c == "run" and r.id in self.overlay:
+                    colour = OVERLAY_COLOURS[self.overlay.index(r.id)]
+                    text = f"<span style='color:{colour}'>●</span>{text}"
+                if c in ("fell", "success") and r.cells[c] in ("yes", "no"):
+                    bad = (r.cells[c] == "yes") == (c == "fell")
+                    text = f"<b style='color:{'#c92a2a' if bad else '#2b8a3e'}'>{text}</b>"
+                cells.append(f"<td style='padding:1px 3px;white-space:nowrap'>{text}</td>")
+            body.append(f"<tr style='{bg}border-bottom:1px solid #e9ecef'>{''.join(cells)}</tr>")
+        shown = f"{len(rows)} of {total} runs" if len(rows) < total else f"{total} runs"
+        return (f"<div style='overflow-x:auto;max-height:320px;overflow-y:auto'>"
+                f"<table style='font-size:11px;border-collapse:collapse;font-variant-numeric:tabular-nums'>"
+                f"<thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table></div>"
+                f"<div style='font-size:11px;color:#868e96'>{shown}; sorted by {html.escape(str(self.sort.value))}</div>")
+
     def refresh(self) -> None:
-        """Re-read the store and redraw the runs table, the run list and the summary (every tab sees it);
-        keep the state's selected run if it is listed, else select the newest."""
+        """Re-read the store and redraw the run browser, the run list and the summary (every tab sees it);
+        keep the state's selected run if it is listed, else select the newest shown."""
         with self._lock:
             records = self.store.list_runs()
-            if records:
-                head = "| run | status | motion | basis | N | algo | pop | seed | evals | best err | torso | joint | fell | success | label |\n"
-                head += "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n"
-                lines = []
-                for r in records[:50]:
-                    fell = "–" if r.fallen is None else ("**yes**" if r.fallen else "no")
-                    ok = "–" if r.success is None else ("**yes**" if r.success else "no")
-                    label = r.label or "–"
-                    if r.note:
-                        label += f" ({r.note[:30]})"
-                    lines.append(
-                        f"| `{r.id}` | {r.status} | {r.motion_name} | {r.config.basis} | {r.config.num_params} | "
-                        f"{ALGORITHM_LABELS.get(r.variant, r.variant)} | {r.config.popsize} | {r.config.seed} | "
-                        f"{r.evaluations} | {_f(r.best_error)} | {_f(r.torso_error)} | {_f(r.joint_error)} | {fell} | {ok} | {label} |"
-                    )
-                self.table.content = head + "\n".join(lines)
-            else:
-                self.table.content = "*no runs yet*"
-            ids = tuple(r.id for r in records) or (NO_RUNS,)
+            rows = self._visible_rows(records)
+            self.rows = rows
+            ids = tuple(r.id for r in rows) or (NO_RUNS,)
             selected = self.state.selected_run
+            if selected is not None and selected not in ids and any(r.id == selected for r in records):
+                ids = (*ids, selected)  # the selection stays, though the filter hides it
             target = selected if selected in ids else ids[0]
             self.run.options = ids
             self.run.value = target
             self.state.select_run(None if target == NO_RUNS else target)
+            self.table.content = self._table_html(rows, len(records))
             self._load_label_widgets()
-            srows = summarise(records)
-            if srows:
-                s = "**Summary** (paper Table 1/2 columns; success: human labels / not fallen)\n\n"
-                s += "| motion | basis | N | algorithm | runs | evals | min err | avg err | std | torso err | joint err | success (human) | success (auto) |\n"
-                s += "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n"
-                for row in srows:
-                    human = f"{_pct(row.success_labels)} of {row.labelled}" if row.labelled else "–"
-                    s += (f"| {row.motion} | {row.basis} | {row.N} | {ALGORITHM_LABELS.get(row.algorithm, row.algorithm)} | {row.runs} | "
-                          f"{row.evals:.0f} | {_f(row.min_err, 3)} | "
-                          f"{_f(row.avg_err, 3)} | {_f(row.std, 3)} | {_f(row.torso_err, 3)} | {_f(row.joint_err, 3)} | {human} | "
-                          f"{_pct(row.success_auto)} |\n")
-                self.summary.content = s
-            else:
-                self.summary.content = ""
+            self._show_verdict()
+            self._draw_overlay()
+            self.summary.content = self._summary_html(records)
+
+    def _summary_html(self, records: list[RunRecord]) -> str:
+        groups: dict[tuple[str, str, str, str], list[RunRecord]] = {}
+        for r in records:
+            groups.setdefault(comparable_key(r), []).append(r)
+        lines = []
+        for (motion, segment, budget, done), recs in sorted(groups.items()):
+            for row in summarise(recs):
+                human = f"{_pct(row.success_labels)} of {row.labelled}" if row.labelled else "–"
+                cells = (f"{motion} {segment}", row.basis, str(row.N), ALGORITHM_LABELS.get(row.algorithm, row.algorithm),
+                         budget, done, str(row.runs), f"{row.evals:.0f}", _f(row.min_err, 3), _f(row.avg_err, 3),
+                         _f(row.std, 3), _pct(row.success), _pct(row.success_auto), human)
+                lines.append("<tr>" + "".join(f"<td style='padding:1px 3px;white-space:nowrap'>{html.escape(c)}</td>"
+                                              for c in cells) + "</tr>")
+        if not lines:
+            return ""
+        head = ("motion · segment", "basis", "N", "algorithm", "budget", "runs are", "runs", "evals", "min err",
+                "avg err", "std", "success test", "not fallen", "success (human)")
+        return ("<b>Summary</b> (paper Table 1/2 columns; each row: runs of one motion segment, basis, N, algorithm "
+                "and budget; stopped runs apart from finished ones)"
+                "<div style='overflow-x:auto'><table style='font-size:11px;border-collapse:collapse'>"
+                "<thead><tr>" + "".join(f"<th style='text-align:left;padding:1px 3px;border-bottom:1px solid #adb5bd'>"
+                                        f"{html.escape(h)}</th>" for h in head) + "</tr></thead>"
+                "<tbody>" + "".join(lines) + "</tbody></table></div>")
 
     def _load_label_widgets(self, force: bool = False) -> None:
         """Show the selected run's stored label and note, unless they are unchanged (keeps edits in progress)."""
@@ -149,25 +384,181 @@ class ResultsPanel:
         self.label.value = rec.label or "unlabelled"
         self.note.value = rec.note or ""
 
+    def verdict_line(self, rec: RunRecord) -> str:
+        """The person's label beside the automatic verdicts (fall, success test, motion kept)."""
+        auto = f"fell **{_yes(rec.fallen)}** (+2 s: {_yes(rec.fallen_extended)}) · success test **{_yes(rec.success)}**"
+        auto += f" · motion kept {_f(rec.kept_ratio, 2)} (kept ratio; ≤ 0.35 passes)"
+        return f"run `{rec.id}` ({rec.status}) — label **{rec.label or 'unlabelled'}** · automatic: {auto}"
+
+    def _show_verdict(self) -> None:
+        rid = self.state.selected_run
+        try:
+            rec = self.store.get_run(rid) if rid is not None else None
+        except WorkbenchError:
+            rec = None
+        self.verdict.content = self.verdict_line(rec) if rec is not None else ""
+        self._show_command(rec)
+
+    def _show_command(self, rec: RunRecord | None = None) -> None:
+        rid = self.state.selected_run
+        if rec is None and rid is not None:
+            try:
+                rec = self.store.get_run(rid)
+            except WorkbenchError:
+                rec = None
+        cmd = ""
+        if rec is not None:
+            meta: dict[str, Any] = {}
+            if rec.source_motion is not None:
+                try:
+                    meta = dict(self.store.load_motion(rec.id, "source").meta)
+                except WorkbenchError:
+                    meta = {}
+            cmd = optimize_command(rec, meta)
+        self.command.value = cmd
+
     def _on_selected(self) -> None:
         rid = self.state.selected_run
         if rid is not None and rid in self.run.options:
             self.run.value = rid
         self._load_label_widgets(force=True)
+        self._show_verdict()
+        rows = self.rows
+        if rows:
+            self.table.content = self._table_html(rows, len(self.store.list_runs()))
+
+    # ------------------------------------------------------------------ overlay
+    def set_overlay(self, ids: list[str]) -> None:
+        """Overlay the learning curves of ``ids`` (at most one per colour)."""
+        if len(ids) > len(OVERLAY_COLOURS):
+            raise WorkbenchError(f"at most {len(OVERLAY_COLOURS)} curves can be overlaid; clear some first")
+        self.overlay = list(ids)
+        self.refresh()
+
+    def toggle_overlay(self) -> None:
+        rid = self.selected_id()
+        ids = [r for r in self.overlay if r != rid] if rid in self.overlay else [*self.overlay, rid]
+        self.set_overlay(ids)
+
+    def _draw_overlay(self) -> None:
+        curves = []
+        for rid in self.overlay:
+            gens = self.store.generations(rid)
+            if gens:
+                curves.append((np.array([g.evaluations for g in gens], float), np.array([g.best for g in gens], float)))
+            else:
+                curves.append((np.zeros(0), np.zeros(0)))
+        if not any(len(e) for e, _ in curves):
+            self.curves.visible = False
+            return
+        grid = np.unique(np.concatenate([e for e, _ in curves if len(e)]))
+        if len(grid) == 1:
+            grid = np.array([grid[0], grid[0] + 1])
+        data = [grid]
+        for k in range(len(OVERLAY_COLOURS)):
+            ok = k < len(curves) and len(curves[k][0]) > 0
+            data.append(_best_so_far(*curves[k], grid) if ok else np.full(grid.shape, np.nan))
+        self.curves.data = tuple(data)
+        self.curves.series = _overlay_series(self.overlay)
+        self.curves.visible = True
 
     # ------------------------------------------------------------------ actions
     def replay_selected(self) -> None:
-        self.display.replay_run(self.selected_id())
-
-    def store_label(self) -> None:
         rid = self.selected_id()
-        label = None if self.label.value == "unlabelled" else str(self.label.value)
-        self.store.set_label(rid, label, str(self.note.value))
+        self.display.replay_run(rid)
+        rec = self.store.get_run(rid)
+        self.state.post(f"showing run `{rid}` — label **{rec.label or 'unlabelled'}**; automatic: fell {_yes(rec.fallen)}, "
+                        f"success test {_yes(rec.success)}, kept {_f(rec.kept_ratio, 2)}")
+
+    def next_unlabelled_id(self) -> str | None:
+        """The first unlabelled run with a result after the selected one in the table's order (wrapping), else None."""
+        ids = [r.id for r in self.rows]
+        records = {r.id: r for r in self.store.list_runs()}
+        cur = self.state.selected_run
+        start = ids.index(cur) + 1 if cur in ids else 0
+        for rid in ids[start:] + ids[:start]:
+            rec = records.get(rid)
+            if rec is not None and rec.label is None and rec.best_motion is not None and rid != cur:
+                return rid
+        return None
+
+    def go_next_unlabelled(self) -> None:
+        rid = self.next_unlabelled_id()
+        if rid is None:
+            self.state.post("every shown run with a result is labelled")
+            return
+        self.state.select_run(rid)
+        self.replay_selected()
+
+    def request_label(self, label: str | None, note: str, *, client: Any = None) -> bool:
+        """Store ``label`` for the selected run, unless it calls a run success that fell or failed the success
+        test: then ask (a modal in ``client``'s tab) and store only on :meth:`confirm`. True if stored now."""
+        rid = self.selected_id()
+        rec = self.store.get_run(rid)
+        doubts = label_doubts(rec) if label == "success" else []
+        if not doubts:
+            self._store_label(rid, label, note)
+            return True
+        self.pending = (rid, str(label), note)
+        why = " and ".join(doubts)
+        self.state.post(f"Run {rid}: {why}. Label it success anyway? (confirm or cancel)", warning=True, client=None)
+        if client is not None:
+            self._ask(client, rid, why)
+        return False
+
+    def _ask(self, client: Any, rid: str, why: str) -> None:
+        modal = client.gui.add_modal("Label this run success?")
+        self._modals.append(modal)
+        with modal:
+            client.gui.add_markdown(f"Run `{rid}`: {why}.\n\nA success label says the motion works; "
+                                    "the automatic verdicts say it does not.")
+            yes = client.gui.add_button("Label success anyway", color="orange")
+            no = client.gui.add_button("Cancel")
+
+        def answer(ok: bool) -> Callable[[viser.GuiEvent], None]:
+            def cb(ev: viser.GuiEvent) -> None:
+                modal.close()
+                self.state.guard(ev, "Save label", lambda: self.confirm(ok))
+            return cb
+
+        yes.on_click(answer(True))
+        no.on_click(answer(False))
+
+    def confirm(self, ok: bool) -> None:
+        """Answer the pending confirmation: store the label (``ok``) or keep the run's old one."""
+        pending, self.pending = self.pending, None
+        for m in self._modals:
+            m.close()
+        self._modals = []
+        if pending is None:
+            return
+        rid, label, note = pending
+        if ok:
+            self._store_label(rid, label, note)
+        else:
+            self._load_label_widgets(force=True)
+            old = self.store.get_run(rid).label
+            self.state.post(f"Run {rid} keeps its label **{old or 'unlabelled'}**.")
+
+    def _store_label(self, rid: str, label: str | None, note: str) -> None:
+        self.store.set_label(rid, label, note)
         self.refresh()
         self.state.post(f"Run {rid} labelled **{label or 'unlabelled'}**.")
 
-    def export_bytes(self, run_id: str, fmt: str) -> tuple[str, bytes, list[str]]:
-        """Render the run's best motion as ``fmt``: (file name, bytes, warnings)."""
+    def label_and_next(self, label: str, client: Any = None) -> None:
+        """A label key: store ``label`` for the selected run (asking first where the verdicts disagree), then
+        go to the next unlabelled run."""
+        if self.request_label(label, str(self.note.value), client=client):
+            self.go_next_unlabelled()
+
+    def store_label(self) -> None:
+        """The Label and Note widgets' values for the selected run, without confirmation (scripts and tests)."""
+        rid = self.selected_id()
+        self._store_label(rid, None if self.label.value == "unlabelled" else str(self.label.value), str(self.note.value))
+
+    # ------------------------------------------------------------------ exports
+    def export_files(self, run_id: str, fmt: str) -> tuple[list[tuple[str, bytes]], list[str]]:
+        """Render the run's best motion as ``fmt``: every file of the format as (name, bytes), and the warnings."""
         rec = self.store.get_run(run_id)
         if rec.best_motion is None:
             raise WorkbenchError(f"run {run_id} has no result to export yet (status {rec.status})")
@@ -177,9 +568,20 @@ class ResultsPanel:
         with tempfile.TemporaryDirectory(prefix="nao-export-") as tmp, warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", ExportWarning)
             paths = export_motion(motion, fmt, Path(tmp) / name, info=info, force=True)
-            data = paths[0].read_bytes()
+            files = [(p.name, p.read_bytes()) for p in paths]
         notes = [str(w.message) for w in caught if issubclass(w.category, ExportWarning)]
-        return name, data, notes
+        return files, notes
+
+    def export_bytes(self, run_id: str, fmt: str) -> tuple[str, bytes, list[str]]:
+        """The download of ``fmt``: one file as it is, several (a CSV and its sidecar) as one zip; and the warnings."""
+        files, notes = self.export_files(run_id, fmt)
+        if len(files) == 1:
+            return files[0][0], files[0][1], notes
+        buf = io.BytesIO()
+        with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as z:
+            for n, data in files:
+                z.writestr(n, data)
+        return f"{files[0][0]}.zip", buf.getvalue(), notes
 
     def download(self, ev: viser.GuiEvent) -> None:
         rid = self.selected_id()
@@ -194,6 +596,6 @@ class ResultsPanel:
         self.export_status.content = (f"exported `{name}` ({len(data)} bytes)" +
                                       ("\n\n⚠ " + "\n\n⚠ ".join(warn) if warn else ""))
         if warn:
-            self.state.post("Export warning: " + " ".join(warn), error=True, client=ev.client)
+            self.state.post(f"exported `{name}`, with warnings: " + " ".join(warn), warning=True, client=ev.client)
         if ev.client is not None:
             ev.client.send_file_download(name, data, save_immediately=True)

@@ -1,23 +1,104 @@
-"""Timeline panel: play/pause, scrub, speed, loop, which replay is shown, view toggles, per-frame errors."""
+"""Timeline panel: play/pause/step (buttons and keys), a time slider in seconds with the replay's phases
+and first fall marked, speed, loop, which replay is shown, view toggles, per-frame errors under a cursor."""
 
 from __future__ import annotations
+
+import math
+import time
 
 import numpy as np
 import viser
 
 from nao_workbench.workbench.display import Display
 from nao_workbench.workbench.player import SPEEDS, Player
-from nao_workbench.workbench.scene import Scene
+from nao_workbench.workbench.scene import Scene, Track
 from nao_workbench.workbench.state import SHOW_NAMES, WorkbenchState
 
-__all__ = ["TimelinePanel", "SHOW_OPTIONS"]
+__all__ = ["TimelinePanel", "SHOW_OPTIONS", "KEYS", "Phases", "plot_data"]
 
 SHOW_OPTIONS = SHOW_NAMES
 """What the player shows: the captured motion replayed, the least-squares model, an optimised result."""
 
+KEYS = "**Space** play / pause · **←/→** one frame · **Shift+←/→** ten frames"
+"""The timeline's keys (viser command-palette hotkeys; ignored while a text field has the focus)."""
+
+BIG_STEP = 10
+"""Frames moved by Shift+arrow."""
+
+PLOT_PERIOD_S = 0.15
+"""Least time between two redraws of the error plot's cursor while playing, s (a paused cursor redraws at once)."""
+
 
 def _speed_label(s: float) -> str:
     return f"{s:g}x"
+
+
+class Phases:
+    """Where a track's phases lie on its time axis (s from the first motion frame).
+
+    Attributes:
+        settle: s of settling before time 0 (not recorded: the track starts at the first motion frame).
+        period: s between frames.
+        motion_end: time of the first hold frame, s (the end of the track if it has no hold).
+        end: time of the last frame, s.
+        fall: time of the first fall frame, s (None: no fall; 0 for a fall during the settle).
+        fell_in_settle: the robot fell before the motion started.
+    """
+
+    def __init__(self, track: Track, motion_frames: int, settle: float) -> None:
+        self.settle = float(settle)
+        self.period = 1.0 / track.fps
+        self.motion_end = min(motion_frames, track.num_frames - 1) / track.fps
+        self.end = track.duration
+        ft = float(track.fall_time)
+        self.fell_in_settle = track.fallen and math.isfinite(ft) and ft < 0
+        self.fall = None if not track.fallen or not math.isfinite(ft) else max(ft, 0.0)
+
+    def marks(self) -> tuple[tuple[float, str], ...]:
+        """Slider marks: start, hold, fall, end."""
+        out: list[tuple[float, str]] = [(0.0, "0 s")]
+        if self.motion_end < self.end:
+            out.append((self.motion_end, "hold"))
+        if self.fall is not None:
+            out.append((self.fall, "fall"))
+        out.append((self.end, f"{self.end:.2f} s"))
+        return tuple(out)
+
+    def describe(self) -> str:
+        """One line: settle, motion and hold spans and the fall."""
+        parts = [f"settle {self.settle:.2f} s before 0 (not shown)"]
+        if self.motion_end < self.end:
+            parts += [f"motion 0–{self.motion_end - self.period:.2f} s", f"hold {self.motion_end:.2f}–{self.end:.2f} s"]
+        else:
+            parts.append(f"motion 0–{self.end:.2f} s")
+        if self.fell_in_settle:
+            parts.append("**fell during the settle**, before the motion starts")
+        elif self.fall is not None:
+            parts.append(f"**first fall frame at {self.fall:.2f} s**")
+        else:
+            parts.append("no fall")
+        return " · ".join(parts)
+
+
+def plot_data(track: Track, phases: Phases, cursor: float) -> tuple[np.ndarray, ...]:
+    """The error plot's arrays: time, torso and joint error, and one vertical line each for the cursor,
+    the start of the hold and the first fall (two points at the marker's time, NaN elsewhere; the
+    error curves are interpolated at the inserted times so they stay continuous)."""
+    t = np.arange(track.num_frames) / track.fps
+    top = float(max(np.nanmax(track.torso_error), np.nanmax(track.joint_error), 1e-6)) * 1.05
+    markers = [cursor, phases.motion_end if phases.motion_end < phases.end else math.nan,
+               phases.fall if phases.fall is not None else math.nan]
+    extra = np.repeat(np.nan_to_num(markers, nan=-1.0), 2)  # a missing marker sits off the axis, at -1 s
+    x = np.concatenate([t, extra])
+    order = np.argsort(x, kind="stable")
+    series = [np.interp(x, t, track.torso_error), np.interp(x, t, track.joint_error)]
+    for k, m in enumerate(markers):
+        line = np.full(x.shape, np.nan)
+        if not math.isnan(m):
+            line[len(t) + 2 * k: len(t) + 2 * k + 2] = (0.0, top)
+        series.append(line)
+    keep = x[order] >= 0
+    return tuple(a[order][keep] for a in (x, *series))
 
 
 class TimelinePanel:
@@ -27,6 +108,9 @@ class TimelinePanel:
     def __init__(self, server: viser.ViserServer, state: WorkbenchState, player: Player, scene: Scene,
                  display: Display) -> None:
         self.state, self.player = state, player
+        self.settle = float(display.workspace.engine.config.settle_time)
+        self.phases: Phases | None = None
+        self._plot_at = 0.0
         gui = server.gui
         with gui.add_folder("Timeline", expand_by_default=True):
             self.show = gui.add_dropdown("Show", options=SHOW_OPTIONS, initial_value=state.shown,
@@ -34,7 +118,9 @@ class TimelinePanel:
                                               "least-squares basis model; result: the selected optimised run")
             self.play = gui.add_button("Play", icon=viser.Icon.PLAYER_PLAY, color="green")
             self.pause = gui.add_button("Pause", icon=viser.Icon.PLAYER_PAUSE)
-            self.frame = gui.add_slider("Frame", min=0, max=1, step=1, initial_value=0)
+            self.time = gui.add_slider("Time (s)", min=0.0, max=1.0, step=0.02, initial_value=0.0,
+                                       hint="s from the first motion frame; the marks show where the hold starts and the first fall")
+            self.phase_info = gui.add_markdown("")
             self.speed = gui.add_dropdown("Speed", options=tuple(_speed_label(s) for s in SPEEDS), initial_value="1x")
             self.loop = gui.add_checkbox("Loop", initial_value=True)
             self.skeleton = gui.add_checkbox("Show skeleton", initial_value=True)
@@ -42,14 +128,29 @@ class TimelinePanel:
             self.ghost = gui.add_checkbox("Show target ghost", initial_value=True)
             self.status = gui.add_markdown("*no motion loaded*")
             self.plot = gui.add_uplot(
-                data=(np.zeros(2), np.zeros(2), np.zeros(2)),
+                data=(np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2)),
                 series=({"label": "time (s)"}, {"label": "torso err", "stroke": "#d9480f", "width": 2},
-                        {"label": "joint err", "stroke": "#1c7ed6", "width": 2}),
-                scales={"x": {"time": False}}, title="Per-frame error (rad²)", height=170,
+                        {"label": "joint err", "stroke": "#1c7ed6", "width": 2},
+                        {"label": "now", "stroke": "#212529", "width": 1.5},
+                        {"label": "hold", "stroke": "#868e96", "width": 1, "dash": (4.0, 4.0)},
+                        {"label": "fall", "stroke": "#e03131", "width": 2}),
+                scales={"x": {"time": False}},
+                axes=({"label": "time (s)"}, {"label": "error (rad²)", "size": 60}),
+                title="Per-frame error", height=190, padding=(14, 10, 0, 0),
             )
+        self.keys = (
+            gui.add_command("Play / pause", hotkey="space", description="the timeline's play and pause"),
+            gui.add_command("Previous frame", hotkey="arrowleft", description="pause and step one frame back"),
+            gui.add_command("Next frame", hotkey="arrowright", description="pause and step one frame on"),
+            gui.add_command("Back ten frames", hotkey="arrowleft", modifier="shift"),
+            gui.add_command("On ten frames", hotkey="arrowright", modifier="shift"),
+        )
+        for cmd, fn in zip(self.keys, (player.toggle, lambda: player.step(-1), lambda: player.step(1),
+                                       lambda: player.step(-BIG_STEP), lambda: player.step(BIG_STEP))):
+            cmd.on_trigger(lambda _ev, fn=fn: fn())
         self.play.on_click(lambda _: player.play())
         self.pause.on_click(lambda _: player.pause())
-        self.frame.on_update(self._on_scrub)
+        self.time.on_update(self._on_scrub)
         self.speed.on_update(lambda _: player.set_speed(float(self.speed.value.rstrip("x"))))
         self.loop.on_update(lambda _: setattr(player, "loop", bool(self.loop.value)))
         self.skeleton.on_update(lambda _: scene.set_skeleton_visible(self.skeleton.value))
@@ -59,11 +160,16 @@ class TimelinePanel:
         scene.set_ghost_visible(self.ghost.value)
         player.on_frame(self._on_frame)
         player.on_track(self._on_track)
+        player.on_playing(lambda _playing: self._draw_plot())
         state.subscribe("shown", self._on_shown)
 
     # ------------------------------------------------------------------ widgets -> player
+    def _frame_of(self, t: float) -> int:
+        tr = self.player.track
+        return int(round(float(t) * (tr.fps if tr is not None else 50.0)))
+
     def _on_scrub(self, _ev: viser.GuiEvent) -> None:
-        f = int(self.frame.value)
+        f = self._frame_of(self.time.value)
         if f == self.player.frame_index:
             return  # the player's own cursor written back, or nothing to do
         self.player.pause()
@@ -78,7 +184,19 @@ class TimelinePanel:
 
     # ------------------------------------------------------------------ player / state -> widgets
     def _on_frame(self, i: int) -> None:
-        self.frame.value = int(i)
+        tr = self.player.track
+        if tr is not None:
+            self.time.value = round(i / tr.fps, 4)
+        now = time.monotonic()
+        if not self.player.playing or now - self._plot_at >= PLOT_PERIOD_S:
+            self._draw_plot()
+
+    def _draw_plot(self) -> None:
+        tr, ph = self.player.track, self.phases
+        if tr is None or ph is None or tr.num_frames < 2:
+            return
+        self._plot_at = time.monotonic()
+        self.plot.data = plot_data(tr, ph, self.player.frame_index / tr.fps)
 
     def _on_shown(self) -> None:
         self.show.value = self.state.shown
@@ -87,12 +205,19 @@ class TimelinePanel:
         tr = self.player.track
         if tr is None:
             self.status.content = "*no motion loaded*"
+            self.phase_info.content = ""
+            self.phases = None
             return
-        self.frame.max = max(tr.num_frames - 1, 1)
-        fell = f"**fell** at {tr.fall_time:.2f} s" if tr.fallen else "stays up"
+        m = self.state.motion
+        motion_frames = m.num_frames if m is not None and m.num_frames <= tr.num_frames else tr.num_frames
+        ph = self.phases = Phases(tr, motion_frames, self.settle)
+        self.time.step = 1.0 / tr.fps
+        self.time.max = max(ph.end, 1.0 / tr.fps)
+        self.time._marks = tuple(viser._messages.GuiSliderMark(value=v, label=s) for v, s in ph.marks())  # viser 1.1.1 sets marks only at creation: the private prop
+        self.phase_info.content = f"{ph.describe()}  \n{KEYS}"
+        fell = ("**fell during the settle**" if ph.fell_in_settle else f"**fell** at {ph.fall:.2f} s") if ph.fall is not None else "stays up"
         self.status.content = (
-            f"**{tr.label}** — {tr.num_frames} frames ({tr.duration:.2f} s at {tr.fps:g} Hz, motion + hold); robot {fell}; "
+            f"**{tr.label}** — {tr.duration:.2f} s ({tr.num_frames} frames at {tr.fps:g} Hz, motion + hold); robot {fell}; "
             f"mean torso err {tr.torso_error.mean():.4f}, joint err {tr.joint_error.mean():.4f} rad²"
         )
-        t = np.arange(tr.num_frames) / tr.fps
-        self.plot.data = (t, tr.torso_error, tr.joint_error)
+        self._draw_plot()
