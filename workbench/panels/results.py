@@ -517,8 +517,7 @@ class ResultsPanel:
 
         def answer(ok: bool) -> Callable[[viser.GuiEvent], None]:
             def cb(ev: viser.GuiEvent) -> None:
-                modal.close()
-                self.state.guard(ev, "Save label", lambda: self.confirm(ok))
+                self.state.guard(ev, "Save label", lambda: self.confirm(ok))  # closes the modal
             return cb
 
         yes.on_click(answer(True))

@@ -14,7 +14,7 @@ from nao_workbench.workbench.player import SPEEDS, Player
 from nao_workbench.workbench.scene import Scene, Track
 from nao_workbench.workbench.state import SHOW_NAMES, WorkbenchState
 
-__all__ = ["TimelinePanel", "SHOW_OPTIONS", "KEYS", "Phases", "plot_data"]
+__all__ = ["TimelinePanel", "SHOW_OPTIONS", "KEYS", "Phases", "plot_data", "plot_top"]
 
 SHOW_OPTIONS = SHOW_NAMES
 """What the player shows: the captured motion replayed, the least-squares model, an optimised result."""
@@ -55,13 +55,12 @@ class Phases:
         self.fall = None if not track.fallen or not math.isfinite(ft) else max(ft, 0.0)
 
     def marks(self) -> tuple[tuple[float, str], ...]:
-        """Slider marks: start, hold, fall, end."""
+        """Slider marks: start, hold, fall (the end is the slider's end; its time is in :meth:`describe`)."""
         out: list[tuple[float, str]] = [(0.0, "0 s")]
         if self.motion_end < self.end:
             out.append((self.motion_end, "hold"))
         if self.fall is not None:
             out.append((self.fall, "fall"))
-        out.append((self.end, f"{self.end:.2f} s"))
         return tuple(out)
 
     def describe(self) -> str:
@@ -71,6 +70,7 @@ class Phases:
             parts += [f"motion 0–{self.motion_end - self.period:.2f} s", f"hold {self.motion_end:.2f}–{self.end:.2f} s"]
         else:
             parts.append(f"motion 0–{self.end:.2f} s")
+        parts.append(f"end {self.end:.2f} s")
         if self.fell_in_settle:
             parts.append("**fell during the settle**, before the motion starts")
         elif self.fall is not None:
@@ -80,12 +80,17 @@ class Phases:
         return " · ".join(parts)
 
 
+def plot_top(track: Track) -> float:
+    """Top of the error plot's y axis, rad^2 (fixed per track: the marker lines' NaN must not drive uPlot's autoscale)."""
+    return float(max(np.nanmax(track.torso_error), np.nanmax(track.joint_error), 1e-6)) * 1.05
+
+
 def plot_data(track: Track, phases: Phases, cursor: float) -> tuple[np.ndarray, ...]:
     """The error plot's arrays: time, torso and joint error, and one vertical line each for the cursor,
     the start of the hold and the first fall (two points at the marker's time, NaN elsewhere; the
     error curves are interpolated at the inserted times so they stay continuous)."""
     t = np.arange(track.num_frames) / track.fps
-    top = float(max(np.nanmax(track.torso_error), np.nanmax(track.joint_error), 1e-6)) * 1.05
+    top = plot_top(track)
     markers = [cursor, phases.motion_end if phases.motion_end < phases.end else math.nan,
                phases.fall if phases.fall is not None else math.nan]
     extra = np.repeat(np.nan_to_num(markers, nan=-1.0), 2)  # a missing marker sits off the axis, at -1 s
@@ -215,6 +220,7 @@ class TimelinePanel:
         self.time.max = max(ph.end, 1.0 / tr.fps)
         self.time._marks = tuple(viser._messages.GuiSliderMark(value=v, label=s) for v, s in ph.marks())  # viser 1.1.1 sets marks only at creation: the private prop
         self.phase_info.content = f"{ph.describe()}  \n{KEYS}"
+        self.plot.scales = {"x": {"time": False}, "y": {"range": (0.0, plot_top(tr))}}
         fell = ("**fell during the settle**" if ph.fell_in_settle else f"**fell** at {ph.fall:.2f} s") if ph.fall is not None else "stays up"
         self.status.content = (
             f"**{tr.label}** — {tr.duration:.2f} s ({tr.num_frames} frames at {tr.fps:g} Hz, motion + hold); robot {fell}; "

@@ -1,0 +1,238 @@
+"""The timeline, segment handles, run browser, labelling and exports in headless Chromium (issue 14).
+
+One server + one Chromium for the module; the tests run in order on one page: keys step the timeline,
+the segment handles set the loaded segment (and typed nonsense is refused by name), a real short run
+on a real capture (the Bandai kick, which falls), the run browser, a success label on that fallen run
+asks first (Cancel keeps the old label), the CSV download is a zip with its sidecar and no server
+path, and the page's command line repeats the run. No test asserts a time (see :mod:`browser_support`).
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import shlex
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+
+pytestmark = pytest.mark.browser
+
+playwright_sync = pytest.importorskip("playwright.sync_api")
+
+from browser_support import CHROMIUM, STATE_S, browser_session, choose, field, fill, screenshot, tab, wait_until  # noqa: E402
+from conftest import MOCAP  # noqa: E402
+
+from nao_workbench.workbench.panels.results import label_doubts  # noqa: E402
+
+if CHROMIUM is None:
+    pytest.skip("Debian chromium not installed (apt-get install -y chromium)", allow_module_level=True)
+
+KICK = "captures: bandai-namco/dataset-1_kick_normal_001.bvh"
+"""A real capture (Bandai Namco kick, CC BY-NC-ND, read from ../shared/mocap) whose short run falls."""
+
+
+@pytest.fixture(scope="module")
+def env(tmp_path_factory, mocap_dir):
+    with browser_session(tmp_path_factory.mktemp("store"), captures_dir=mocap_dir, viewport=(1280, 860)) as env:
+        env["page"].get_by_role("button", name="Play").wait_for()
+        wait_until(lambda: env["app"].player.track is not None, what="the first demo to load")
+        yield env
+
+
+def _row(page, label):
+    """The GUI row a viser label names."""
+    return page.locator(f"label:text-is('{label}')").first.locator("xpath=ancestor::p/../..")
+
+
+def _drag(page, thumb, x, value, grip=0.0):
+    """Drag ``thumb`` to page x ``x`` until the server's ``value()`` changes (a drag on a busy page may
+    press and move before the slider listens for moves; a person would drag again: so do we). ``grip``:
+    px from the thumb's centre to press at (the track beside it picks the nearest thumb; the panel's
+    scroll bar covers a thumb at the right end)."""
+    before = value()
+    for attempt in range(3):
+        box = thumb.bounding_box()
+        y = box["y"] + box["height"] / 2
+        page.mouse.move(box["x"] + box["width"] / 2 + grip, y)
+        page.mouse.down()
+        page.wait_for_timeout(300)  # the slider registers its move listener after the press re-renders it
+        page.mouse.move(x, y, steps=10)
+        page.wait_for_timeout(300)
+        page.mouse.up()
+        try:
+            wait_until(lambda: value() != before, timeout=10 if attempt < 2 else STATE_S, what="the dragged handle")
+            return
+        except AssertionError:
+            if attempt == 2:
+                raise
+
+
+def test_keys_play_pause_and_step_the_timeline(env):
+    page, app = env["page"], env["app"]
+    p = app.player
+    page.get_by_text("first fall frame").first.wait_for()  # the phases line: the default demo falls
+    app.player.seek(20)
+    page.locator("body").click(position={"x": 5, "y": 5})  # the focus on the page, not in a field
+    page.keyboard.press("ArrowRight")
+    wait_until(lambda: p.frame_index == 21, what="→ to step one frame on")
+    page.keyboard.press("Shift+ArrowRight")
+    wait_until(lambda: p.frame_index == 31, what="Shift+→ to step ten frames on")
+    page.keyboard.press("ArrowLeft")
+    wait_until(lambda: p.frame_index == 30, what="← to step one frame back")
+    wait_until(lambda: abs(app.timeline.time.value - 0.6) < 1e-9, what="the time slider to show 0.60 s")
+    page.keyboard.press("Space")
+    wait_until(lambda: p.playing, what="Space to play")
+    wait_until(lambda: p.frame_index > 31 or p.frame_index < 30, what="the player to move")
+    page.keyboard.press("Space")
+    wait_until(lambda: not p.playing, what="Space to pause")
+    p.seek(int(round(app.timeline.phases.fall * 50)) + 5)  # just after the first fall frame, for the screenshot
+    page.get_by_text("Per-frame error").first.wait_for()
+    screenshot(page, "timeline")
+
+
+def test_segment_handles_set_the_loaded_segment(env):
+    page, app = env["page"], env["app"]
+    m = app.motion
+    tab(page, "Motion")
+    choose(page, "Capture", KICK)
+    wait_until(lambda: m.clip is not None and m.clip > 3, what="the capture's length")
+    page.get_by_text(f"of a {m.clip:.2f} s clip").first.wait_for()  # the clip's length shown
+    thumbs = _row(page, "Segment").locator(".multi-slider-thumb")
+    assert thumbs.count() == 2
+    track = _row(page, "Segment").locator(".multi-slider-track").first.bounding_box()
+    for k, frac in ((1, 0.5), (0, 0.1)):  # the end handle to mid-clip, then the start handle near the start
+        _drag(page, thumbs.nth(k), track["x"] + frac * track["width"], lambda k=k: m.segment.value[k],
+              grip=-10.0 if k == 1 else 0.0)
+    wait_until(lambda: m.start.value not in ("0", "") and m.end.value != "", what="the handles to write the fields")
+    start, end = float(m.start.value), float(m.end.value)
+    assert 0 < start < end < m.clip
+    assert abs(start - 0.1 * m.clip) < 0.1 * m.clip and abs(end - 0.5 * m.clip) < 0.1 * m.clip
+    page.get_by_role("button", name="Load motion").click()
+    wait_until(lambda: app.state.motion is not None and app.state.motion.name.startswith("dataset-1_kick")
+               and app.state.spec is not None and app.state.spec.start == start, what="the segment to load")
+    seg = app.state.motion.meta["segment"]
+    assert (seg["start"], seg["end"]) == (start, end)
+    period = app.state.motion.meta["capture"]["source_frame_time_s"]  # the frames cover the segment within one capture frame
+    assert abs(seg["first_frame_s"] - start) <= period + 1e-6 and abs(seg["last_frame_s"] - end) <= period + 1e-6
+    # typed nonsense is refused with a message naming the field, and nothing loads
+    for text, says in (("abc", "'abc' is not a number"), ("-2", "-2 s is before the start")):
+        fill(page, "Segment start (s)", text, m.start)
+        page.get_by_text(says).first.wait_for()
+        assert "Segment start (s)" in app.last_error
+    fill(page, "Segment start (s)", "2", m.start)
+    fill(page, "Segment end (s)", "1", m.end)
+    page.get_by_text("is not after the segment start").first.wait_for()
+    fill(page, "Segment end (s)", "999", m.end)
+    page.get_by_text("is beyond the clip").first.wait_for()
+    loaded = app.state.motion
+    page.get_by_role("button", name="Load motion").click()
+    page.get_by_text("Load motion: Segment end (s)").first.wait_for()
+    assert app.state.motion is loaded
+    fill(page, "Segment start (s)", "0", m.start)
+    fill(page, "Segment end (s)", "3", m.end)
+    wait_until(lambda: tuple(m.segment.value) == (0.0, 3.0), what="typed times to move the handles")
+
+
+def test_a_short_run_lists_in_the_run_browser(env):
+    page, app = env["page"], env["app"]
+    o = app.optimize
+    page.get_by_role("button", name="Load motion").click()
+    wait_until(lambda: app.state.spec is not None and app.state.spec.end == 3.0 and app.state.spec.start is None,
+               what="the first 3 s of the kick")
+    assert o.replay_best.disabled or app.state.selected_run is not None
+    o.popsize.value, o.num_params.value, o.budget.value = 8, 4, 16
+    tab(page, "Optimize")
+    page.get_by_role("button", name="Start").click()
+    page.get_by_text("starting").first.wait_for()
+    assert o.wait(STATE_S) and not o.running, "the 16-evaluation run did not end"
+    rec = app.store.list_runs()[0]
+    assert rec.status == "finished" and rec.best_motion is not None
+    wait_until(lambda: not o.replay_best.disabled, what="Replay best so far once a best exists")
+    tab(page, "Results")
+    page.get_by_text("dataset-1_kick_normal_001 0.").first.wait_for()  # the motion column holds the segment
+    app.results.compare.value = True  # overlay its learning curve
+    wait_until(lambda: app.results.curves.visible, what="the overlaid learning curve")
+    fill(page, "Filter", "status:finished basis:sigmoid", app.results.filter)
+    page.get_by_text("1 runs").first.wait_for()
+    fill(page, "Filter", "label:success", app.results.filter)
+    page.get_by_text("no run of 1 matches").first.wait_for()
+    fill(page, "Filter", "", app.results.filter)
+    page.get_by_text("Summary").first.wait_for()
+    screenshot(page, "run-browser")
+
+
+def test_a_fallen_run_labelled_success_asks_first(env):
+    page, app = env["page"], env["app"]
+    r = app.results
+    rid = app.store.list_runs()[0].id
+    rec = app.store.get_run(rid)
+    assert rec.fallen and label_doubts(rec), "the kick's short run should fall (the premise of this test)"
+    wait_until(lambda: r.run.value == rid, what="the run to be selected")
+    page.get_by_text("label **unlabelled**").or_(page.get_by_text("label unlabelled")).first.wait_for()
+    choose(page, "Label", "success")
+    wait_until(lambda: r.label.value == "success", what="the label widget")
+    page.get_by_role("button", name="Save label").click()
+    page.get_by_text("Label this run success?").first.wait_for()
+    page.get_by_role("button", name="Cancel").click()
+    page.get_by_text("keeps its label").first.wait_for()
+    assert app.store.get_run(rid).label is None
+    wait_until(lambda: r.label.value == "unlabelled", what="the label widget to show the kept label")
+    page.locator("body").click(position={"x": 5, "y": 5})
+    page.keyboard.press("s")  # the success key asks too; this time confirmed
+    page.get_by_role("button", name="Label success anyway").click()
+    wait_until(lambda: app.store.get_run(rid).label == "success", what="the confirmed label")
+    page.get_by_text(f"Run {rid} labelled").first.wait_for()
+
+
+def test_csv_download_is_a_zip_with_its_sidecar_and_no_server_paths(env, tmp_path):
+    page, app = env["page"], env["app"]
+    rid = app.results.run.value
+    choose(page, "Label", "failure")
+    page.get_by_role("button", name="Save label").click()  # failure needs no confirmation; export warns
+    wait_until(lambda: app.store.get_run(rid).label == "failure", what="the failure label")
+    with page.expect_download() as dl:
+        page.get_by_role("button", name="Download export").click()
+    assert dl.value.suggested_filename == f"{rid}.csv.zip"
+    with zipfile.ZipFile(io.BytesIO(Path(dl.value.path()).read_bytes())) as z:
+        assert sorted(z.namelist()) == [f"{rid}.csv", f"{rid}.csv.json"]
+        texts = {n: z.read(n).decode() for n in z.namelist()}
+    side = json.loads(texts[f"{rid}.csv.json"])
+    assert side["run"]["run_id"] == rid and side["run"]["source_capture"] == "dataset-1_kick_normal_001.bvh"
+    for name, text in texts.items():
+        for folder in (str(MOCAP.resolve()), str(env["store"]), str(Path.home())):
+            assert folder not in text, f"{name} names the server folder {folder}"
+
+    def strings(v):
+        if isinstance(v, dict):
+            for x in v.values():
+                yield from strings(x)
+        elif isinstance(v, list):
+            for x in v:
+                yield from strings(x)
+        elif isinstance(v, str):
+            yield v
+
+    assert not [s for s in strings(side) if os.path.isabs(s)]
+    page.get_by_text("Warning").first.wait_for()  # a warning, not an error
+    assert "labelled **failure**" in app.messages.content and "Error" not in app.messages.content
+
+
+def test_the_command_line_of_a_run_repeats_it(env, tmp_path):
+    page, app = env["page"], env["app"]
+    rid = app.results.run.value
+    rec = app.store.get_run(rid)
+    cmd = app.results.command.value
+    assert cmd.startswith("nao-workbench optimize ") and "--budget 16" in cmd and "--popsize 8" in cmd
+    wait_until(lambda: field(page, "CLI command").input_value() == cmd, what="the page to show the command")
+    args = shlex.split(cmd)[1:] + ["--store", str(tmp_path / "store"), "--json"]
+    out = subprocess.run([sys.executable, "-m", "nao_workbench.workbench.cli", *args], capture_output=True, text=True,
+                         timeout=STATE_S, check=False)
+    assert out.returncode == 0, out.stderr[-2000:]
+    res = json.loads(out.stdout)
+    assert res["evals"] == rec.evaluations
+    assert res["best_error"] == pytest.approx(rec.best_error, rel=1e-9), "the command did not repeat the run"
