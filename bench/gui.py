@@ -156,8 +156,8 @@ class ScrubProbe:
                 t = time.perf_counter()
                 message = message_class.deserialize(raw)
                 if getattr(message, "uuid", None) == probe.frame_uuid and "value" in getattr(message, "updates", {}):
-                    with probe._lock:
-                        probe.arrived.append((int(message.updates["value"]), t))
+                    with probe._lock:  # the Time slider: s at 50 Hz
+                        probe.arrived.append((int(round(float(message.updates["value"]) * 50)), t))
                         probe._pending = t
                 handle_message(message)
 
@@ -209,7 +209,7 @@ async def _ws_scrubs(url: str, uuid: str, frames: list[int], probe: ScrubProbe, 
         await asyncio.sleep(1.0)  # the initial scene state
         for f in frames:
             n = len(probe.left)
-            await ws.send(msgspec.msgpack.encode({"type": "GuiUpdateMessage", "uuid": uuid, "updates": {"value": f}}))
+            await ws.send(msgspec.msgpack.encode({"type": "GuiUpdateMessage", "uuid": uuid, "updates": {"value": f / 50}}))
             end = time.perf_counter() + 10
             while len(probe.left) == n and time.perf_counter() < end:
                 await asyncio.sleep(0.001)
@@ -266,7 +266,7 @@ def browser_scrubs(page, frames: list[int], probe: ScrubProbe) -> tuple[np.ndarr
         page.wait_for_timeout(200)
         page.evaluate("window.__changes = []; window.__commits = []")
         n = len(probe.left)
-        box.fill(str(f))
+        box.fill(f"{f / 50:.2f}")  # the Time slider, s at 50 Hz
         end = time.perf_counter() + 60
         while len(probe.left) == n and time.perf_counter() < end:
             time.sleep(0.005)
@@ -295,7 +295,7 @@ def scrub_latency(scrubs: int, browser_scrubs_n: int, with_browser: bool) -> boo
     tmp = Path(tempfile.mkdtemp(prefix="bench-gui-"))
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     app = build_app(server, store=tmp / "store", captures_dir=None, shadows=False)
-    probe = ScrubProbe(app.timeline.frame._impl.uuid)
+    probe = ScrubProbe(app.timeline.time._impl.uuid)
     probe.install()  # before any client connects
     url = f"ws://127.0.0.1:{server.get_port()}"
     nf = app.player.num_frames
@@ -346,7 +346,7 @@ def scrub_latency(scrubs: int, browser_scrubs_n: int, with_browser: bool) -> boo
             w0 = time.perf_counter()
             frames = _scrub_frames(scrubs, nf, rng)
             client = threading.Thread(target=lambda frames=frames: asyncio.run(  # its own loop (Playwright holds this thread's)
-                _ws_scrubs(url, app.timeline.frame._impl.uuid, frames, probe, gap=0.05)))
+                _ws_scrubs(url, app.timeline.time._impl.uuid, frames, probe, gap=0.05)))
             client.start()
             client.join()
             results[f"server, {condition}"] = probe.latencies_ms()

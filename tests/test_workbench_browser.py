@@ -8,8 +8,8 @@ No test asserts a time (see :mod:`browser_support`); latencies are printed (``-s
 
 from __future__ import annotations
 
-import shutil
 import time
+import zipfile
 
 import numpy as np
 import pytest
@@ -23,6 +23,7 @@ from browser_support import ARTIFACTS, CHROMIUM, STATE_S, browser_session, choos
 
 from nao_workbench.export import read_dense_csv  # noqa: E402
 from nao_workbench.workbench.app import build_app  # noqa: E402
+from nao_workbench.workbench.panels.results import label_doubts  # noqa: E402
 
 if CHROMIUM is None:
     pytest.skip("Debian chromium not installed (apt-get install -y chromium)", allow_module_level=True)
@@ -47,8 +48,7 @@ def test_pick_demo_and_play_moves_the_robot(env):
     page, app = env["page"], env["app"]
     tab(page, "Motion")
     choose(page, "Capture", "demo:kick")
-    fill(page, "Segment end (s)", 1.0)
-    wait_until(lambda: app.motion.end.value == 1.0, what="segment end")
+    fill(page, "Segment end (s)", "1.0", app.motion.end)
     page.get_by_role("button", name="Load motion").click()
     wait_until(lambda: app.state.motion is not None and app.state.motion.name == "demo:kick"
                and app.state.motion.num_frames == 51, what="the kick to load")
@@ -83,8 +83,7 @@ def test_screenshot_shows_robot_and_skeleton(env):
 def test_bad_input_shows_a_message(env):
     page, app = env["page"], env["app"]
     tab(page, "Motion")
-    fill(page, "Segment start (s)", 2.0)
-    wait_until(lambda: app.motion.start.value == 2.0, what="segment start")
+    fill(page, "Segment start (s)", "2.0", app.motion.start)
     page.get_by_role("button", name="Load motion").click()
     page.get_by_text("empty segment").first.wait_for()
     page.locator("input[type=file]").set_input_files(files=[{
@@ -93,21 +92,20 @@ def test_bad_input_shows_a_message(env):
     page.locator("input[type=file]").set_input_files(files=[{
         "name": "huge.csv", "mimeType": "text/csv", "buffer": b"0" * 150_000}])
     page.get_by_text("limited to").first.wait_for()
-    fill(page, "Segment start (s)", 0.0)
-    wait_until(lambda: app.motion.start.value == 0.0, what="segment start")
+    fill(page, "Segment start (s)", "0", app.motion.start)
     assert app.state.motion.name == "demo:kick"  # still serving
 
 
 def _scrub_latency(page, app, frame):
-    """Seconds from committing a new Frame value in the page to the server displaying that frame (printed, not asserted)."""
-    slider = page.get_by_role("slider")  # the Frame slider (the only slider of the page)
+    """Seconds from committing a new time in the page to the server displaying that frame (printed, not asserted)."""
+    slider = page.get_by_role("slider")  # the Time slider (the only one with the slider role: the segment's is the Motion tab's own)
     box = slider.locator("xpath=ancestor::div[.//input[@inputmode='decimal']][1]").locator("input[inputmode=decimal]")
     shown: list[float] = []
     listener = lambda i: shown.append(time.perf_counter()) if i == frame else None  # noqa: E731
     app.player.on_frame(listener)
     try:
         t0 = time.perf_counter()
-        box.fill(str(frame))
+        box.fill(f"{frame / 50:.2f}")  # s at 50 Hz
         wait_until(lambda: bool(shown), step=0.002, what=f"the server to show scrubbed frame {frame}")
     finally:
         app.player._listeners.remove(listener)
@@ -162,9 +160,10 @@ def test_export_download_parses_and_warns_when_unlabelled(env, tmp_path):
     with page.expect_download() as dl:
         page.get_by_role("button", name="Download export").click()
     print(f"\nexport click -> download in the page: {time.perf_counter() - t0:.2f} s")
-    out = tmp_path / dl.value.suggested_filename
-    shutil.copy(dl.value.path(), out)
-    m = read_dense_csv(out)
+    assert dl.value.suggested_filename == f"{rid}.csv.zip"  # the CSV and its sidecar (issue 14)
+    with zipfile.ZipFile(dl.value.path()) as z:
+        z.extractall(tmp_path)
+    m = read_dense_csv(tmp_path / f"{rid}.csv")
     assert m.num_frames == 51 and m.angles.shape == (51, 22)
     page.get_by_text("unlabelled").first.wait_for()
 
@@ -177,6 +176,8 @@ def test_label_in_the_page_survives_a_restart(env):
     fill(page, "Note", "kicks cleanly")
     wait_until(lambda: app.results.label.value == "success" and app.results.note.value == "kicks cleanly", what="label widgets")
     page.get_by_role("button", name="Save label").click()
+    if label_doubts(app.store.get_run(rid)):  # the short run falls or fails the success test: the page asks first
+        page.get_by_role("button", name="Label success anyway").click()
     wait_until(lambda: app.store.get_run(rid).label == "success", what="the label to be stored")
     second = env["ctx"].new_page()  # another tab sees the same runs and labels
     second.goto(env["url"])
@@ -201,7 +202,7 @@ def test_replaying_a_run_after_loading_another_motion_says_it_switches(env):
     rid = app.store.list_runs()[0].id
     tab(page, "Motion")
     choose(page, "Capture", "demo:leg_lift")
-    fill(page, "Segment end (s)", 0.0, app.motion.end)
+    fill(page, "Segment end (s)", "0", app.motion.end)
     page.get_by_role("button", name="Load motion").click()
     wait_until(lambda: app.state.motion is not None and app.state.motion.name == "demo:leg_lift", what="the leg lift to load")
     page.get_by_text("demo:leg_lift").first.wait_for()

@@ -148,13 +148,14 @@ def test_a_short_run_lists_in_the_run_browser(env):
     o.popsize.value, o.num_params.value, o.budget.value = 8, 4, 16
     tab(page, "Optimize")
     page.get_by_role("button", name="Start").click()
-    page.get_by_text("starting").first.wait_for()
+    wait_until(lambda: o.running, what="the run to start")
     assert o.wait(STATE_S) and not o.running, "the 16-evaluation run did not end"
+    page.get_by_text("finished").first.wait_for()
     rec = app.store.list_runs()[0]
     assert rec.status == "finished" and rec.best_motion is not None
     wait_until(lambda: not o.replay_best.disabled, what="Replay best so far once a best exists")
     tab(page, "Results")
-    page.get_by_text("dataset-1_kick_normal_001 0.").first.wait_for()  # the motion column holds the segment
+    page.locator("td", has_text="0.00–3.00 s").first.wait_for()  # the motion column holds the segment
     app.results.compare.value = True  # overlay its learning curve
     wait_until(lambda: app.results.curves.visible, what="the overlaid learning curve")
     fill(page, "Filter", "status:finished basis:sigmoid", app.results.filter)

@@ -77,6 +77,8 @@ class RunRow:
     id: str
     cells: dict[str, str]
     keys: dict[str, Any]
+    parts: dict[str, str]
+    """The pieces the table draws apart: ``name`` and ``segment`` (of ``motion``), ``label`` and ``note``."""
 
     @classmethod
     def of(cls, rec: RunRecord, order: int) -> RunRow:
@@ -85,7 +87,8 @@ class RunRow:
             "run": rec.id, "motion": f"{rec.motion_name} {_segment_text(rec)}", "basis": rec.config.basis,
             "N": str(rec.config.num_params), "algorithm": algo, "budget": _budget_text(rec), "status": rec.status,
             "evals": str(rec.evaluations), "best err": _f(rec.best_error), "fell": _yes(rec.fallen),
-            "success": _yes(rec.success), "kept": _f(rec.kept_ratio, 2), "label": rec.label or "unlabelled",
+            "success": _yes(rec.success), "kept": _f(rec.kept_ratio, 2),
+            "label": (rec.label or "unlabelled") + (f" ({rec.note[:30]})" if rec.note else ""),
         }
         big = math.inf
 
@@ -100,7 +103,9 @@ class RunRow:
             "success": (rec.success is None, not rec.success), "kept": num(rec.kept_ratio),
             "label": (rec.label is None, rec.label or ""),
         }
-        return cls(rec.id, cells, keys)
+        parts = {"name": rec.motion_name, "segment": _segment_text(rec), "label": rec.label or "unlabelled",
+                 "note": rec.note or ""}
+        return cls(rec.id, cells, keys, parts)
 
     def matches(self, terms: Sequence[str]) -> bool:
         """Every term found (case-insensitive) in some column; ``column:text`` looks in that column only."""
@@ -298,30 +303,50 @@ class ResultsPanel:
         return rows[:MAX_ROWS]
 
     def _table_html(self, rows: list[RunRow], total: int) -> str:
+        """The run browser: every column of :data:`COLUMNS` in six two-line cells, so the table fits the panel."""
         if not rows:
             return "<p><i>no runs yet</i></p>" if total == 0 else f"<p><i>no run of {total} matches the filter</i></p>"
         selected = self.state.selected_run
-        head = "".join(f"<th style='text-align:left;padding:1px 3px;border-bottom:1px solid #adb5bd'>{html.escape(c)}</th>"
-                       for c in COLUMNS)
+        heads = (("run", "status"), ("motion", "segment"), ("basis · N", "algorithm · budget"), ("best err", "evals"),
+                 ("fell", "success · kept"), ("label", "note"))
+        th = "text-align:left;padding:1px 4px;border-bottom:1px solid #adb5bd;white-space:nowrap;vertical-align:bottom"
+        head = "".join(f"<th style='{th}'>{a}<br><span style='font-weight:400;color:#868e96'>{b}</span></th>"
+                       for a, b in heads)
+
+        def esc(text: str, limit: int = 0) -> str:
+            short = text if not limit or len(text) <= limit else text[: limit - 1] + "…"
+            return f"<span title='{html.escape(text)}'>{html.escape(short)}</span>"
+
+        def two(a: str, b: str) -> str:
+            return f"{a}<br><span style='color:#868e96'>{b}</span>"
+
+        def flag(text: str, bad: bool) -> str:
+            return f"<b style='color:{'#c92a2a' if bad else '#2b8a3e'}'>{html.escape(text)}</b>" if text in ("yes", "no") else text
+
         body = []
         for r in rows:
+            c, p = r.cells, r.parts
+            dot = ""
+            if r.id in self.overlay:
+                dot = f"<span style='color:{OVERLAY_COLOURS[self.overlay.index(r.id)]}'>●</span>"
+            note = f"<span style='white-space:normal'>{esc(p['note'], 24)}</span>" if p["note"] else ""
+            cells = (
+                two(f"{dot}<span title='{html.escape(r.id)}'>{html.escape(r.id[-6:])}</span>", esc(c["status"])),
+                two(esc(p["name"], 13), esc(p["segment"])),
+                two(esc(f"{c['basis']} · {c['N']}"), esc(f"{c['algorithm']} · {c['budget']}")),
+                two(esc(c["best err"]), esc(c["evals"])),
+                two(flag(c["fell"], c["fell"] == "yes"), f"{flag(c['success'], c['success'] == 'no')} · {esc(c['kept'])}"),
+                two(esc(p["label"]), note),
+            )
             bg = "background:#e7f5ff;" if r.id == selected else ""
-            cells = []
-            for c in COLUMNS:
-                text = html.escape(r.cells[c])
-                if c == "run" and r.id in self.overlay:
-                    colour = OVERLAY_COLOURS[self.overlay.index(r.id)]
-                    text = f"<span style='color:{colour}'>●</span>{text}"
-                if c in ("fell", "success") and r.cells[c] in ("yes", "no"):
-                    bad = (r.cells[c] == "yes") == (c == "fell")
-                    text = f"<b style='color:{'#c92a2a' if bad else '#2b8a3e'}'>{text}</b>"
-                cells.append(f"<td style='padding:1px 3px;white-space:nowrap'>{text}</td>")
-            body.append(f"<tr style='{bg}border-bottom:1px solid #e9ecef'>{''.join(cells)}</tr>")
+            tds = "".join(f"<td style='padding:1px 3px;white-space:nowrap;vertical-align:top'>{x}</td>" for x in cells)
+            body.append(f"<tr style='{bg}border-bottom:1px solid #e9ecef'>{tds}</tr>")
         shown = f"{len(rows)} of {total} runs" if len(rows) < total else f"{total} runs"
-        return (f"<div style='overflow-x:auto;max-height:320px;overflow-y:auto'>"
-                f"<table style='font-size:11px;border-collapse:collapse;font-variant-numeric:tabular-nums'>"
+        return (f"<div style='overflow-x:auto;max-height:340px;overflow-y:auto'>"
+                f"<table style='font-size:10px;line-height:1.25;border-collapse:collapse;font-variant-numeric:tabular-nums'>"
                 f"<thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table></div>"
-                f"<div style='font-size:11px;color:#868e96'>{shown}; sorted by {html.escape(str(self.sort.value))}</div>")
+                f"<div style='font-size:11px;color:#868e96'>{shown}; sorted by {html.escape(str(self.sort.value))}"
+                f"{' (descending)' if self.descending.value else ''}; hover a cell for its full text</div>")
 
     def refresh(self) -> None:
         """Re-read the store and redraw the run browser, the run list and the summary (every tab sees it);
@@ -458,6 +483,10 @@ class ResultsPanel:
         for k in range(len(OVERLAY_COLOURS)):
             ok = k < len(curves) and len(curves[k][0]) > 0
             data.append(_best_so_far(*curves[k], grid) if ok else np.full(grid.shape, np.nan))
+        finite = np.concatenate([d[np.isfinite(d)] for d in data[1:]])
+        lo, hi = float(max(finite.min(), 1e-9)), float(max(finite.max(), 1e-9))
+        # a fixed y range: the NaN of unused and ended curves must not drive uPlot's (log) autoscale
+        self.curves.scales = {"x": {"time": False}, "y": {"distr": 3, "range": (lo / 1.3, hi * 1.3)}}
         self.curves.data = tuple(data)
         self.curves.series = _overlay_series(self.overlay)
         self.curves.visible = True
