@@ -88,3 +88,19 @@ def test_export_info_dict_round_trip_and_immutability():
     assert list(table.parameters) == list(JOINT_NAMES) and table.parameters["HeadPitch"] == (2.0, 3.0)
     with pytest.raises(TypeError):
         table.parameters["HeadYaw"] = (0.0, 0.0)  # type: ignore[index]
+
+
+@pytest.mark.parametrize("fmt", list(EXPORT_FORMATS))
+def test_exports_name_captures_by_file_name_not_by_a_server_folder(fmt: str, tmp_path: Path):
+    """Issue 14: a motion mapped from /srv/... carries that path in its source and metadata; no export repeats it."""
+    from dataclasses import replace
+
+    secret = "/srv/lab-42/private/mocap/cmu/05_14.bvh"
+    m = synthetic_motion()
+    m = replace(m, source=secret, meta={**m.meta, "source": secret, "capture": {"files": [secret, "relative/x.bvh"]}})
+    info = replace(synthetic_info(), source_capture=secret)
+    paths = export_motion(m, fmt, tmp_path / "out", info=info)
+    text = "".join(p.read_text() for p in paths)
+    assert "/srv/lab-42" not in text
+    if fmt == "csv":
+        assert '"source_capture": "05_14.bvh"' in text and '"relative/x.bvh"' in text

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import io
+import shlex
 import time
 import zipfile
 from types import SimpleNamespace
@@ -15,6 +16,7 @@ from nao_workbench.export import read_dense_csv
 from nao_workbench.mapping.demo import DEMO_MOTIONS, demo_skeleton
 from nao_workbench.workbench.app import DEFAULT_HOST, build_app
 from nao_workbench.workbench.cli import COMMANDS, build_parser
+from nao_workbench.workbench.commands._args import RUN_FLAGS, run_settings
 from nao_workbench.workbench.panels.results import label_doubts
 from nao_workbench.workbench.workspace import sanitise_filename
 
@@ -159,6 +161,12 @@ def test_run_streams_stops_labels_and_exports(app, server, tmp_path_factory):
     assert m.num_frames == 51
     app.results.export.value = True
     assert "unlabelled" in app.results.export_status.content
+    assert "Warning" in app.messages.content and "Error" not in app.messages.content  # a warning, not an error
+    # the command line of the run parses to the run's settings (the browser test runs one and compares)
+    args = build_parser().parse_args(shlex.split(app.results.command.value)[1:])
+    assert args.command == "optimize" and args.source == "demo:kick" and (args.start, args.end) == (None, 1.0)
+    assert run_settings(args) == {name: getattr(runs[0].config, name) for name in RUN_FLAGS}
+    assert args.method == runs[0].config.method() == "ours"
     # label, then a second app on the same store sees it
     app.results.label.value = "success"
     app.results.note.value = "clean kick"
