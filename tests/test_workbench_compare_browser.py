@@ -85,8 +85,8 @@ def test_camera_presets_move_the_camera(env):
         target, width = app.scene.focus()
         want, look = camera_pose(preset, target, width=width)
         page.get_by_role("button", name=preset, exact=True).click()
-        wait_until(lambda want=want: np.allclose(cam.position, want, atol=0.02), what=f"the {preset} view")
-        assert np.allclose(cam.look_at, look, atol=0.02)
+        wait_until(lambda want=want, look=look: np.allclose(cam.position, want, atol=0.02)
+                   and np.allclose(cam.look_at, look, atol=0.02), what=f"the {preset} view")
     app.player.seek(0)
     page.get_by_text("Follow torso").click()
     wait_until(lambda: app.view.follow.value, what="follow torso on")
@@ -136,8 +136,8 @@ def test_real_capture_skeleton_on_the_robot_in_the_page(env):
     page, app = env["page"], env["app"]
     tab(page, "Motion")
     choose(page, "Capture", "captures: cmu/CMU_13_29.bvh")
-    fill(page, "Segment start (s)", 22.9, app.motion.start)
-    fill(page, "Segment end (s)", 24.7, app.motion.end)
+    fill(page, "Segment start (s)", "22.9", app.motion.start)
+    fill(page, "Segment end (s)", "24.7", app.motion.end)
     page.get_by_role("button", name="Load motion").click()
     wait_until(lambda: app.state.motion is not None and "13_29" in app.state.motion.name
                and app.player.track is not None and app.player.track.label == "captured", what="the capture to load")
