@@ -5,7 +5,8 @@
    no fall through motion, hold and 2 s more; the motion kept) on the whole balance and kick
    motions, CMA-ES sigmoid N = 8, the ``ours`` method. The best motion so far is tested after every
    generation that improved it (the test's replays are counted in the wall time, and also reported
-   apart). Goal (issue 15): <= 60 s on 2 cores (the paper: ~30 min on 4 cores for "mostly stable").
+   apart). The captured motion and the baselines (stand-still, hold-frame-0, the least-squares fit)
+   are judged by the same test first: a time to success means nothing if they pass. Goal (issue 15): <= 60 s on 2 cores (the paper: ~30 min on 4 cores for "mostly stable").
 3. ``early-stop``: evaluations per second and the success share over seeds, with and without the
    early stop of fallen candidates (everything else the ``ours`` method), and with the old charge
    rule (:data:`EARLY_STOP_VARIANTS`), CMA-ES and PSO, balance and kick, the runs of one seed interleaved. Goal (issue 15): >= 1.5x evaluations per second with
@@ -124,6 +125,10 @@ def main() -> None:
     if "success" in parts:
         print("\ntime to the first successful result (CMA-ES sigmoid N = 8, 'ours'; goal <= 60 s)")
         for name in ("balance", "kick"):
+            base = assess(motions[name], {"captured": motions[name].angles}, engine=engine).verdicts
+            print(f"  {name:8s} baselines: " + ", ".join(
+                f"{k} {'passes' if v.success else 'fails'} ({'; '.join(v.reasons) or 'stands, motion kept'})"
+                for k, v in base.items()))
             for seed in range(1, args.seeds + 1):
                 cfg = apply_method(RunConfig(budget_evals=args.success_budget, seed=seed), "ours")
                 r = time_to_success(motions[name], cfg, engine)
