@@ -54,12 +54,17 @@ import numpy as np
 
 from nao_workbench.mapping.frames import bend_weight, joint_positions, nao_skeleton, nao_zero_pose_joints, to_body, unit
 from nao_workbench.sim.errors import ModelError, WorkbenchError
-from nao_workbench.sim.joints import JOINTS, NUM_JOINTS, joint_index
+from nao_workbench.sim.joints import NUM_JOINTS
+from nao_workbench.sim.robots import DEFAULT_ROBOT
+from nao_workbench.sim.robots import robot as robot_profile
 
 __all__ = ["ARM_SIDES", "ArmGeometry", "arm_angles", "arm_geometry", "map_arms"]
 
 ARM_SIDES: tuple[str, ...] = ("L", "R")
 """Arm sides: NAOqi joint-name prefixes."""
+
+FOREARM_AXIS_TOLERANCE_DEG = 10.0
+"""Largest angle between the zero-pose elbow-hand vector and the forearm axis x that the arm mapping accepts, deg."""
 
 _PRINCIPAL = {"ShoulderPitch": (0, 1, 0), "ShoulderRoll": (0, 0, 1), "ElbowYaw": (1, 0, 0), "ElbowRoll": (0, 0, 1)}
 
@@ -87,11 +92,11 @@ def _check_side(side: str) -> str:
     return side
 
 
-@functools.lru_cache(maxsize=2)
-def arm_geometry(side: str) -> ArmGeometry:
-    """The arm's zero-pose geometry read from the MuJoCo model (checked against the assumed axes)."""
+@functools.lru_cache(maxsize=8)
+def arm_geometry(side: str, robot: str = DEFAULT_ROBOT) -> ArmGeometry:
+    """The arm's zero-pose geometry read from the robot's MuJoCo model (checked against the assumed axes)."""
     _check_side(side)
-    joints = nao_zero_pose_joints()
+    joints = nao_zero_pose_joints(robot)
     for name, axis in _PRINCIPAL.items():
         got = joints[side + name][1]
         if not np.allclose(got, axis, atol=1e-9):
@@ -99,13 +104,17 @@ def arm_geometry(side: str) -> ArmGeometry:
     sh, el = joints[side + "ShoulderPitch"][0], joints[side + "ElbowYaw"][0]
     if not (np.allclose(joints[side + "ShoulderRoll"][0], sh) and np.allclose(joints[side + "ElbowRoll"][0], el)):
         raise ModelError(f"{side} arm: the shoulder (or elbow) joint anchors do not coincide; the arm mapping assumes they do")
-    pts = nao_skeleton(np.zeros(NUM_JOINTS))
+    pts = nao_skeleton(np.zeros(NUM_JOINTS), robot=robot)
     hand = joint_positions(pts[None], f"{side.lower()}_hand")[0]
     forearm = hand - el
-    if np.linalg.norm(np.cross(unit(forearm), [1.0, 0.0, 0.0])) > 1e-9:
-        raise ModelError(f"{side} forearm {forearm.round(4).tolist()} is not along x at the zero pose; the arm mapping assumes it is")
-    roll = JOINTS[joint_index(side + "ElbowRoll")]
-    bend_sign = float(np.sign(roll.lower + roll.upper))
+    # The mapping aligns the forearm's axis (x at the zero pose, ElbowYaw's axis) with the human's elbow-hand
+    # line. SimSpark's hand is on that axis; the H25's hand point sits 12.3 mm below it (6.2 deg), which is
+    # the hand's shape, not a bent elbow.
+    if np.linalg.norm(np.cross(unit(forearm), [1.0, 0.0, 0.0])) > math.sin(math.radians(FOREARM_AXIS_TOLERANCE_DEG)):
+        raise ModelError(f"{side} forearm {forearm.round(4).tolist()} is more than {FOREARM_AXIS_TOLERANCE_DEG:g} deg off x at"
+                         " the zero pose; the arm mapping assumes it is along x")
+    lower, upper = _range(side + "ElbowRoll", robot)
+    bend_sign = float(np.sign(lower + upper))
     upper_arm = (float(el[0] - sh[0]), float(el[1] - sh[1]), float(el[2] - sh[2]))
     return ArmGeometry(side, upper_arm, (float(forearm[0]), float(forearm[1]), float(forearm[2])), bend_sign)
 
@@ -122,9 +131,8 @@ def _rot_z(a: np.ndarray) -> np.ndarray:
     return np.stack([np.stack([c, -s, z], -1), np.stack([s, c, z], -1), np.stack([z, z, o], -1)], -2)
 
 
-def _range(name: str) -> tuple[float, float]:
-    j = JOINTS[joint_index(name)]
-    return j.lower, j.upper
+def _range(name: str, robot: str) -> tuple[float, float]:
+    return robot_profile(robot).joint_range(name)
 
 
 def _excursion(a: np.ndarray, bounds: tuple[float, float]) -> np.ndarray:
@@ -135,7 +143,9 @@ def _wrap(a: np.ndarray) -> np.ndarray:
     return (a + np.pi) % (2 * np.pi) - np.pi
 
 
-def arm_angles(upper_arm: np.ndarray, forearm: np.ndarray, side: str, *, straight_elbow_deg: float = 15.0) -> np.ndarray:
+def arm_angles(
+    upper_arm: np.ndarray, forearm: np.ndarray, side: str, *, straight_elbow_deg: float = 15.0, robot: str = DEFAULT_ROBOT
+) -> np.ndarray:
     """(T, 4) ShoulderPitch, ShoulderRoll, ElbowYaw, ElbowRoll (rad, NAOqi signs, unclamped).
 
     Args:
@@ -143,13 +153,14 @@ def arm_angles(upper_arm: np.ndarray, forearm: np.ndarray, side: str, *, straigh
         forearm: (T, 3) elbow to hand, robot torso coordinates.
         side: ``"L"`` or ``"R"``.
         straight_elbow_deg: elbow bend (deg) below which ElbowYaw fades towards 0.
+        robot: the robot profile whose arm geometry and ranges are used.
     """
-    geo = arm_geometry(_check_side(side))
+    geo = arm_geometry(_check_side(side), robot)
     v = unit(upper_arm)
     w = unit(forearm)
     a, b, c = unit(np.array(geo.upper_arm))
     rho, beta = math.hypot(a, b), math.atan2(b, a)
-    pitch_range, roll_range = _range(side + "ShoulderPitch"), _range(side + "ShoulderRoll")
+    pitch_range, roll_range = _range(side + "ShoulderPitch", robot), _range(side + "ShoulderRoll", robot)
     # ShoulderRoll: the lateral component is unchanged by the pitch rotation about y; two solutions.
     roll_a = np.arcsin(np.clip(v[:, 1] / rho, -1.0, 1.0)) - beta
     roll_b = _wrap(np.pi - roll_a - 2.0 * beta)
@@ -172,7 +183,9 @@ def arm_angles(upper_arm: np.ndarray, forearm: np.ndarray, side: str, *, straigh
     return np.stack([pitch, roll, elbow_yaw, elbow_roll], axis=-1)
 
 
-def map_arms(positions: np.ndarray, torso: np.ndarray, *, straight_elbow_deg: float = 15.0) -> dict[str, np.ndarray]:
+def map_arms(
+    positions: np.ndarray, torso: np.ndarray, *, straight_elbow_deg: float = 15.0, robot: str = DEFAULT_ROBOT
+) -> dict[str, np.ndarray]:
     """The 8 arm angles, NAOqi name -> (T,) rad (unclamped).
 
     Args:
@@ -180,12 +193,13 @@ def map_arms(positions: np.ndarray, torso: np.ndarray, *, straight_elbow_deg: fl
         torso: (T, 3, 3) robot torso orientation for the arms (upper-body frame,
             :func:`mapping.frames.robot_torso_rotation`).
         straight_elbow_deg: see :func:`arm_angles`.
+        robot: see :func:`arm_angles`.
     """
     out: dict[str, np.ndarray] = {}
     for side in ARM_SIDES:
         lo = side.lower()
         sh, el, ha = (joint_positions(positions, f"{lo}_{j}") for j in ("shoulder", "elbow", "hand"))
-        ang = arm_angles(to_body(torso, el - sh), to_body(torso, ha - el), side, straight_elbow_deg=straight_elbow_deg)
+        ang = arm_angles(to_body(torso, el - sh), to_body(torso, ha - el), side, straight_elbow_deg=straight_elbow_deg, robot=robot)
         for k, name in enumerate(("ShoulderPitch", "ShoulderRoll", "ElbowYaw", "ElbowRoll")):
             out[side + name] = ang[:, k]
     return out

@@ -50,6 +50,7 @@ from nao_workbench.sim.joints import NUM_JOINTS
 from nao_workbench.sim.model import QPOS_JOINT0, load_model
 from nao_workbench.sim.motion import SKELETON_JOINTS
 from nao_workbench.sim.orientation import rpy_from_matrix
+from nao_workbench.sim.robots import DEFAULT_ROBOT
 
 __all__ = [
     "LOWER_FRAME_MIN_TORSO_HEIGHT",
@@ -228,9 +229,9 @@ def bend_weight(bend: np.ndarray, threshold: float) -> np.ndarray:
     return x * x * (3.0 - 2.0 * x)
 
 
-@functools.lru_cache(maxsize=1)
-def _point_ids() -> tuple[tuple[str, int], ...]:
-    m = load_model()
+@functools.lru_cache(maxsize=4)
+def _point_ids(robot: str) -> tuple[tuple[str, int], ...]:
+    m = load_model(robot=robot)
     ids = []
     for joint in SKELETON_JOINTS:
         kind, name = NAO_SKELETON_POINTS[joint]
@@ -242,13 +243,16 @@ def _point_ids() -> tuple[tuple[str, int], ...]:
     return tuple(ids)
 
 
-def nao_skeleton(angles: np.ndarray, root_pos: np.ndarray | None = None, root_quat: np.ndarray | None = None) -> np.ndarray:
+def nao_skeleton(
+    angles: np.ndarray, root_pos: np.ndarray | None = None, root_quat: np.ndarray | None = None, *, robot: str = DEFAULT_ROBOT
+) -> np.ndarray:
     """The 15 OpenNI points of our Nao by forward kinematics (:data:`NAO_SKELETON_POINTS`), m.
 
     Args:
         angles: (N, 22) or (22,) joint angles, rad, NAOqi signs.
         root_pos: (N, 3) or (3,) torso-centre position, m (default the origin).
         root_quat: (N, 4) or (4,) torso orientation, MuJoCo (w, x, y, z) (default upright).
+        robot: the robot profile whose model is posed (:mod:`sim.robots`).
 
     Returns (N, 15, 3) (or (15, 3) for one pose) in :data:`SKELETON_JOINTS` order, world frame.
     """
@@ -260,9 +264,9 @@ def nao_skeleton(angles: np.ndarray, root_pos: np.ndarray | None = None, root_qu
     n = a.shape[0]
     pos = np.broadcast_to(np.zeros(3) if root_pos is None else np.asarray(root_pos, float), (n, 3))
     quat = np.broadcast_to(np.array([1.0, 0, 0, 0]) if root_quat is None else np.asarray(root_quat, float), (n, 4))
-    m = load_model()
+    m = load_model(robot=robot)
     d = mujoco.MjData(m)
-    ids = _point_ids()
+    ids = _point_ids(robot)
     out = np.empty((n, len(SKELETON_JOINTS), 3))
     for i in range(n):
         d.qpos[0:3] = pos[i]
@@ -274,9 +278,9 @@ def nao_skeleton(angles: np.ndarray, root_pos: np.ndarray | None = None, root_qu
     return out[0] if single else out
 
 
-@functools.lru_cache(maxsize=1)
-def _rest_frames() -> tuple[tuple[str, np.ndarray], ...]:
-    p = nao_skeleton(np.zeros((1, NUM_JOINTS)))
+@functools.lru_cache(maxsize=4)
+def _rest_frames(robot: str) -> tuple[tuple[str, np.ndarray], ...]:
+    p = nao_skeleton(np.zeros((1, NUM_JOINTS)), robot=robot)
     if lower_frame_uses_neck(p)[0]:
         raise ModelError("the Nao's torso centre lies on its hip line; the lower-body frame is undefined")
     on_hip_line = p.copy()
@@ -288,9 +292,9 @@ def _rest_frames() -> tuple[tuple[str, np.ndarray], ...]:
     return tuple(frames.items())
 
 
-@functools.lru_cache(maxsize=1)
-def _zero_pose_joints() -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    m = load_model()
+@functools.lru_cache(maxsize=4)
+def _zero_pose_joints(robot: str) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    m = load_model(robot=robot)
     d = mujoco.MjData(m)
     d.qpos[:] = 0.0
     d.qpos[3] = 1.0
@@ -304,18 +308,18 @@ def _zero_pose_joints() -> dict[str, tuple[np.ndarray, np.ndarray]]:
     return out
 
 
-def nao_zero_pose_joints() -> dict[str, tuple[np.ndarray, np.ndarray]]:
+def nao_zero_pose_joints(robot: str = DEFAULT_ROBOT) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     """Per NAOqi joint, its (anchor (3,) m, unit axis (3,)) at the zero pose, torso centre at the origin, upright."""
-    return dict(_zero_pose_joints())
+    return dict(_zero_pose_joints(robot))
 
 
-def nao_rest_frames() -> dict[str, np.ndarray]:
+def nao_rest_frames(robot: str = DEFAULT_ROBOT) -> dict[str, np.ndarray]:
     """Our Nao's own body frames in its torso coordinates, (3, 3) each (zero pose).
 
     Keys: ``upper``, ``lower`` and ``lower_neck`` (the lower frame with the neck in the torso's
     place, see :func:`lower_frame_uses_neck`).
     """
-    return dict(_rest_frames())
+    return dict(_rest_frames(robot))
 
 
 def _check_frame(frame: str) -> str:
@@ -324,14 +328,16 @@ def _check_frame(frame: str) -> str:
     return frame
 
 
-def robot_torso_rotation(positions: np.ndarray, frame: str = "lower", *, origin: str = "<skeleton>") -> np.ndarray:
+def robot_torso_rotation(
+    positions: np.ndarray, frame: str = "lower", *, origin: str = "<skeleton>", robot: str = DEFAULT_ROBOT
+) -> np.ndarray:
     """(T, 3, 3) orientation of the robot torso whose own ``frame`` coincides with the human's: ``H N^T``.
 
     Columns: the robot torso's forward, left and up axes in world coordinates. Vectors ``x`` of the
     skeleton in that torso's coordinates are ``R^T x``.
     """
     _check_frame(frame)
-    rest = nao_rest_frames()
+    rest = nao_rest_frames(robot)
     if frame == "upper":
         return upper_body_rotation(positions, origin=origin) @ rest["upper"].T
     human = lower_body_rotation(positions, origin=origin)
@@ -340,7 +346,9 @@ def robot_torso_rotation(positions: np.ndarray, frame: str = "lower", *, origin:
     return human @ np.swapaxes(robot, -1, -2)
 
 
-def torso_orientation(positions: np.ndarray, frame: str = "upper", *, origin: str = "<skeleton>") -> np.ndarray:
+def torso_orientation(
+    positions: np.ndarray, frame: str = "upper", *, origin: str = "<skeleton>", robot: str = DEFAULT_ROBOT
+) -> np.ndarray:
     """(T, 3) human torso (roll, pitch, yaw), rad, in the :mod:`sim.orientation` convention.
 
     It is the orientation the robot's torso must have for the robot's own ``frame`` (default the
@@ -348,4 +356,4 @@ def torso_orientation(positions: np.ndarray, frame: str = "upper", *, origin: st
     forward, positive roll leans right. For a skeleton of our Nao (:func:`nao_skeleton`) it is the
     robot torso's own orientation.
     """
-    return rpy_from_matrix(robot_torso_rotation(positions, frame, origin=origin))
+    return rpy_from_matrix(robot_torso_rotation(positions, frame, origin=origin, robot=robot))

@@ -59,8 +59,9 @@ from nao_workbench.mapping.frames import (
     unit,
 )
 from nao_workbench.sim.errors import ModelError, WorkbenchError
-from nao_workbench.sim.joints import JOINTS, joint_index
 from nao_workbench.sim.model import load_model
+from nao_workbench.sim.robots import DEFAULT_ROBOT
+from nao_workbench.sim.robots import robot as robot_profile
 
 __all__ = [
     "LEG_JOINT_SUFFIXES",
@@ -94,9 +95,9 @@ def _check_side(side: str) -> str:
     return side
 
 
-def _range(name: str) -> tuple[float, float]:
-    j = JOINTS[joint_index(name)]
-    return j.lower, j.upper
+def _range(name: str, robot: str = DEFAULT_ROBOT) -> tuple[float, float]:
+    """The joint's range on the robot, rad."""
+    return robot_profile(robot).joint_range(name)
 
 
 def _signed_angle(a: np.ndarray, b: np.ndarray, axis: np.ndarray) -> np.ndarray:
@@ -123,11 +124,11 @@ class LegChain:
     knee_offset: float
 
 
-@functools.lru_cache(maxsize=2)
-def leg_chain(side: str) -> LegChain:
-    """The leg's zero-pose geometry read from the MuJoCo model, checked against what the mapping assumes."""
+@functools.lru_cache(maxsize=8)
+def leg_chain(side: str, robot: str = DEFAULT_ROBOT) -> LegChain:
+    """The leg's zero-pose geometry read from the robot's MuJoCo model, checked against what the mapping assumes."""
     _check_side(side)
-    joints = nao_zero_pose_joints()
+    joints = nao_zero_pose_joints(robot)
     axes = {s: joints[side + s][1] for s in LEG_JOINT_SUFFIXES}
     for s, want in _PRINCIPAL.items():
         if not np.allclose(axes[s], want, atol=1e-9):
@@ -174,17 +175,17 @@ def _grid(lo: float, hi: float, step: float) -> np.ndarray:
     return g if g[-1] >= hi - 1e-12 else np.append(g, hi)
 
 
-@functools.lru_cache(maxsize=2)
-def _build(step_deg: float) -> tuple[dict[str, LegTable], float]:
+@functools.lru_cache(maxsize=4)
+def _build(step_deg: float, robot: str) -> tuple[dict[str, LegTable], float]:
     t0 = time.perf_counter()
-    m = load_model()
+    m = load_model(robot=robot)
     d = mujoco.MjData(m)
     step = math.radians(step_deg)
     ids = {}
     grids = {}
     for side in LEG_SIDES:
-        hyp = _grid(*_range(side + "HipYawPitch"), step)
-        roll = _grid(*_range(side + "HipRoll"), step)
+        hyp = _grid(*_range(side + "HipYawPitch", robot), step)
+        roll = _grid(*_range(side + "HipRoll", robot), step)
         hh, rr = np.meshgrid(hyp, roll, indexing="ij")
         grids[side] = (hh.ravel(), rr.ravel())
         ids[side] = tuple(m.joint(side + s).id for s in ("HipYawPitch", "HipRoll", "HipPitch", "KneePitch"))
@@ -214,26 +215,28 @@ def _build(step_deg: float) -> tuple[dict[str, LegTable], float]:
     return tables, time.perf_counter() - t0
 
 
-def leg_tables(step_deg: float = TABLE_STEP_DEG) -> dict[str, LegTable]:
-    """The lookup tables of both legs (built once per step size and cached)."""
-    return _build(float(step_deg))[0]
+def leg_tables(step_deg: float = TABLE_STEP_DEG, robot: str = DEFAULT_ROBOT) -> dict[str, LegTable]:
+    """The lookup tables of both legs from the robot's kinematics (built once per step size and robot, cached)."""
+    return _build(float(step_deg), robot_profile(robot).name)[0]
 
 
-def table_build_seconds(step_deg: float = TABLE_STEP_DEG) -> float:
+def table_build_seconds(step_deg: float = TABLE_STEP_DEG, robot: str = DEFAULT_ROBOT) -> float:
     """Wall time the (cached) table build took, s."""
-    return _build(float(step_deg))[1]
+    return _build(float(step_deg), robot_profile(robot).name)[1]
 
 
-def plane_for(side: str, hip_yaw_pitch: np.ndarray, hip_roll: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def plane_for(
+    side: str, hip_yaw_pitch: np.ndarray, hip_roll: np.ndarray, robot: str = DEFAULT_ROBOT
+) -> tuple[np.ndarray, np.ndarray]:
     """Leg-plane normal and HipPitch-0 thigh, (T, 3) each, for given angles (product of exponentials)."""
-    c = leg_chain(side)
+    c = leg_chain(side, robot)
     rot = axis_rotation(c.axes["HipYawPitch"], hip_yaw_pitch) @ axis_rotation(c.axes["HipRoll"], hip_roll)
     return rot @ c.axes["HipPitch"], rot @ c.thigh
 
 
-def _roll_for_fixed_hip_yaw_pitch(side: str, hip_yaw_pitch: np.ndarray, normal: np.ndarray) -> np.ndarray:
+def _roll_for_fixed_hip_yaw_pitch(side: str, hip_yaw_pitch: np.ndarray, normal: np.ndarray, robot: str) -> np.ndarray:
     """HipRoll that brings the leg-plane normal closest to ``normal`` for a given HipYawPitch, rad."""
-    c = leg_chain(side)
+    c = leg_chain(side, robot)
     local = to_body(axis_rotation(c.axes["HipYawPitch"], hip_yaw_pitch), normal)
     n0, roll_axis = c.axes["HipPitch"], c.axes["HipRoll"]
     return np.arctan2(local @ np.cross(roll_axis, n0), local @ n0)
@@ -252,9 +255,11 @@ class LegAngles:
     plane_misfit: dict[str, np.ndarray]
 
 
-def _sole_parallel_ankles(side: str, chain_angles: list[np.ndarray], up: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _sole_parallel_ankles(
+    side: str, chain_angles: list[np.ndarray], up: np.ndarray, robot: str
+) -> tuple[np.ndarray, np.ndarray]:
     """AnklePitch, AnkleRoll that make the foot's up axis ``up`` (T, 3, torso coordinates)."""
-    c = leg_chain(side)
+    c = leg_chain(side, robot)
     rot = np.eye(3)
     for suffix, angle in zip(LEG_JOINT_SUFFIXES[:4], chain_angles):
         rot = rot @ axis_rotation(c.axes[suffix], angle)
@@ -272,6 +277,7 @@ def map_legs(
     sole_parallel: bool = False,
     shared_hip_yaw_pitch: bool = False,
     straight_knee_deg: float = 15.0,
+    robot: str = DEFAULT_ROBOT,
 ) -> LegAngles:
     """The 12 leg angles of a skeleton.
 
@@ -282,8 +288,10 @@ def map_legs(
         sole_parallel: ankles that keep the soles parallel to the ground (else 0).
         shared_hip_yaw_pitch: one HipYawPitch for both legs (the mean), HipRoll re-solved.
         straight_knee_deg: knee bend (deg) below which the leg plane fades to the fallback plane.
+        robot: the robot profile whose kinematics and ranges the table and the angles use.
     """
-    tables = leg_tables()
+    robot = robot_profile(robot).name
+    tables = leg_tables(robot=robot)
     left = np.array([0.0, 1.0, 0.0])
     lookups = {}
     for side in LEG_SIDES:
@@ -312,27 +320,27 @@ def map_legs(
     hyp = {s: tables[s].hip_yaw_pitch[lookups[s][3]] for s in LEG_SIDES}
     if shared_hip_yaw_pitch:
         mean = 0.5 * (hyp["L"] + hyp["R"])
-        hyp = {s: np.clip(mean, *_range(s + "HipYawPitch")) for s in LEG_SIDES}
+        hyp = {s: np.clip(mean, *_range(s + "HipYawPitch", robot)) for s in LEG_SIDES}
     up = torso[:, 2, :]  # world up in torso coordinates (the third row of each rotation)
     for side in LEG_SIDES:
         t, bend, normal, idx, table_misfit = lookups[side]
         table = tables[side]
         if shared_hip_yaw_pitch:
-            roll = _roll_for_fixed_hip_yaw_pitch(side, hyp[side], normal)
-            roll_used = np.clip(roll, *_range(side + "HipRoll"))
-            plane_n, thigh0 = plane_for(side, hyp[side], roll_used)
+            roll = _roll_for_fixed_hip_yaw_pitch(side, hyp[side], normal, robot)
+            roll_used = np.clip(roll, *_range(side + "HipRoll", robot))
+            plane_n, thigh0 = plane_for(side, hyp[side], roll_used, robot)
             misfit[side] = np.arccos(np.clip(np.sum(plane_n * normal, axis=-1), -1.0, 1.0))
         else:
             roll = table.hip_roll[idx]
             plane_n, thigh0 = table.normal[idx], table.thigh[idx]
             misfit[side] = table_misfit
         pitch = _signed_angle(thigh0, t, plane_n)
-        knee = bend - leg_chain(side).knee_offset
+        knee = bend - leg_chain(side, robot).knee_offset
         names = [side + s for s in LEG_JOINT_SUFFIXES]
         angles[names[0]], angles[names[1]], angles[names[2]], angles[names[3]] = hyp[side], roll, pitch, knee
         if sole_parallel:
-            chain = [np.clip(angles[n], *_range(n)) for n in names[:4]]
-            angles[names[4]], angles[names[5]] = _sole_parallel_ankles(side, chain, up)
+            chain = [np.clip(angles[n], *_range(n, robot)) for n in names[:4]]
+            angles[names[4]], angles[names[5]] = _sole_parallel_ankles(side, chain, up, robot)
         else:
             angles[names[4]] = angles[names[5]] = np.zeros(t.shape[0])
     return LegAngles(angles, misfit)

@@ -37,6 +37,8 @@ from nao_workbench.mapping.skeleton import Skeleton, Units
 from nao_workbench.sim.errors import MotionError, WorkbenchError
 from nao_workbench.sim.joints import JOINT_NAMES, NUM_JOINTS, ClampReport, clamp_to_ranges
 from nao_workbench.sim.motion import CONTROL_FPS, Motion
+from nao_workbench.sim.robots import DEFAULT_ROBOT, robot_names
+from nao_workbench.sim.robots import robot as robot_profile
 
 __all__ = ["MappingOptions", "format_clamp_report", "map_capture", "map_positions", "map_skeleton"]
 
@@ -67,6 +69,9 @@ class MappingOptions:
             trunk stays within 12 deg of upright) is no lean for the robot to copy: with the
             pelvis target CMA-ES found no standing arabesque in 3000 evaluations, with the trunk
             target it found one within 800.
+        robot: the robot profile (:mod:`sim.robots`) whose kinematics (the leg lookup table, the arm
+            geometry, the rest frames) and joint ranges the motion is mapped to. A robot with one
+            HipYawPitch motor for both legs (the H25) always gets the shared HipYawPitch.
     """
 
     sole_parallel: bool = False
@@ -75,6 +80,7 @@ class MappingOptions:
     straight_elbow_deg: float = 15.0
     torso_frame: str = "upper"
     calibrate_torso: bool = True
+    robot: str = DEFAULT_ROBOT
 
     def __post_init__(self) -> None:
         for name in ("sole_parallel", "shared_hip_yaw_pitch", "calibrate_torso"):
@@ -86,6 +92,13 @@ class MappingOptions:
                 raise WorkbenchError(f"MappingOptions.{name} must be a number of degrees in 0..90, got {value!r}")
         if self.torso_frame not in TORSO_FRAMES:
             raise WorkbenchError(f"MappingOptions.torso_frame {self.torso_frame!r} is invalid; valid: {', '.join(TORSO_FRAMES)}")
+        if self.robot not in robot_names():
+            raise WorkbenchError(f"MappingOptions.robot {self.robot!r} is unknown; valid robots: {', '.join(robot_names())}")
+
+    @property
+    def hip_yaw_pitch_shared(self) -> bool:
+        """One HipYawPitch for both legs: asked for, or the robot has one motor for both."""
+        return self.shared_hip_yaw_pitch or bool(robot_profile(self.robot).coupled_joints)
 
 
 def format_clamp_report(report: ClampReport, misfit: dict[str, dict[str, float]] | None = None) -> str:
@@ -104,15 +117,17 @@ def format_clamp_report(report: ClampReport, misfit: dict[str, dict[str, float]]
 
 def raw_joint_angles(positions: np.ndarray, options: MappingOptions, origin: str) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """(T, 22) unclamped angles and the leg-plane misfit per side (T,), rad."""
-    arm_torso = robot_torso_rotation(positions, "upper", origin=origin)
-    leg_torso = robot_torso_rotation(positions, "lower", origin=origin)
-    arms = map_arms(positions, arm_torso, straight_elbow_deg=options.straight_elbow_deg)
+    robot = options.robot
+    arm_torso = robot_torso_rotation(positions, "upper", origin=origin, robot=robot)
+    leg_torso = robot_torso_rotation(positions, "lower", origin=origin, robot=robot)
+    arms = map_arms(positions, arm_torso, straight_elbow_deg=options.straight_elbow_deg, robot=robot)
     legs = map_legs(
         positions,
         leg_torso,
         sole_parallel=options.sole_parallel,
-        shared_hip_yaw_pitch=options.shared_hip_yaw_pitch,
+        shared_hip_yaw_pitch=options.hip_yaw_pitch_shared,
         straight_knee_deg=options.straight_knee_deg,
+        robot=robot,
     )
     angles = np.zeros((positions.shape[0], NUM_JOINTS))
     for j, name in enumerate(JOINT_NAMES):
@@ -134,7 +149,8 @@ def _map(
         skeleton = resample(skeleton, CONTROL_FPS)
     positions = skeleton.positions
     raw, misfit = raw_joint_angles(positions, options, skeleton.source)
-    angles, report = clamp_to_ranges(raw)
+    profile = robot_profile(options.robot)
+    angles, report = clamp_to_ranges(raw, profile.lower_limits(), profile.upper_limits())
     threshold = 2.0 * TABLE_STEP_DEG
     misfit_report = {
         side: {
@@ -150,17 +166,18 @@ def _map(
             calibration = torso_calibration(positions, skeleton.fps, start_time=float(skeleton.times[0]), origin=skeleton.source)
         if calibration is None:
             cal_meta = {"found": False, "note": "no neutral standing interval; the Nao's rest frame is used"}
-            rpy = torso_orientation(positions, options.torso_frame, origin=skeleton.source)
+            rpy = torso_orientation(positions, options.torso_frame, origin=skeleton.source, robot=options.robot)
         else:
             cal_meta = {"found": True, **calibration.as_dict()}
             rpy = calibrated_torso_orientation(positions, calibration, options.torso_frame, origin=skeleton.source)
     else:
-        rpy = torso_orientation(positions, options.torso_frame, origin=skeleton.source)
+        rpy = torso_orientation(positions, options.torso_frame, origin=skeleton.source, robot=options.robot)
     times = skeleton.times
     meta = {
         "mapping": {
             "options": asdict(options),
             "torso_frame": options.torso_frame,
+            "robot": options.robot,
             "table_step_deg": TABLE_STEP_DEG,
             "clamp": report,
             "leg_plane_misfit": misfit_report,

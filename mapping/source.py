@@ -16,6 +16,7 @@ from nao_workbench.mapping.skeleton import Units
 from nao_workbench.mapping.video import IMAGE_EXTENSIONS
 from nao_workbench.sim.errors import MotionError, WorkbenchError
 from nao_workbench.sim.motion import Motion
+from nao_workbench.sim.robots import DEFAULT_ROBOT
 
 __all__ = ["SourceSpec", "is_motion_file", "load_motion_source", "load_source"]
 
@@ -97,8 +98,10 @@ def load_source(spec: SourceSpec) -> Motion:
 
 
 def load_motion_source(
-    source: str | Path, *, start: float | None = None, end: float | None = None, sole_parallel: bool = False
+    source: str | Path, *, start: float | None = None, end: float | None = None, sole_parallel: bool = False,
+    robot: str = DEFAULT_ROBOT,
 ) -> Motion:
     """:func:`load_source` of a path or demo name with a segment and the default mapping options
-    (``sole_parallel``: :attr:`mapping.retarget.MappingOptions.sole_parallel`; motion files keep theirs)."""
-    return load_source(SourceSpec(str(source), start=start, end=end, mapping=MappingOptions(sole_parallel=sole_parallel)))
+    (``sole_parallel`` and ``robot``: :class:`mapping.retarget.MappingOptions`; motion files keep theirs)."""
+    return load_source(SourceSpec(str(source), start=start, end=end,
+                                  mapping=MappingOptions(sole_parallel=sole_parallel, robot=robot)))

@@ -41,6 +41,8 @@ class RunConfig:
         budget_evals: evaluation budget (None: use ``budget_sim_time``).
         budget_sim_time: budget in simulated seconds (the paper's "5 hours simulated time"), or None.
         seed: random seed of the optimiser.
+        robot: the robot profile the motion is stabilised on (:mod:`sim.robots`; runs stored before
+            profiles existed read as ``"simspark"``).
         joints: joints whose traces are optimised (default: the 12 leg joints).
         options: algorithm options (fields of its options dataclass, e.g. ``{"adaptation_sampling": True}`` for xNES).
         early_stop: stop a fallen candidate's physics at its fall (:class:`optim.problem.StabilisationProblem`).
@@ -58,6 +60,7 @@ class RunConfig:
     budget_evals: int | None = RUN_SETTINGS["budget_evals"].default
     budget_sim_time: float | None = RUN_SETTINGS["budget_sim_time"].default
     seed: int = RUN_SETTINGS["seed"].default
+    robot: str = RUN_SETTINGS["robot"].default
     joints: tuple[str, ...] = LEG_JOINTS
     options: dict[str, Any] = field(default_factory=dict)
     early_stop: bool = False
@@ -209,9 +212,17 @@ class OptimizationRun:
         same interface); otherwise one is built from ``motion`` and ``config`` on ``engine``."""
         self.motion = motion
         self.config = config
+        if engine is not None and engine.robot.name != config.robot:
+            raise RunConfigError(f"the replay engine simulates robot {engine.robot.name!r}, the run settings say "
+                                 f"robot {config.robot!r}")
         self.problem = problem or StabilisationProblem(
-            motion, config.spec, joints=config.joints, engine=engine, early_stop=config.early_stop,
-            fall_penalty=config.fall_penalty, residual=config.residual, fall_check=config.fall_check)
+            motion, config.spec, joints=config.joints, engine=engine or ReplayEngine(robot=config.robot),
+            early_stop=config.early_stop, fall_penalty=config.fall_penalty, residual=config.residual,
+            fall_check=config.fall_check)
+        base_engine = getattr(getattr(self.problem, "base", self.problem), "engine", None)
+        if base_engine is not None and base_engine.robot.name != config.robot:
+            raise RunConfigError(f"the problem simulates robot {base_engine.robot.name!r}, the run settings say "
+                                 f"robot {config.robot!r}")
         ep = self.problem.episode_time
         if config.budget_evals is not None:
             self.budget = int(config.budget_evals)
@@ -296,7 +307,8 @@ class OptimizationRun:
             best_x,
             name=self.motion.name,
             meta={"run": {"basis": cfg.basis, "num_params": cfg.num_params, "algorithm": cfg.variant(), "seed": cfg.seed,
-                          "method": cfg.method(), "residual": cfg.residual}},
+                          "method": cfg.method(), "residual": cfg.residual,
+                          "robot": cfg.robot}},
         )
         assessment = assess(
             self.motion, {"result": best_motion.angles}, engine=getattr(base, "engine", None), fit=prob.model.traces(),

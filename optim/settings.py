@@ -15,6 +15,7 @@ from nao_workbench.optim.basis import BASIS_KINDS, MAX_BASIS_PARAMS
 from nao_workbench.optim.optimizers import OPTIMIZER_NAMES
 from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.sim.limits import MAX_SEED
+from nao_workbench.sim.robots import DEFAULT_ROBOT, robot_names
 
 __all__ = ["MAX_BUDGET", "MAX_SEED", "RUN_SETTINGS", "RunConfigError", "Setting", "setting"]
 
@@ -112,6 +113,9 @@ RUN_SETTINGS: dict[str, Setting] = {
                 "budget in simulated seconds instead of evaluations (the paper: 5 h = 18000 s)",
                 low=0.0, low_open=True, step=60),
         Setting("seed", "Seed", "int", 1, "seed of the optimiser's random generator", low=0, high=MAX_SEED),
+        Setting("robot", "Robot", "choice", DEFAULT_ROBOT,
+                "robot profile the motion is mapped and stabilised on (sim.robots; simspark: the paper's)",
+                choices=robot_names(), plural="robots"),
     )
 }
 """Every run setting by :class:`RunConfig` field name."""

@@ -26,6 +26,7 @@ from mujoco import batch as mjbatch
 
 from nao_workbench.sim.joints import NUM_JOINTS
 from nao_workbench.sim.model import AGENT_CYCLE
+from nao_workbench.sim.robots import RobotProfile
 from nao_workbench.sim.rollout import EpisodeConfig, Replay, ReplayEngine, TorsoPush, check_targets
 
 __all__ = ["PerturbationConfig", "Perturbations", "PerturbedReplayEngine", "sample_perturbations"]
@@ -141,8 +142,9 @@ def sample_perturbations(
 class PerturbedReplayEngine(ReplayEngine):
     """A :class:`ReplayEngine` that replays each simulation under its own :class:`Perturbations`."""
 
-    def __init__(self, config: EpisodeConfig | None = None, *, nthread: int = 0, model: mujoco.MjModel | None = None):
-        super().__init__(config, nthread=nthread, model=model)
+    def __init__(self, config: EpisodeConfig | None = None, *, nthread: int = 0, model: mujoco.MjModel | None = None,
+                 robot: "str | RobotProfile | None" = None):
+        super().__init__(config, nthread=nthread, model=model, robot=robot)
         self._pbatches: dict[tuple[int, int], mjbatch.Batch] = {}
 
     def _perturbed_batch(self, p: Perturbations, shard: int, ids: np.ndarray) -> mjbatch.Batch:

@@ -25,7 +25,7 @@ from nao_workbench.sim.h25_joints import (
     h25_lower_limits,
     h25_upper_limits,
 )
-from nao_workbench.sim.joints import NUM_JOINTS, lower_limits, upper_limits
+from nao_workbench.sim.joints import NUM_JOINTS, joint_index, lower_limits, upper_limits
 
 __all__ = ["ControllerKind", "RobotProfile", "ROBOTS", "DEFAULT_ROBOT", "robot", "robot_names"]
 
@@ -55,6 +55,8 @@ class RobotProfile:
         fall_max_tilt: largest torso tilt from the vertical before it counts as a fall, rad.
         stand_height: torso-origin height above the ground in the zero pose, m.
         drag: body drag coefficient of the simulator, N s/m and N m s/rad (SimSpark: 0.01).
+        settle_time: how long an episode commands frame 0 before the motion starts, s (the paper: 0.5;
+            ``bench/settle.py`` measures how long each robot's torso takes to come to rest).
     """
 
     name: str
@@ -72,6 +74,7 @@ class RobotProfile:
     fall_max_tilt: float
     stand_height: float
     drag: float
+    settle_time: float = 0.5
 
     def __post_init__(self) -> None:
         for field_name in ("lower", "upper", "speed_limits", "torque_limits"):
@@ -96,6 +99,11 @@ class RobotProfile:
         """(22,) upper joint limits, rad."""
         return np.array(self.upper)
 
+    def joint_range(self, name: str) -> tuple[float, float]:
+        """(lower, upper) range of the NAOqi joint ``name``, rad."""
+        i = joint_index(name)
+        return self.lower[i], self.upper[i]
+
 
 SIMSPARK_MAX_SPEED = 6.1395
 """SimSpark hinge speed clamp, rad/s (nao-model.md §1.4)."""
@@ -117,6 +125,7 @@ ROBOTS: dict[str, RobotProfile] = {
         fall_max_tilt=math.radians(60.0),
         stand_height=0.385,
         drag=0.01,
+        settle_time=0.5,  # the paper's; the torso is within 1 deg of rest after 0.60-0.70 s (bench/settle.py)
     ),
     "nao-h25": RobotProfile(
         name="nao-h25",
@@ -135,6 +144,9 @@ ROBOTS: dict[str, RobotProfile] = {
         fall_max_tilt=math.radians(60.0),
         stand_height=0.33309,
         drag=0.0,  # no simulator drag: the real robot feels air drag only (negligible)
+        # the position servos let the torso sway longer: within 1 deg of rest after 0.86-1.22 s on the
+        # whole leg, kick and balance motions' frame 0 (bench/settle.py; SimSpark: 0.60-0.70 s)
+        settle_time=1.2,
     ),
 }
 """Every robot profile by name."""

@@ -163,10 +163,11 @@ class EpisodeProtocol(TypedDict, total=False):
 def episode_config(robot: "str | RobotProfile | None" = None, **protocol: Unpack[EpisodeProtocol]) -> EpisodeConfig:
     """The episode of a robot profile (default ``"simspark"``: equal to ``EpisodeConfig()``).
 
-    The robot fixes the controller kind and speed limits, the fall thresholds and the drag;
-    ``protocol`` sets ``settle_time`` and ``hold_time``.
+    The robot fixes the controller kind and speed limits, the fall thresholds, the drag and the
+    default settle time (:attr:`RobotProfile.settle_time`); ``protocol`` sets ``settle_time`` and ``hold_time``.
     """
     p = robot_profile(robot)
+    protocol.setdefault("settle_time", p.settle_time)
     speeds = p.speed_limits if len(set(p.speed_limits)) > 1 else p.speed_limits[0]
     return EpisodeConfig(
         drag=p.drag,

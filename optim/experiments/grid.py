@@ -26,6 +26,7 @@ Spec (every key is checked; see ``examples/grid-small.toml``)::
     push_force = 4.0
 
     methods = ["ours", "paper"]     # optional named settings (optim.methods); default ["paper"]
+    robots = ["simspark", "nao-h25"]  # optional robot profiles (sim.robots), a grid dimension; default ["simspark"]
     models = [["polynomial", 5], ["sigmoid", 8]]   # optional instead of bases x num_params: (basis, N) pairs
 
     [[motions]]                     # one table per motion
@@ -58,6 +59,7 @@ from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.sim.limits import MAX_TOML_BYTES, MAX_TOML_DEPTH, read_bounded
 from nao_workbench.sim.motion import Motion
 from nao_workbench.sim.perturb import PerturbationConfig
+from nao_workbench.sim.robots import DEFAULT_ROBOT, robot_names
 
 __all__ = ["GridSpecError", "MotionEntry", "GridSpec", "GridTask", "load_grid", "parse_grid", "expand_grid", "load_motions"]
 
@@ -98,6 +100,8 @@ class GridSpec:
     methods: tuple[str, ...] = ("paper",)
     pairs: tuple[tuple[str, int], ...] | None = None
     """(basis, N) pairs from ``models`` (None: every basis with every N)."""
+    robots: tuple[str, ...] = (DEFAULT_ROBOT,)
+    """Robot profiles every run is repeated on (each motion mapped to each robot)."""
 
     @property
     def models(self) -> tuple[tuple[str, int], ...]:
@@ -107,7 +111,8 @@ class GridSpec:
     @property
     def size(self) -> int:
         """Number of runs."""
-        return len(self.motions) * len(self.models) * len(self.algorithms) * len(self.seeds) * len(self.methods)
+        return (len(self.motions) * len(self.models) * len(self.algorithms) * len(self.seeds) * len(self.methods)
+                * len(self.robots))
 
 
 @dataclass(frozen=True, eq=False)
@@ -123,7 +128,7 @@ class GridTask:
 
 
 _TOP = {"name", "motions", "bases", "num_params", "algorithms", "seeds", "popsize", "sigma0", "budget", "options", "robust",
-        "methods", "models"}
+        "methods", "models", "robots"}
 _MOTION = {"path", "name", "start", "end", "evals"}
 _BUDGET = {"evals", "sim_time"}
 _ROBUST = {"replays", "seed", "perturbation", "resample"}
@@ -277,6 +282,7 @@ def parse_grid(doc: dict[str, Any], *, file: str = "grid.toml", base_dir: Path |
     algos = _list(err, doc, "algorithms", "str", OPTIMIZER_NAMES)
     seeds = _list(err, doc, "seeds", "int")
     methods = _list(err, doc, "methods", "str", METHOD_NAMES) if "methods" in doc else ["paper"]
+    robots = _list(err, doc, "robots", "str", robot_names()) if "robots" in doc else [DEFAULT_ROBOT]
     for i, n in enumerate(nums if pairs is None else []):
         for b in bases:
             try:
@@ -341,7 +347,7 @@ def parse_grid(doc: dict[str, Any], *, file: str = "grid.toml", base_dir: Path |
         name=name, source=file, motions=tuple(motions), bases=tuple(bases), num_params=tuple(nums),
         algorithms=tuple(algos), seeds=tuple(seeds), popsize=popsize, sigma0=float(sigma0),
         budget_evals=evals, budget_sim_time=None if sim_time is None else float(sim_time), options=options, robust=robust,
-        methods=tuple(methods), pairs=None if pairs is None else tuple(pairs),
+        methods=tuple(methods), pairs=None if pairs is None else tuple(pairs), robots=tuple(robots),
     )
 
 
@@ -411,15 +417,17 @@ def _file_digest(path: Path) -> str:
     return h.hexdigest()
 
 
-def load_motions(spec: GridSpec, *, sole_parallel: bool = False) -> list[tuple[MotionEntry, Motion, str]]:
-    """Load (map) every motion of the grid once: ``(entry, motion, file sha256)``; errors name ``motions[i]``."""
+def load_motions(
+    spec: GridSpec, *, sole_parallel: bool = False, robot: str = DEFAULT_ROBOT
+) -> list[tuple[MotionEntry, Motion, str]]:
+    """Load (map to ``robot``) every motion of the grid once: ``(entry, motion, file sha256)``; errors name ``motions[i]``."""
     from nao_workbench.mapping.source import load_motion_source
 
     err = _Errors(spec.source)
     out = []
     for i, e in enumerate(spec.motions):
         try:
-            m = load_motion_source(str(e.path), start=e.start, end=e.end, sole_parallel=sole_parallel)
+            m = load_motion_source(str(e.path), start=e.start, end=e.end, sole_parallel=sole_parallel, robot=robot)
         except WorkbenchError as x:
             err.add(f"motions[{i}]", str(x))
             continue
@@ -439,6 +447,8 @@ def grid_key(entry: MotionEntry, digest: str, config: RunConfig, robust: RobustS
     for k, v in _PAPER_RUN_FIELDS.items():  # the fields added with the methods: keys of paper runs stay as they were
         if cfg.get(k) == v:
             cfg.pop(k)
+    if cfg.get("robot") == DEFAULT_ROBOT:  # added with the robot profiles: keys of SimSpark runs stay as they were
+        cfg.pop("robot")
     doc = {"motion": {"sha256": digest, "name": entry.name, "start": entry.start, "end": entry.end},
            "config": cfg, "robust": None if robust is None else robust.to_dict()}
     return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()[:24]
@@ -448,20 +458,24 @@ _PAPER_RUN_FIELDS = get_method("paper").run_fields()
 
 
 def expand_grid(spec: GridSpec, motions: list[tuple[MotionEntry, Motion, str]] | None = None) -> list[GridTask]:
-    """Every run of the grid (method-, then motion-major order), as validated :class:`RunConfig` settings.
+    """Every run of the grid (method-, robot-, then motion-major order), as validated :class:`RunConfig` settings.
 
-    ``motions`` (already loaded) applies to a grid of one method; otherwise each method's motions are
-    mapped with its own mapping settings (:attr:`optim.methods.Method.sole_parallel`).
+    ``motions`` (already loaded) applies to a grid of one method and one robot; otherwise each
+    method's motions are mapped with its own mapping settings (:attr:`optim.methods.Method.sole_parallel`)
+    to each robot.
     """
     tasks: list[GridTask] = []
     for name in spec.methods:
         method = get_method(name)
-        loaded = motions if motions is not None and len(spec.methods) == 1 else load_motions(spec, sole_parallel=method.sole_parallel)
-        tasks += _expand(spec, loaded, method)
+        for robot in spec.robots:
+            one = motions is not None and len(spec.methods) == 1 and len(spec.robots) == 1
+            loaded = motions if one and motions is not None else load_motions(
+                spec, sole_parallel=method.sole_parallel, robot=robot)
+            tasks += _expand(spec, loaded, method, robot)
     return tasks
 
 
-def _expand(spec: GridSpec, loaded: list[tuple[MotionEntry, Motion, str]], method: "Method") -> list[GridTask]:
+def _expand(spec: GridSpec, loaded: list[tuple[MotionEntry, Motion, str]], method: "Method", robot: str) -> list[GridTask]:
     err = _Errors(spec.source)
     tasks: list[GridTask] = []
     for entry, motion, digest in loaded:
@@ -475,7 +489,7 @@ def _expand(spec: GridSpec, loaded: list[tuple[MotionEntry, Motion, str]], metho
                                         popsize=spec.popsize,
                                         sigma0=spec.sigma0, budget_evals=entry.evals if own else spec.budget_evals,
                                         budget_sim_time=None if own else spec.budget_sim_time, seed=seed,
-                                        options=dict(spec.options.get(algo, {})), **method.run_fields())
+                                        options=dict(spec.options.get(algo, {})), robot=robot, **method.run_fields())
                     except WorkbenchError as x:
                         err.add(f"{basis} N={n} {algo}", str(x))
                         err.raise_any()

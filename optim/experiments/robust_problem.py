@@ -70,7 +70,7 @@ class RobustProblem:
     def __init__(self, base: StabilisationProblem, spec: RobustSpec, *, engine: PerturbedReplayEngine | None = None) -> None:
         self.base = base
         self.spec = spec
-        self.engine = engine or PerturbedReplayEngine(nthread=base.engine.nthread)
+        self.engine = engine or PerturbedReplayEngine(nthread=base.engine.nthread, robot=base.engine.robot)
         self._rng = np.random.default_rng(spec.seed)
         self._fixed = None if spec.resample else sample_perturbations(
             spec.perturbation, spec.replays, base.motion.num_frames, self.engine.model.nbody, self._rng)
@@ -131,9 +131,9 @@ def make_run(motion: Motion, config: RunConfig, robust: RobustSpec | None = None
     """
     from nao_workbench.sim.rollout import ReplayEngine
 
-    engine = ReplayEngine(nthread=nthread)
+    engine = ReplayEngine(nthread=nthread, robot=config.robot)
     if robust is None:
         return OptimizationRun(motion, config, engine=engine)
     base = StabilisationProblem(motion, config.spec, joints=config.joints, engine=engine)
-    problem = RobustProblem(base, robust, engine=PerturbedReplayEngine(nthread=nthread))
+    problem = RobustProblem(base, robust, engine=PerturbedReplayEngine(nthread=nthread, robot=config.robot))
     return OptimizationRun(motion, config, problem=problem)  # type: ignore[arg-type]  # same interface

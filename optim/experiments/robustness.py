@@ -108,7 +108,7 @@ def assess_run(
     rec = store.get_run(run_id)
     best, source = store.load_motion(run_id, "best"), store.load_motion(run_id, "source")
     res = assess_motion(best, source, trials=trials, seed=seed, perturbation=perturbation,
-                        joints=rec.config.joints, engine=engine)
+                        joints=rec.config.joints, engine=engine or PerturbedReplayEngine(robot=rec.config.robot))
     if record:
         c = _connect(store)
         try:

@@ -11,7 +11,7 @@ from nao_workbench.mapping.skeleton import UNITS
 from nao_workbench.mapping.source import SourceSpec
 from nao_workbench.optim.settings import RUN_SETTINGS
 
-__all__ = ["RUN_FLAGS", "add_run_arguments", "add_source_arguments", "run_settings", "source_spec"]
+__all__ = ["RUN_FLAGS", "add_robot_argument", "add_run_arguments", "add_source_arguments", "run_settings", "source_spec"]
 
 
 def add_source_arguments(p: argparse.ArgumentParser, *, positional: str = "source", help: str) -> None:
@@ -26,6 +26,14 @@ def add_source_arguments(p: argparse.ArgumentParser, *, positional: str = "sourc
     p.add_argument("--smooth", type=float, default=None, metavar="HZ", help="low-pass cut-off before mapping, Hz (Kinect: 6)")
     p.add_argument("--sole-parallel", action="store_true", help="ankles that keep the soles parallel to the ground (default: ankles 0)")
     p.add_argument("--shared-hip-yaw-pitch", action="store_true", help="one HipYawPitch for both legs (the mean), as the real Nao")
+    add_robot_argument(p, "robot the capture is mapped to (and stabilised on)")
+
+
+def add_robot_argument(p: argparse.ArgumentParser, what: str) -> None:
+    """``--robot NAME``: a robot profile (:mod:`sim.robots`), its choices and default from the ``robot`` run setting."""
+    s = RUN_SETTINGS["robot"]
+    p.add_argument("--robot", default=s.default, choices=s.choices,
+                   help=f"{what}: {s.describe_range()} (default {s.default}, the paper's robot)")
 
 
 def _units(text: str | None) -> str | float | None:
@@ -41,7 +49,8 @@ def source_spec(args: argparse.Namespace, positional: str = "source") -> SourceS
     """The :class:`SourceSpec` of arguments added by :func:`add_source_arguments`."""
     return SourceSpec(
         str(getattr(args, positional)), start=args.start, end=args.end, units=_units(args.units), smooth_hz=args.smooth,
-        mapping=MappingOptions(sole_parallel=args.sole_parallel, shared_hip_yaw_pitch=args.shared_hip_yaw_pitch),
+        mapping=MappingOptions(sole_parallel=args.sole_parallel, shared_hip_yaw_pitch=args.shared_hip_yaw_pitch,
+                               robot=args.robot),
     )
 
 
@@ -67,8 +76,9 @@ def add_run_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run_settings(args: argparse.Namespace) -> dict[str, Any]:
-    """The run settings given by :func:`add_run_arguments` (``--sim-time`` replaces the evaluation budget)."""
+    """The run settings given by :func:`add_run_arguments` and ``--robot`` (``--sim-time`` replaces the evaluation budget)."""
     out = {name: getattr(args, name) for name in RUN_FLAGS}
+    out["robot"] = getattr(args, "robot", RUN_SETTINGS["robot"].default)
     if out["budget_sim_time"] is not None:
         out["budget_evals"] = None
     return out

@@ -5,12 +5,14 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 from nao_workbench.optim.experiments.grid import expand_grid, load_grid
 from nao_workbench.optim.experiments.grid_runner import GridProgress, format_progress, run_grid
 from nao_workbench.optim.store import RunStore
 from nao_workbench.sim.errors import WorkbenchError
+from nao_workbench.sim.robots import robot_names
 
 
 def add_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> argparse.ArgumentParser:
@@ -21,8 +23,10 @@ def add_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> ar
                    help="run on Ray: 'local' starts Ray here, 'auto' joins the running cluster, or a cluster address")
     p.add_argument("--workers", type=int, default=None, help="parallel runs (default: all cores / all cluster CPUs)")
     p.add_argument("--only", action="append", default=[], metavar="FIELD=VALUE[,VALUE]",
-                   help="run only the part of the grid whose FIELD (motion, basis, N, algorithm, method, seed) has one of"
+                   help="run only the part of the grid whose FIELD (motion, basis, N, algorithm, method, seed, robot) has one of"
                         " the values, e.g. --only basis=sigmoid --only algorithm=cmaes (the rest can run later: keys stay the same)")
+    p.add_argument("--robot", default=None, choices=robot_names(),
+                   help="run every run on this robot profile instead of the spec's robots (default: the spec's, else simspark)")
     p.add_argument("--dry-run", action="store_true", help="validate and list the runs, run nothing")
     p.add_argument("--json", action="store_true", help="print a JSON summary instead of the text one")
     return p
@@ -31,6 +35,7 @@ def add_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> ar
 _ONLY = {
     "motion": lambda t: t.motion_label, "basis": lambda t: t.config.basis, "N": lambda t: str(t.config.num_params),
     "algorithm": lambda t: t.config.variant(), "method": lambda t: t.config.method(), "seed": lambda t: str(t.config.seed),
+    "robot": lambda t: t.config.robot,
 }
 
 
@@ -47,11 +52,14 @@ def select_tasks(tasks: list, only: list[str]) -> list:
 
 def run(args: argparse.Namespace) -> int:
     spec = load_grid(args.spec)
+    if args.robot is not None:
+        spec = replace(spec, robots=(args.robot,))
     tasks = select_tasks(expand_grid(spec), args.only)  # loads (maps) every motion: bad motions fail here
     if args.dry_run:
         for t in tasks:
             c = t.config
-            print(f"{t.key}  {t.motion_label:16s} {c.basis:10s} N={c.num_params:<2d} {c.variant():8s} seed {c.seed}")
+            print(f"{t.key}  {t.motion_label:16s} {c.basis:10s} N={c.num_params:<2d} {c.variant():8s} seed {c.seed}"
+                  f"  {c.robot}")
         print(f"{len(tasks)} runs")
         return 0
     store = RunStore(args.store)

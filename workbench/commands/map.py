@@ -1,7 +1,7 @@
 """``nao-workbench map``: a capture file to Nao joint angles (the paper's mapping), as a motion file or CSV.
 
 ``nao-workbench map CAPTURE [--start S] [--end S] [--units U] [--smooth HZ] [--sole-parallel]
-[--shared-hip-yaw-pitch] -o OUT``
+[--shared-hip-yaw-pitch] [--robot simspark|nao-h25] -o OUT``
 
 ``OUT.npz`` (or any other suffix): the project motion file (:meth:`sim.motion.Motion.save`).
 ``OUT.csv``: the dense CSV of :mod:`export.dense_csv` (a ``#`` comment line, then the header
@@ -58,6 +58,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         motion.save(out)
     mapping = motion.meta["mapping"]
-    print(f"mapped {args.capture}: {motion.num_frames} frames at {motion.fps:g} Hz ({motion.duration:.2f} s) -> {out}")
+    print(f"mapped {args.capture} to robot {args.robot}: {motion.num_frames} frames at {motion.fps:g} Hz"
+          f" ({motion.duration:.2f} s) -> {out}")
     print(format_clamp_report(mapping["clamp"], mapping["leg_plane_misfit"]))
     return 0

@@ -88,6 +88,9 @@ def run(args: argparse.Namespace) -> int:
     if method.sole_parallel and not spec.mapping.sole_parallel:  # the method's ankles (a motion file keeps its own)
         spec = replace(spec, mapping=replace(spec.mapping, sole_parallel=True))
     motion = load_source(spec)
+    mapped_for = (motion.meta.get("mapping") or {}).get("robot", "simspark")
+    if mapped_for != args.robot:
+        sys.stderr.write(f"note: {spec.source} was mapped to robot {mapped_for}; it is stabilised on {args.robot}\n")
     options = {}
     if args.adaptation_sampling is not None:
         if args.algorithm != "xnes":
@@ -144,12 +147,14 @@ def run(args: argparse.Namespace) -> int:
         "stopped": res.stopped,
         "store": str(store.root),
         "method": config.method(),
+        "robot": config.robot,
         **success_fields(res.assessment),
     }
     if args.json:
         print(json.dumps(out))
     else:
-        print(f"run {job.run_id}: {motion.name}, {config.basis} N={config.num_params}, {config.variant()}, seed {config.seed}")
+        print(f"run {job.run_id}: {motion.name} on robot {config.robot}, {config.basis} N={config.num_params}, {config.variant()},"
+              f" seed {config.seed}")
         print(f"  captured motion replayed:  error {res.captured_error:.4f}  {'FALLS' if res.captured_fallen else 'stands'}")
         print(f"  least-squares model:       error {res.initial_error:.4f}  {'FALLS' if res.initial_fallen else 'stands'}")
         print(f"  best after {res.evaluations} evals: error {res.best_error:.4f} (torso {res.torso_error:.4f}, joint {res.joint_error:.4f})"
