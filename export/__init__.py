@@ -137,6 +137,31 @@ def _warn_label(info: ExportInfo | None) -> None:
         )
 
 
+NAOQI_FORMATS = ("naoqi", "naoqi-py")
+"""Formats for the real Nao (H25 V5): a motion stabilised only on the SimSpark profile is warned about."""
+REAL_ROBOT = "nao-h25"
+"""The robot profile of the real Nao the NAOqi formats drive."""
+
+
+def _warn_robot(info: ExportInfo | None) -> None:
+    """A NAOqi export of a motion not shown to stand on the H25 profile."""
+    run = f"run {info.run_id}" if info is not None and info.run_id else "this motion"
+    check = (f"optimise it with --robot {REAL_ROBOT}, or check it first with `nao-workbench robustness "
+             f"{info.run_id if info is not None and info.run_id else 'RUN_ID'} --on {REAL_ROBOT}`")
+    if info is None or info.robot is None:
+        warnings.warn(ExportWarning(f"{run}: it is not known which robot profile it was stabilised on; it was not shown to"
+                                    f" stand on the real Nao's profile ({REAL_ROBOT}): {check}"), stacklevel=3)
+        return
+    on_h25 = info.success_on.get(REAL_ROBOT)
+    if info.robot != REAL_ROBOT and on_h25 is None:
+        warnings.warn(ExportWarning(f"{run} was stabilised only on the {info.robot} profile, not on the real Nao H25 this"
+                                    f" file drives: it may fall on the robot; {check}"), stacklevel=3)
+    elif on_h25 is False:
+        where = "its own" if info.robot == REAL_ROBOT else "the cross-robot"
+        warnings.warn(ExportWarning(f"{run} fails the success test on the {REAL_ROBOT} profile ({where} check): it may fall"
+                                    " or lose the motion on the real robot"), stacklevel=3)
+
+
 def export_motion(
     motion: Motion,
     fmt: str,
@@ -153,12 +178,15 @@ def export_motion(
             path is a folder or cannot be written, or the format needs data the motion or
             ``info`` lacks.
 
-    Warns (:class:`ExportWarning`): unlabelled or failed run, clamped angles, speeds above a cap.
+    Warns (:class:`ExportWarning`): unlabelled or failed run, clamped angles, speeds above a cap, a NAOqi
+    export of a motion not shown to pass the success test on the H25 profile.
     """
     spec = get_format(fmt)
     paths = output_paths(fmt, out_path)
     check_output_paths(paths, force=force, error=ExportError)
     _warn_label(info)
+    if fmt in NAOQI_FORMATS:
+        _warn_robot(info)
     # exported files name captures by file name: no folder of this machine travels with them
     texts = spec.render(portable_motion(motion), portable_info(info), cfg or ExportCfg())
     for p, suffix in zip(paths, spec.suffixes):

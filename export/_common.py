@@ -170,6 +170,14 @@ def one_line(text: object) -> str:
     return " ".join(str(text).split())
 
 
+def robot_line(info: ExportInfo | None) -> str:
+    """Which robot profile the motion was stabilised on, and where it passes the success test (one line)."""
+    if info is None or info.robot is None:
+        return "stabilised on: unknown robot profile"
+    checks = ", ".join(f"{r} {'passes' if ok else 'fails'}" for r, ok in info.success_on.items()) or "not checked"
+    return f"stabilised on the {info.robot} robot profile; success test: {checks}"
+
+
 def run_line(info: ExportInfo | None) -> str:
     """One line describing the run (id, label, algorithm, fall flag) for comment headers."""
     if info is None:

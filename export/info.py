@@ -13,6 +13,7 @@ import numpy as np
 from nao_workbench.export.errors import ExportError
 from nao_workbench.optim.basis import BASIS_KINDS
 from nao_workbench.sim.joints import JOINT_NAMES, NUM_JOINTS
+from nao_workbench.sim.robots import robot_names
 
 __all__ = ["ExportInfo", "LABELS", "BASIS_KINDS", "BASIS_INPUTS"]
 
@@ -67,6 +68,9 @@ class ExportInfo:
         label: human label, one of :data:`LABELS`, or None (unlabelled).
         note: free-text human note.
         model_id: id or hash of the robot model the run was simulated with.
+        robot: the robot profile (:mod:`sim.robots`) the motion was stabilised on, or None (unknown).
+        success_on: per robot profile, whether the motion passes the success test there (its own
+            robot's test and the cross-robot checks, :mod:`optim.experiments.cross_robot`).
     """
 
     run_id: str | None = None
@@ -88,6 +92,8 @@ class ExportInfo:
     label: str | None = None
     note: str = ""
     model_id: str | None = None
+    robot: str | None = None
+    success_on: Mapping[str, bool] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         _choice("label", self.label, LABELS)
@@ -118,6 +124,11 @@ class ExportInfo:
             if not all(math.isfinite(v) for v in self.basis_mu):
                 raise ExportError("ExportInfo.basis_mu must be finite")
         self._set("parameters", MappingProxyType(self._normalised_parameters()))
+        _choice("robot", self.robot, robot_names())
+        bad = sorted(set(self.success_on) - set(robot_names()))
+        if bad:
+            raise ExportError(f"ExportInfo.success_on: unknown robot(s) {', '.join(bad)}; valid robots: {', '.join(robot_names())}")
+        self._set("success_on", MappingProxyType({k: bool(v) for k, v in self.success_on.items()}))
         mu, n = self.basis_mu, self.n_basis
         if self.basis == "sigmoid" and n is not None and mu is not None and len(mu) != n - 1:
             raise ExportError(
@@ -163,6 +174,8 @@ class ExportInfo:
             v = getattr(self, f.name)
             if f.name == "parameters":
                 v = {k: list(vals) for k, vals in v.items()}
+            elif f.name == "success_on":
+                v = dict(v)
             elif isinstance(v, tuple):
                 v = list(v)
             d[f.name] = v

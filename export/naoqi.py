@@ -43,6 +43,7 @@ from nao_workbench.export._common import (
     motion_summary,
     one_line,
     resample,
+    robot_line,
     rounded,
     run_line,
     warn_clamped,
@@ -184,6 +185,8 @@ def render_naoqi_json(motion: Motion, info: ExportInfo | None, cfg: ExportCfg) -
         "format": NAOQI_TAG,
         "version": 1,
         "robot": "real NAO H25 V5",
+        "stabilised_on": None if info is None else info.robot,
+        "success_on": {} if info is None else dict(info.success_on),
         "convention": "NAOqi joint names and signs",
         "units": {
             "angles": "rad",
@@ -260,6 +263,7 @@ def render_naoqi_script(motion: Motion, info: ExportInfo | None, cfg: ExportCfg)
         "#!/usr/bin/env python",
         "# -*- coding: utf-8 -*-",
         "# Exported by the Nao motion workbench: NAOqi names and signs, radians, seconds.",
+        f"# For the real NAO H25 V5; {robot_line(info)}.",
         (
             f"# Motion: {one_line(motion.name)} ({motion.num_frames} frames at {format_number(motion.fps, 6)} Hz, "
             f"{format_number(motion.duration, 3)} s); {run_line(info)}."

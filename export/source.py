@@ -8,15 +8,18 @@ run; the command line and the web app both use it.
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 from nao_workbench.export.errors import ExportError
 from nao_workbench.export.info import ExportInfo
+from nao_workbench.optim.experiments.cross_robot import stored_cross_checks
 from nao_workbench.optim.store import RunRecord, RunStore, StoreError, default_store_dir
 from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.sim.joints import JOINT_NAMES
 from nao_workbench.sim.motion import Motion
+from nao_workbench.sim.robots import robot_names
 
 __all__ = ["EXPORT_INFO_KEY", "export_info_from_record", "info_from_motion_meta", "resolve_export_source", "segment_of"]
 
@@ -30,8 +33,12 @@ def segment_of(segment: dict[str, Any] | None) -> tuple[float, float] | None:
     return None
 
 
-def export_info_from_record(record: RunRecord) -> ExportInfo:
-    """The :class:`ExportInfo` of a run-store record."""
+def export_info_from_record(record: RunRecord, cross: Mapping[str, Mapping[str, Any]] | None = None) -> ExportInfo:
+    """The :class:`ExportInfo` of a run-store record (``cross``: its cross-robot checks by robot,
+    :func:`optim.experiments.cross_robot.stored_cross_checks`)."""
+    success_on = {robot: bool(c["success"]) for robot, c in (cross or {}).items()}
+    if record.success is not None:
+        success_on[record.config.robot] = bool(record.success)
     basis = record.basis_description or {}
     sigmoid = record.config.basis == "sigmoid" and bool(basis.get("centres"))
     return ExportInfo(
@@ -53,7 +60,13 @@ def export_info_from_record(record: RunRecord) -> ExportInfo:
         fell=record.fallen,
         label=record.label,
         note=record.note,
+        robot=record.config.robot,
+        success_on=success_on,
     )
+
+
+def _record_info(store: RunStore, run_id: str) -> ExportInfo:
+    return export_info_from_record(store.get_run(run_id), stored_cross_checks(store).get(run_id))
 
 
 EXPORT_INFO_KEY = "export_info"
@@ -86,7 +99,7 @@ def _open_store(store_dir: str | Path | None, what: str) -> RunStore:
 def _stored_info(run_id: str, store_dir: str | Path | None) -> ExportInfo | None:
     """Metadata of ``run_id`` if a store holds it, else None (a motion file copied out of its store)."""
     try:
-        return export_info_from_record(_open_store(store_dir, run_id).get_run(run_id))
+        return _record_info(_open_store(store_dir, run_id), run_id)
     except WorkbenchError:
         return None
 
@@ -107,16 +120,19 @@ def resolve_export_source(arg: str, store_dir: str | Path | None) -> tuple[Motio
     if path.is_file():
         motion = Motion.load(path)
         run_id = motion.meta.get("run_id")
-        info = _stored_info(run_id, store_dir) if isinstance(run_id, str) else None
-        return motion, info or info_from_motion_meta(motion.meta)
+        info = (_stored_info(run_id, store_dir) if isinstance(run_id, str) else None) or info_from_motion_meta(motion.meta)
+        robot = (motion.meta.get("run") or {}).get("robot") if isinstance(motion.meta.get("run"), Mapping) else None
+        if robot in robot_names() and (info is None or info.robot is None):  # a run's best motion names its robot
+            info = replace(info or ExportInfo(), robot=robot)
+        return motion, info
     if path.is_dir():
         raise ExportError(f"{arg} is a folder; give a motion file (.npz) or a run id")
     if _looks_like_path(arg):
         raise ExportError(f"motion file not found: {arg}")
     store = _open_store(store_dir, f"{arg!r} is neither a file nor a run id")
     try:
-        record = store.get_run(arg)
+        info = _record_info(store, arg)
         motion = store.load_motion(arg, "best")
     except StoreError as e:
         raise ExportError(f"run {arg!r}: {e}") from None
-    return motion, export_info_from_record(record)
+    return motion, info

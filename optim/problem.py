@@ -14,7 +14,7 @@ import numpy as np
 from nao_workbench.optim.basis import BasisSpec, TraceModel
 from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.sim.fitness import FALLEN_TORSO_ERROR, FitnessTerms, fall_penalty_share, fitness
-from nao_workbench.sim.joints import LEG_JOINTS
+from nao_workbench.sim.joints import LEG_JOINTS, joint_index
 from nao_workbench.sim.metrics import scored_window
 from nao_workbench.sim.motion import CONTROL_FPS, Motion
 from nao_workbench.sim.rollout import AGENT_CYCLE, Replay, ReplayEngine
@@ -37,7 +37,9 @@ class StabilisationProblem:
     Args:
         motion: the captured motion (50 Hz); its angles and torso orientation are the references.
         spec: basis kind and parameters per trace.
-        joints: joints whose basis parameters are optimised (default: the 12 leg joints).
+        joints: joints whose basis parameters are optimised (default: the 12 leg joints); a joint of the
+            engine's robot without its own motor (:attr:`sim.robots.RobotProfile.coupled_joints`) is left out
+            and commands its leader's trace.
         error_joints: joints over which the joint error is measured (default: the optimised ones).
         engine: the replay engine (a new one on all cores if None).
         early_stop: stop each candidate's physics at its fall (:attr:`sim.rollout.EpisodeConfig.stop_fallen`);
@@ -76,10 +78,13 @@ class StabilisationProblem:
             )
         self.motion = motion
         self.spec = spec
-        self.model = TraceModel.fit(spec, motion.angles, joints)
-        self.joints = tuple(joints)
-        self.error_joints = tuple(error_joints) if error_joints else self.joints
         self.engine = engine or ReplayEngine()
+        # a joint without its own motor (the H25's RHipYawPitch) is not optimised: it commands its leader's trace
+        self._coupled = [(joint_index(f), joint_index(lead)) for f, lead in self.engine.robot.coupled_joints]
+        followers = {f for f, _ in self.engine.robot.coupled_joints}
+        self.error_joints = tuple(error_joints) if error_joints else tuple(joints)
+        self.joints = tuple(j for j in joints if j not in followers)
+        self.model = TraceModel.fit(spec, motion.angles, self.joints)
         self.early_stop = bool(early_stop)
         self.fallen_torso: float | None = FALLEN_TORSO_ERROR if self.early_stop else None
         self.fall_penalty = float(fall_penalty)
@@ -108,7 +113,10 @@ class StabilisationProblem:
     def traces(self, population: np.ndarray) -> np.ndarray:
         """(P, T, 22) commanded traces of (P, dim) parameter vectors (rad)."""
         targets = self.model.population_traces(np.atleast_2d(population))
-        return targets if self._offset is None else targets + self._offset[None]
+        targets = targets if self._offset is None else targets + self._offset[None]
+        for follower, leader in self._coupled:
+            targets[:, :, follower] = targets[:, :, leader]
+        return targets
 
     def initial_traces(self) -> np.ndarray:
         """(T, 22) the traces the search starts from: the least-squares fit (residual: the capture)."""

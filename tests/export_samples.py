@@ -92,4 +92,6 @@ def synthetic_info(label: str | None = "success") -> ExportInfo:
         label=label,
         note="synthetic golden motion",
         model_id="test-model",
+        robot="nao-h25",
+        success_on={"nao-h25": True, "simspark": False},
     )

@@ -23,23 +23,29 @@ from typing import Any
 
 import numpy as np
 
+from nao_workbench.optim.experiments.cross_robot import stored_cross_checks
 from nao_workbench.optim.experiments.grid_index import GridIndex
 from nao_workbench.optim.experiments.robustness import stored_assessments
 from nao_workbench.optim.store import RunRecord, RunStore
 from nao_workbench.sim.errors import WorkbenchError
+from nao_workbench.sim.robots import DEFAULT_ROBOT
 
 __all__ = ["GroupRow", "Curve", "ReportFiles", "group_runs", "summarise", "table_rows", "learning_curves", "write_report", "COLUMNS"]
 
 COLUMNS = ("motion", "basis", "N", "algorithm", "robust", "runs", "evals", "min_err", "avg_err", "std",
            "torso_err", "joint_err", "success_auto", "success_labels", "labelled", "robustness", "assessed",
            "method", "success", "assessed_success", "kept_ratio", "stand_joint_err", "stand_success", "hold0_success",
-           "fit_success", "label_agreement", "mpjpe_mm", "wall_s")
+           "fit_success", "label_agreement", "mpjpe_mm", "wall_s", "robot", "stands_on_both", "success_on_both",
+           "cross_checked")
 """Columns of ``table.csv`` (the paper's, plus grouping and robustness, then the success test:
 ``success`` = share of runs passing :mod:`optim.success` (among ``assessed_success`` runs that carry
 an assessment), ``success_auto`` = the fall-only flag (share whose best motion does not fall in
 motion + hold), ``kept_ratio`` = mean joint error / stand-still joint error, ``stand_joint_err`` =
 the stand-still baseline's joint error, ``*_success`` = share of runs whose baseline passes the same
-test, ``label_agreement`` = share of labelled runs whose label agrees with ``success``)."""
+test, ``label_agreement`` = share of labelled runs whose label agrees with ``success``; ``robot`` = the robot
+profile the runs were stabilised on; ``stands_on_both`` / ``success_on_both`` = share of the
+``cross_checked`` runs (:mod:`optim.experiments.cross_robot`) that stand / pass the success test on
+their own robot *and* on the other one)."""
 
 PAPER_TABLES: dict[tuple[str, int], dict[tuple[str, str], tuple[int, float, float, float, float, float, float]]] = {
     ("polynomial", 5): {
@@ -110,6 +116,10 @@ class GroupRow:
     label_agreement: float | None = None
     mpjpe_mm: float | None = None
     wall_s: float | None = None
+    robot: str = DEFAULT_ROBOT
+    stands_on_both: float | None = None
+    success_on_both: float | None = None
+    cross_checked: int = 0
 
 
 @dataclass(frozen=True, eq=False)
@@ -140,8 +150,8 @@ def _robust_label(meta: dict | None) -> str:
     return f"K={r['replays']}" + ("~" if r.get("resample") else "")
 
 
-GroupKey = tuple[str, str, int, str, str, str]
-"""(motion, basis, N, algorithm variant, robust label, method)."""
+GroupKey = tuple[str, str, int, str, str, str, str]
+"""(motion, basis, N, algorithm variant, robust label, method, robot)."""
 
 
 def group_runs(records: Iterable[RunRecord], robust_of: Callable[[RunRecord], str] | None = None) -> dict[GroupKey, list[RunRecord]]:
@@ -151,7 +161,7 @@ def group_runs(records: Iterable[RunRecord], robust_of: Callable[[RunRecord], st
         if r.status not in _DONE or r.best_error is None:
             continue
         key = (r.motion_name, r.config.basis, r.config.num_params, r.variant, robust_of(r) if robust_of else "-",
-               r.config.method())
+               r.config.method(), r.config.robot)
         groups.setdefault(key, []).append(r)
     return dict(sorted(groups.items()))
 
@@ -167,6 +177,7 @@ def summarise(
     *,
     robust_of: Callable[[RunRecord], str] | None = None,
     assessments: dict[str, list[dict]] | None = None,
+    cross: dict[str, dict[str, dict[str, Any]]] | None = None,
 ) -> list[GroupRow]:
     """Table 1/2 rows of finished (or stopped) runs, one per (motion, basis, N, algorithm, robust) group.
 
@@ -174,10 +185,12 @@ def summarise(
         records: the runs to summarise (e.g. the store's, or those a page shows).
         robust_of: a run's robust-optimisation label (default: "-" for every run).
         assessments: robustness assessments by run id (:func:`optim.robustness.stored_assessments`).
+        cross: cross-robot checks by run id and robot (:func:`optim.experiments.cross_robot.stored_cross_checks`).
     """
     assess = assessments or {}
+    crossed = cross or {}
     rows = []
-    for (motion, basis, n, algo, robust, method), runs in group_runs(records, robust_of).items():
+    for (motion, basis, n, algo, robust, method, robot), runs in group_runs(records, robust_of).items():
         best = np.array([r.best_error for r in runs])
         labelled = [r for r in runs if r.label is not None]
         shares = [assess[r.id][-1]["share_up"] for r in runs if r.id in assess]
@@ -191,6 +204,8 @@ def summarise(
             return float(np.mean(vals)) if vals else None
 
         agree = [r for r in labelled if r.success is not None]
+        both = [(r, others) for r in judged
+                if (others := [c for rb, c in crossed.get(r.id, {}).items() if rb != r.config.robot])]
         rows.append(GroupRow(
             motion=motion, basis=basis, N=n, algorithm=algo, robust=robust, runs=len(runs),
             evals=float(np.mean([r.evaluations for r in runs])), min_err=float(best.min()), avg_err=float(best.mean()),
@@ -207,6 +222,11 @@ def summarise(
             label_agreement=float(np.mean([(r.label == "success") == r.success for r in agree])) if agree else None,
             mpjpe_mm=mean_of(lambda r: _verdicts(r)["result"]["mpjpe_mm"]),
             wall_s=float(np.mean([r.wall_s for r in runs if r.wall_s is not None])) if any(r.wall_s for r in runs) else None,
+            robot=robot, cross_checked=len(both),
+            stands_on_both=float(np.mean([not r.fallen_extended and all(c["stands"] for c in o) for r, o in both]))
+            if both else None,
+            success_on_both=float(np.mean([bool(r.success) and all(c["success"] for c in o) for r, o in both]))
+            if both else None,
         ))
     return rows
 
@@ -222,7 +242,8 @@ def _robust_labels(store: RunStore) -> Callable[[RunRecord], str]:
 
 def table_rows(store: RunStore) -> list[GroupRow]:
     """The store's table, one row per group, sorted by motion, basis, N, algorithm."""
-    return summarise(store.list_runs(), robust_of=_robust_labels(store), assessments=stored_assessments(store))
+    return summarise(store.list_runs(), robust_of=_robust_labels(store), assessments=stored_assessments(store),
+                     cross=stored_cross_checks(store))
 
 
 def _best_at(evals: np.ndarray, best: np.ndarray, grid: np.ndarray) -> np.ndarray:
@@ -230,12 +251,14 @@ def _best_at(evals: np.ndarray, best: np.ndarray, grid: np.ndarray) -> np.ndarra
     return best[np.clip(i, 0, len(best) - 1)]
 
 
-def learning_curves(store: RunStore) -> dict[tuple[str, str, int, str], list[Curve]]:
-    """Per (motion, basis, N, robust): one curve per algorithm (and method), on the evaluation counts all its runs reached."""
+def learning_curves(store: RunStore, *, robot: str | None = None) -> dict[tuple[str, str, int, str], list[Curve]]:
+    """Per (motion, basis, N, robust): one curve per algorithm (and method and robot), on the evaluation counts all
+    its runs reached (``robot``: only that robot's runs)."""
     figs: dict[tuple[str, str, int, str], list[Curve]] = {}
-    records = store.list_runs()
+    records = [r for r in store.list_runs() if robot is None or r.config.robot == robot]
     methods = {r.config.method() for r in records}
-    for (motion, basis, n, algo, robust, method), runs in group_runs(records, _robust_labels(store)).items():
+    robots = {r.config.robot for r in records}
+    for (motion, basis, n, algo, robust, method, robot), runs in group_runs(records, _robust_labels(store)).items():
         hist = [store.generations(r.id) for r in runs]
         hist = [h for h in hist if h]
         if not hist:
@@ -244,6 +267,7 @@ def learning_curves(store: RunStore) -> dict[tuple[str, str, int, str], list[Cur
         grid = np.unique(np.concatenate([[g.evaluations for g in h if g.evaluations <= last] for h in hist]))
         ys = np.stack([_best_at(np.array([g.evaluations for g in h]), np.array([g.best for g in h]), grid) for h in hist])
         label = algo if len(methods) == 1 else f"{algo} {method}"
+        label = label if len(robots) == 1 else f"{label} {robot}"
         figs.setdefault((motion, basis, n, robust), []).append(
             Curve(label, grid, ys.mean(axis=0), ys.std(axis=0), len(hist)))
     return figs
@@ -298,10 +322,14 @@ def _markdown(rows: list[GroupRow], figs: dict[tuple[str, str, int, str], list[P
              "baseline's joint error; *baselines*: share of runs in which stand-still / hold-frame-0 / the least-squares",
              "fit pass the same test (a result is only a result where these are 0 %); *labels*: share labelled",
              "success among the labelled runs, and the share of those labels the test agrees with; *paper*: the",
-             "paper's own Table 1/2 figures for that cell (evals, avg err, joint err, success judged by a person).", ""]
-    head = ("| motion | algorithm | robust opt. | method | runs | evals | min. err. | avg. err. | stddev | torso err. | joint err. | "
-            "success | fall-only | kept | stand-still | baselines | MPJPE mm | labels | paper: evals / avg / joint / success |")
-    sep = "|" + "---|" * 19
+             "paper's own Table 1/2 figures for that cell (evals, avg err, joint err, success judged by a person).",
+             "*robot*: the robot profile the runs were stabilised on (`sim.robots`); *on both*: of the runs replayed on",
+             "the other robot too (`nao-workbench robustness RUN_ID --on ROBOT`), the share that stands on both robots /",
+             "passes the success test on both (and how many were replayed).", ""]
+    head = ("| motion | robot | algorithm | robust opt. | method | runs | evals | min. err. | avg. err. | stddev | torso err. | "
+            "joint err. | success | fall-only | kept | stand-still | baselines | MPJPE mm | labels | on both: stands / success |"
+            " paper: evals / avg / joint / success |")
+    sep = "|" + "---|" * 21
     for basis, n in sorted({(r.basis, r.N) for r in rows}):
         table = {("polynomial", 5): "Table 1: ", ("sigmoid", 8): "Table 2: "}.get((basis, n), "")
         lines += [f"## {table}{basis} basis, N = {n}", "", head, sep]
@@ -314,10 +342,11 @@ def _markdown(rows: list[GroupRow], figs: dict[tuple[str, str, int, str], list[P
             pp = paper.get((r.motion, r.algorithm))
             ptxt = "-" if pp is None else f"{pp[0]} / {pp[2]:.3f} / {pp[5]:.3f} / {100 * pp[6]:.0f}%"
             succ = "-" if r.success is None else _pct(r.success) + ("" if r.assessed_success == r.runs else f" ({r.assessed_success})")
-            lines.append(f"| {r.motion} | {r.algorithm} | {r.robust} | {r.method} | {r.runs} | {r.evals:.0f} | {r.min_err:.3f} | "
-                         f"{r.avg_err:.3f} | {r.std:.3f} | {r.torso_err:.3f} | {r.joint_err:.3f} | "
+            both = "-" if not r.cross_checked else f"{_pct(r.stands_on_both)} / {_pct(r.success_on_both)} ({r.cross_checked})"
+            lines.append(f"| {r.motion} | {r.robot} | {r.algorithm} | {r.robust} | {r.method} | {r.runs} | {r.evals:.0f} | "
+                         f"{r.min_err:.3f} | {r.avg_err:.3f} | {r.std:.3f} | {r.torso_err:.3f} | {r.joint_err:.3f} | "
                          f"{succ} | {_pct(r.success_auto)} | {_f3(r.kept_ratio)} | {_f3(r.stand_joint_err)} | {base} | "
-                         f"{'-' if r.mpjpe_mm is None else f'{r.mpjpe_mm:.0f}'} | {lab} | {ptxt} |")
+                         f"{'-' if r.mpjpe_mm is None else f'{r.mpjpe_mm:.0f}'} | {lab} | {both} | {ptxt} |")
         lines.append("")
         for (motion, b, nn, robust), paths in figs.items():
             if (b, nn) != (basis, n):
@@ -328,23 +357,27 @@ def _markdown(rows: list[GroupRow], figs: dict[tuple[str, str, int, str], list[P
                       f"Learning curves, {cap}: mean and std over seeds of the best error ([SVG]({svg.name})).", ""]
     rob = [r for r in rows if r.assessed]
     if rob:
-        lines += ["## Robustness", "", "| motion | basis | N | algorithm | method | robust share (assessed runs) |", "|---|---|---|---|---|---|"]
-        lines += [f"| {r.motion} | {r.basis} | {r.N} | {r.algorithm} | {r.method} | {_pct(r.robustness)} ({r.assessed}) |" for r in rob]
+        lines += ["## Robustness", "", "| motion | robot | basis | N | algorithm | method | robust share (assessed runs) |",
+                  "|---|---|---|---|---|---|---|"]
+        lines += [f"| {r.motion} | {r.robot} | {r.basis} | {r.N} | {r.algorithm} | {r.method} | {_pct(r.robustness)}"
+                  f" ({r.assessed}) |" for r in rob]
         lines.append("")
     return "\n".join(lines) + "\n"
 
 
-def write_report(store: RunStore, out_dir: str | Path) -> ReportFiles:
-    """Write ``summary.md``, ``table.csv``, ``summary.json`` and the curve figures into ``out_dir``."""
+def write_report(store: RunStore, out_dir: str | Path, *, robot: str | None = None) -> ReportFiles:
+    """Write ``summary.md``, ``table.csv``, ``summary.json`` and the curve figures into ``out_dir``
+    (``robot``: only the runs stabilised on that robot profile; default all, grouped by robot)."""
     out = Path(out_dir)
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as e:
         raise WorkbenchError(f"{out}: cannot create the report folder: {e.strerror or e}") from None
-    rows = table_rows(store)
+    rows = [r for r in table_rows(store) if robot is None or r.robot == robot]
     if not rows:
-        raise WorkbenchError(f"no finished runs in the store {store.root}; nothing to report")
-    figs = {k: _plot(k, c, out) for k, c in learning_curves(store).items()}
+        on = "" if robot is None else f" on robot {robot}"
+        raise WorkbenchError(f"no finished runs{on} in the store {store.root}; nothing to report")
+    figs = {k: _plot(k, c, out) for k, c in learning_curves(store, robot=robot).items()}
     table = out / "table.csv"
     with open(table, "w", newline="") as f:
         w = csv.writer(f)

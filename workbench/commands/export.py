@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import sys
 import warnings
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -17,6 +18,7 @@ from nao_workbench.export import (
     EXPORT_FORMATS,
     ExportCfg,
     ExportError,
+    ExportInfo,
     ExportWarning,
     KeyframeCfg,
     export_motion,
@@ -24,6 +26,7 @@ from nao_workbench.export import (
 )
 from nao_workbench.export.source import resolve_export_source
 from nao_workbench.sim.outputs import check_output_paths
+from nao_workbench.sim.robots import robot_names
 
 __all__ = ["add_parser", "run"]
 
@@ -43,6 +46,9 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         "-o", "--output", required=True, type=Path, metavar="OUT", help="output file (csv also writes OUT.json)"
     )
     p.add_argument("--force", action="store_true", help="overwrite existing output files")
+    p.add_argument("--robot", default=None, choices=robot_names(),
+                   help="the robot profile a motion file was stabilised on, when the file does not say (a run's own"
+                        " profile always applies; the file and sidecar record it)")
     p.add_argument(
         "--store",
         type=Path,
@@ -63,6 +69,11 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
 def run(args: argparse.Namespace) -> int:
     """Run ``export``: resolve the source, export it, report warnings on stderr and the written paths on stdout."""
     motion, info = resolve_export_source(args.source, args.store)
+    if args.robot is not None:
+        if info is not None and info.robot is not None and info.robot != args.robot:
+            raise ExportError(f"{args.source} was stabilised on the {info.robot} profile, not {args.robot}; drop --robot"
+                              " (or optimise it on that robot)")
+        info = replace(info or ExportInfo(), robot=args.robot)
     if Path(args.source).is_file():
         check_output_paths(output_paths(args.format, args.output) if args.format in EXPORT_FORMATS else [args.output],
                            force=args.force, inputs=[args.source], error=ExportError)

@@ -7,16 +7,19 @@ from pathlib import Path
 
 from nao_workbench.optim.experiments.report import write_report
 from nao_workbench.optim.store import RunStore
+from nao_workbench.sim.robots import robot_names
 
 
 def add_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> argparse.ArgumentParser:
     p = sub.add_parser("report", help="tables (evals, errors, success, robustness) and learning curves of the stored runs")
     p.add_argument("--store", type=Path, default=None, help="run store folder")
     p.add_argument("-o", "--output", type=Path, required=True, metavar="REPORT_DIR", help="folder to write the report into")
+    p.add_argument("--robot", default=None, choices=robot_names(),
+                   help="only the runs stabilised on this robot profile (default: every robot, grouped by robot)")
     return p
 
 
 def run(args: argparse.Namespace) -> int:
-    files = write_report(RunStore(args.store), args.output)
+    files = write_report(RunStore(args.store), args.output, robot=args.robot)
     print(f"report: {files.summary} ({len(files.figures) // 2} learning-curve figures, table {files.table.name})")
     return 0

@@ -1,4 +1,6 @@
-"""``nao-workbench robustness``: replay a stored result under M random perturbations; report the share that stays up."""
+"""``nao-workbench robustness``: replay a stored result under M random perturbations; report the share that stays up.
+
+``--on ROBOT`` instead replays it on another robot profile (:mod:`optim.experiments.cross_robot`)."""
 
 from __future__ import annotations
 
@@ -6,10 +8,13 @@ import argparse
 import json
 from pathlib import Path
 
+from nao_workbench.optim.experiments.cross_robot import cross_check
 from nao_workbench.optim.experiments.robustness import assess_run
 from nao_workbench.optim.store import RunStore
+from nao_workbench.optim.success import verdict_rows
 from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.sim.perturb import PerturbationConfig
+from nao_workbench.sim.robots import robot_names
 
 
 def add_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> argparse.ArgumentParser:
@@ -19,13 +24,36 @@ def add_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> ar
     p.add_argument("--trials", type=int, default=100, help="perturbed replays M (default 100, all in one batch)")
     p.add_argument("--seed", type=int, default=0, help="seed of the perturbation draws (default 0)")
     p.add_argument("--push", type=float, default=None, help="largest push on the torso, N (default %(default)s: 4)")
+    p.add_argument("--on", default=None, choices=robot_names(), metavar="ROBOT",
+                   help="instead: replay the result on this robot profile (e.g. nao-h25 for a SimSpark run) and say"
+                        f" whether it stands and keeps the motion (the success test); one of {', '.join(robot_names())}")
     p.add_argument("--store", type=Path, default=None, help="run store folder")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     return p
 
 
+def _cross(store: RunStore, args: argparse.Namespace) -> int:
+    rec = store.get_run(args.run_id)
+    c = cross_check(store, args.run_id, args.on)
+    if args.json:
+        print(json.dumps({**c.as_dict(), "home_success": rec.success}))
+        return 0
+    home = "passes" if rec.success else "fails" if rec.success is not None else "was not judged by"
+    print(f"run {args.run_id} (stabilised on {c.home}; it {home} the success test there) replayed on {c.robot}: "
+          f"{'stands' if c.stands else 'FALLS'}, {'keeps the motion' if c.success else 'not a success'}"
+          f" (kept ratio {c.kept_ratio:.2f})")
+    if c.reasons:
+        print("  " + "; ".join(c.reasons))
+    for row in verdict_rows(c.assessment)[1:]:
+        print(f"  baseline {row['name']:12s} on {c.robot}: {'passes' if row['success'] else 'fails'}"
+              f"{'' if row['fallen_extended'] else ' (stands)'}")
+    return 0
+
+
 def run(args: argparse.Namespace) -> int:
     store = RunStore(args.store)
+    if args.on is not None:
+        return _cross(store, args)
     try:
         pert = PerturbationConfig() if args.push is None else PerturbationConfig(push_force=args.push)
     except ValueError as e:

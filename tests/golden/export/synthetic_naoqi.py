@@ -1,6 +1,7 @@
 #!/usr/bin/env python
 # -*- coding: utf-8 -*-
 # Exported by the Nao motion workbench: NAOqi names and signs, radians, seconds.
+# For the real NAO H25 V5; stabilised on the nao-h25 robot profile; success test: nao-h25 passes, simspark fails.
 # Motion: synthetic crouch (51 frames at 50 Hz, 1 s); run: r0001; label: success; algorithm: cma-es (default); fell: no.
 # Keys reduced per joint from the 50 Hz trace: 88 keys; max angle error 0.5 deg (achieved 0.4953 deg)
 # for angleInterpolationBezier at the 50 Hz sample times. Handles [3, dTime s, dAngle rad] at 1/3 of each interval.
