@@ -342,8 +342,8 @@ def robot_torso_rotation(
         return upper_body_rotation(positions, origin=origin) @ rest["upper"].T
     human = lower_body_rotation(positions, origin=origin)
     neck = lower_frame_uses_neck(positions, origin=origin)
-    robot = np.where(neck[:, None, None], rest["lower_neck"], rest["lower"])
-    return human @ np.swapaxes(robot, -1, -2)
+    nao = np.where(neck[:, None, None], rest["lower_neck"], rest["lower"])
+    return human @ np.swapaxes(nao, -1, -2)
 
 
 def torso_orientation(

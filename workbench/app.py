@@ -19,6 +19,9 @@ from pathlib import Path
 import viser
 
 from nao_workbench.optim.store import RunStore
+from nao_workbench.sim.model import load_model
+from nao_workbench.sim.robots import DEFAULT_ROBOT
+from nao_workbench.sim.robots import robot as robot_profile
 from nao_workbench.sim.rollout import ReplayEngine
 from nao_workbench.workbench.display import Display
 from nao_workbench.workbench.first_load import FirstLoad, FirstLoadRun
@@ -134,6 +137,7 @@ def build_app(
     load_initial: bool = True,
     shadows: bool = True,
     first_load: FirstLoadRun | None = None,
+    robot: str = DEFAULT_ROBOT,
 ) -> App:
     """Build the workbench on ``server``: scene, player, panels; load the first source (a demo by default).
 
@@ -147,7 +151,9 @@ def build_app(
         first_load: on the first loaded demo, show a stabilised version beside its captured replay: the best
             stored successful run, else one optimised now in the background with these settings
             (:mod:`workbench.first_load`; ``nao-workbench serve`` does; None: off, as in the tests).
+        robot: the robot profile shown first (the Robot setting of the Optimize tab changes it).
     """
+    robot = robot_profile(robot).name
     store = store if isinstance(store, RunStore) else RunStore(store)
     captures = Path(captures_dir) if captures_dir is not None else None
     gui = server.gui
@@ -160,11 +166,11 @@ def build_app(
     if not shadows:  # cheaper frames for software-WebGL browsers (headless tests)
         server.scene.configure_default_lights(True, cast_shadow=False)
     state = WorkbenchState()
-    scene = Scene(server)
+    scene = Scene(server, load_model(robot=robot))
     player = Player(scene)
-    workspace = Workspace()
+    workspace = Workspace(engine=ReplayEngine(robot=robot))
     display = Display(state, workspace, player, store)
-    engine = ReplayEngine(nthread=optimizer_threads())
+    engine = ReplayEngine(nthread=optimizer_threads(), robot=robot)
     messages = gui.add_markdown("Nao Motion Workbench — choose a motion under **Motion**, press **Load motion**, then **Play**.")
     state.subscribe("message", lambda: _show_messages(state, messages))
     about = AboutText(server, state, player, scene)
@@ -183,6 +189,13 @@ def build_app(
     app = App(server=server, store=store, state=state, scene=scene, player=player, workspace=workspace, display=display,
               optimizer_engine=engine, messages=messages, timeline=timeline, motion=motion, optimize=optimize,
               results=results, video=video, view=view, about=about)
+    optimize.widgets["robot"].value = robot
+    state.set_settings(optimize.settings())
+    # the Robot setting picks what the scene draws and what the motion is mapped to and replayed on
+    def on_settings() -> None:
+        state.guard(None, "Robot", lambda: display.set_robot(state.settings.value("robot")))
+
+    state.subscribe("settings", on_settings)
     results.refresh_quietly()
     app.start_store_watch()
     guard_uploads(server, upload_limit,

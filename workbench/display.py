@@ -9,6 +9,7 @@ they learn of its changes through :class:`~nao_workbench.workbench.state.Workben
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import replace
 
 import numpy as np
 
@@ -64,7 +65,7 @@ class Display:
             return (COMPARE_NONE,)
         runs = []
         for rec in self.store.list_runs():
-            if rec.best_motion is None or rec.motion_name != motion.name:
+            if rec.best_motion is None or rec.motion_name != motion.name or rec.config.robot != self.workspace.robot:
                 continue
             same = self._on_motion.get(rec.id)
             if same is None:
@@ -116,8 +117,26 @@ class Display:
         self.player.set_track(track, keep_time=keep_time)
         self.state.set_shown(shown)  # type: ignore[arg-type]
 
+    def set_robot(self, robot: str) -> None:
+        """Replay and draw robot profile ``robot`` (the run settings' Robot): the scene draws its model, and the
+        current motion is mapped to it again (a capture) or replayed on it (a motion file or run)."""
+        if robot == self.workspace.robot:
+            return
+        self.workspace.set_robot(robot)
+        self.player.scene.set_model(self.workspace.engine.model)
+        self.result_track = None
+        motion, spec = self.state.motion, self.state.spec
+        if spec is not None:
+            self.load(spec)
+        elif motion is not None:
+            self._set_motion(motion, None)
+            self._put(self.workspace.track("captured"), "captured", keep_time=False)
+        self.state.post(f"robot: **{robot}** ({self.workspace.engine.robot.description})")
+
     def load(self, spec: SourceSpec) -> Motion:
-        """Load the motion ``spec`` names, make it current and show its captured replay."""
+        """Load the motion ``spec`` names (a capture mapped to the current robot), make it current and show its captured replay."""
+        if spec.mapping.robot != self.workspace.robot:
+            spec = replace(spec, mapping=replace(spec.mapping, robot=self.workspace.robot))
         motion = self.workspace.load(spec)
         self._set_motion(motion, spec)
         self._put(self.workspace.track("captured"), "captured", keep_time=False)
@@ -140,9 +159,14 @@ class Display:
         else:
             raise WorkbenchError(f"unknown view {which!r}; valid: captured, initial fit, result")
 
-    def show_result(self, source: Motion, angles: np.ndarray, label: str, *, joints: Sequence[str] = LEG_JOINTS) -> None:
+    def show_result(self, source: Motion, angles: np.ndarray, label: str, *, joints: Sequence[str] = LEG_JOINTS,
+                    robot: str | None = None) -> None:
         """Replay ``angles`` against ``source`` and show it. A result belongs to its own motion: when
-        ``source`` is not the current motion it becomes the current one, and the page says so."""
+        ``source`` is not the current motion it becomes the current one, and the page says so.
+        ``robot``: the profile the result was stabilised on; another than the current one is an error that says so."""
+        if robot is not None and robot != self.workspace.robot:
+            raise WorkbenchError(f"{label} was stabilised on the {robot} robot profile; choose Robot {robot} "
+                                 f"(Optimize tab) to replay it (shown now: {self.workspace.robot})")
         current = self.state.motion
         switched = not _same_motion(current, source)
         if switched:
@@ -161,4 +185,4 @@ class Display:
             raise WorkbenchError(f"run {run_id} has no result yet (status {rec.status}); use Replay best so far while it runs")
         source = self.store.load_motion(run_id, "source")
         best = self.store.load_motion(run_id, "best")
-        self.show_result(source, best.angles, f"run {run_id}", joints=rec.config.joints)
+        self.show_result(source, best.angles, f"run {run_id}", joints=rec.config.joints, robot=rec.config.robot)

@@ -397,6 +397,10 @@ class _FrameBodySet:
     def first_position(self) -> np.ndarray:
         return np.array(self.frames[0].position)
 
+    def handles(self) -> list[viser.FrameHandle]:
+        """The scene nodes of this set (removing them removes the set)."""
+        return list(self.frames)
+
 
 def _shape_key(m: mujoco.MjModel, g: int) -> tuple[str, np.ndarray]:
     """Which shared shape geom ``g`` is an instance of, and its per-axis scale: every box is a unit box,
@@ -463,6 +467,10 @@ class _BatchedBodySet:
                 return np.array(h.batched_positions[hit[0]], dtype=float)
         raise AssertionError("no drawn geom")
 
+    def handles(self) -> list[viser.BatchedMeshHandle]:
+        """The scene nodes of this set (removing them removes the set)."""
+        return [h for h, _ in self.groups]
+
 
 class Scene:
     """The robot, ghost, skeleton and ground, and the per-frame update (``draw``: see :data:`DRAW_MODES`)."""
@@ -474,16 +482,12 @@ class Scene:
         self.server = server
         self.model = model or load_model()
         self.draw = draw
-        body_set = _BatchedBodySet if draw == "batched" else _FrameBodySet
         self._lock = threading.Lock()
         s = server.scene
         s.set_up_direction("+z")
         self.grid = s.add_grid("/ground", width=4.0, height=4.0, cell_size=0.1, section_size=0.5,
                                cell_color=(210, 210, 210), section_color=(150, 150, 150), plane_opacity=0.0)
-        self.robot_root = s.add_frame("/robot", show_axes=False)
-        self.robot = body_set(server, self.model, "/robot", opacity=None, color=None)
-        self.ghost_root = s.add_frame("/ghost", show_axes=False)
-        self.ghost = body_set(server, self.model, "/ghost", opacity=0.28, color=(120, 200, 255))
+        self._build_robot()
         self.skeleton_root = s.add_frame("/skeleton", show_axes=False)
         n_bones = len(SKELETON_BONES)
         self.bones = s.add_line_segments(
@@ -496,7 +500,7 @@ class Scene:
         )
         # the second robot of a side-by-side comparison (captured vs result, run A vs run B), hidden until used
         self.compare_root = s.add_frame("/compare", show_axes=False, position=COMPARE_OFFSET, visible=False)
-        self.compare = body_set(server, self.model, "/compare", opacity=None, color=None)
+        self.compare = self._body_set()(server, self.model, "/compare", opacity=None, color=None)
         label_at = (0.0, 0.0, 0.68)
         self.robot_label = s.add_label("/robot_label", "", position=label_at, anchor="bottom-center", visible=False)
         self.compare_label = s.add_label("/compare/label", "", position=label_at, anchor="bottom-center")
@@ -507,15 +511,52 @@ class Scene:
         self._ghost_on = False
         self._beside = False
         self.set_skeleton_beside(False)
-        # a standing robot before anything is loaded
+        self._stand()
+        self.ghost_root.visible = False
+
+    # ------------------------------------------------------------------ the robot model
+    def _body_set(self) -> "type[_BatchedBodySet] | type[_FrameBodySet]":
+        return _BatchedBodySet if self.draw == "batched" else _FrameBodySet
+
+    def _build_robot(self) -> None:
+        """The robot and ghost of :attr:`model` (their scene nodes)."""
+        body_set = self._body_set()
+        s = self.server.scene
+        self.robot_root = s.add_frame("/robot", show_axes=False)
+        self.robot = body_set(self.server, self.model, "/robot", opacity=None, color=None)
+        self.ghost_root = s.add_frame("/ghost", show_axes=False)
+        self.ghost = body_set(self.server, self.model, "/ghost", opacity=0.28, color=(120, 200, 255))
+
+    def _stand(self) -> None:
+        """The robot and ghost standing in the zero pose (before a track is shown)."""
         q0 = qpos_for_pose(np.zeros(22), self.model)
         bp, bq, gp, gq = link_poses(self.model, q0[None], drawn_bodies(self.model), drawn_geoms(self.model))
-        p, q = (gp, gq) if draw == "batched" else (bp, bq)
-        with server.atomic():
+        p, q = (gp, gq) if self.draw == "batched" else (bp, bq)
+        with self.server.atomic():
             self.robot.set_pose(p[0], q[0])
             self.ghost.set_pose(p[0], q[0])
             self.compare.set_pose(p[0], q[0])
-        self.ghost_root.visible = False
+
+    def set_model(self, model: mujoco.MjModel) -> None:
+        """Draw ``model`` from now on (the web app's robot profile): the robot, ghost and compared robot are rebuilt
+        standing, the tracks are cleared (their poses belong to the old model) and the comparison is hidden."""
+        if model is self.model:
+            return
+        with self._lock:
+            ghost_on = self.ghost_root.visible
+            self.track, self.frame_index = None, -1
+            self.compare_track, self.compare_frame_index = None, -1
+            self.robot_root.remove()  # and the robot's meshes beneath it
+            self.ghost_root.remove()
+            for handle in self.compare.handles():  # not /compare itself: its label stays
+                handle.remove()
+            self.model = model
+            self._build_robot()
+            self.compare = self._body_set()(self.server, self.model, "/compare", opacity=None, color=None)
+            self.compare_root.visible = False
+            self.robot_label.visible = False
+            self._stand()
+            self.ghost_root.visible = ghost_on
 
     # ------------------------------------------------------------------ toggles
     def set_skeleton_visible(self, visible: bool) -> None:

@@ -121,6 +121,19 @@ class Workspace:
         self.spec: SourceSpec | None = None
         self.tracks: dict[str, Track] = {}
 
+    @property
+    def robot(self) -> str:
+        """The robot profile the tracks are replayed on."""
+        return self.engine.robot.name
+
+    def set_robot(self, robot: str) -> None:
+        """Replay on robot profile ``robot`` from now on (a new engine; the cached tracks are dropped)."""
+        with self._lock:
+            if robot == self.robot:
+                return
+            self.engine = ReplayEngine(robot=robot, nthread=self.engine.nthread)
+            self.tracks = {}
+
     # ------------------------------------------------------------------ motions
     def load(self, spec: SourceSpec) -> Motion:
         """The motion ``spec`` names (:func:`mapping.source.load_source`; a WorkbenchError with a readable message)."""

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from nao_workbench.optim.store import default_store_dir
 from nao_workbench.sim.errors import WorkbenchError
+from nao_workbench.sim.robots import DEFAULT_ROBOT, robot_names
 
 
 def add_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> argparse.ArgumentParser:
@@ -21,6 +22,8 @@ def add_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> ar
                    help=f"run store folder (default {default_store_dir()}, as the other commands)")
     p.add_argument("--captures-dir", type=Path, default=None, metavar="DIR",
                    help="folder of captures offered in the page (default ../shared/mocap if present)")
+    p.add_argument("--robot", default=DEFAULT_ROBOT, choices=robot_names(),
+                   help=f"robot profile the page shows first (default {DEFAULT_ROBOT}; the Robot setting changes it)")
     return p
 
 
@@ -42,7 +45,8 @@ def run(args: argparse.Namespace) -> int:
 
     first = FirstLoadRun() if not args.captures else None  # the demo: shown beside a stabilised version
     app = build_app(server, store=args.store or default_store_dir(), captures_dir=captures_dir,
-                    initial_sources=list(args.captures), first_load=first)
+                    initial_sources=list(args.captures), first_load=first,
+                    robot=args.robot)
     host = "127.0.0.1" if args.host in ("0.0.0.0", "") else args.host
     print(f"Nao Motion Workbench: http://{host}:{server.get_port()}/  (store {app.store.root}; Ctrl-C to stop)", flush=True)
     try:

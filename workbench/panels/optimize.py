@@ -155,8 +155,10 @@ class OptimizePanel:
             cfg = self.state.settings.config()
             self.start.disabled = True
             self.status.content = f"**starting** {cfg.variant()} on {motion.name}: replaying the baselines and the start…"
+            engine = self.engine if self.engine.robot.name == cfg.robot else ReplayEngine(robot=cfg.robot,
+                                                                                        nthread=self.engine.nthread)
             try:
-                stored = start_stored_run(self.store, motion, cfg, engine=self.engine)
+                stored = start_stored_run(self.store, motion, cfg, engine=engine)
             except BaseException:
                 self.status.content = "*idle*"
                 raise
@@ -198,7 +200,7 @@ class OptimizePanel:
             _x, motion = best
             gen = len(stored.run.history())
             self.display.show_result(stored.run.motion, motion.angles, f"best so far of {stored.run_id} (gen {gen})",
-                                     joints=stored.run.config.joints)
+                                     joints=stored.run.config.joints, robot=stored.run.config.robot)
             return
         rid = self.state.selected_run
         if rid is None:
