@@ -26,8 +26,9 @@ from nao_workbench.export.config import ExportCfg
 from nao_workbench.export.errors import ExportError, ExportWarning
 from nao_workbench.export.info import BASIS_INPUTS, ExportInfo
 from nao_workbench.optim.basis import BASIS_KINDS, BasisError, basis_functions
-from nao_workbench.sim.joints import JOINT_NAMES, lower_limits, upper_limits
+from nao_workbench.sim.joints import JOINT_NAMES
 from nao_workbench.sim.motion import Motion
+from nao_workbench.sim.robots import robot as robot_profile
 
 __all__ = ["render_basis", "read_basis", "basis_matrix", "basis_input", "BASIS_TAG", "FORMULAS"]
 
@@ -119,7 +120,8 @@ def render_basis(motion: Motion, info: ExportInfo | None, cfg: ExportCfg) -> dic
             stacklevel=3,
         )
     traces = {name: [rounded(v, 9) for v in m.joint(name)] for name in JOINT_NAMES if name not in info.parameters}
-    lo, hi = lower_limits(), upper_limits()
+    profile = robot_profile(info.robot)  # the robot the motion was stabilised on (unknown: the default, SimSpark)
+    lo, hi = profile.lower_limits(), profile.upper_limits()
     doc = {
         "format": BASIS_TAG,
         "version": 1,
@@ -145,7 +147,7 @@ def render_basis(motion: Motion, info: ExportInfo | None, cfg: ExportCfg) -> dic
         "self_check_tolerance_rad": 1e-9,
         "max_abs_difference_to_motion_rad": agreement,
         "joint_ranges_rad": {name: [rounded(lo[j], 9), rounded(hi[j], 9)] for j, name in enumerate(JOINT_NAMES)},
-        "joint_ranges_note": "ranges of the simulated robot (SimSpark, NAOqi signs); the basis itself is unbounded",
+        "joint_ranges_note": f"ranges of the {profile.name} robot profile (NAOqi signs); the basis itself is unbounded",
         "run": info.to_dict(),
     }
     return {"": json_text(doc)}

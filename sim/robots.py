@@ -144,8 +144,9 @@ ROBOTS: dict[str, RobotProfile] = {
         fall_max_tilt=math.radians(60.0),
         stand_height=0.33309,
         drag=0.0,  # no simulator drag: the real robot feels air drag only (negligible)
-        # the position servos let the torso sway longer: within 1 deg of rest after 0.86-1.22 s on the
-        # whole leg, kick and balance motions' frame 0 (bench/settle.py; SimSpark: 0.60-0.70 s)
+        # the position servos let the torso sway longer: within 1 deg of rest after 1.00-1.60 s on the whole
+        # motions' frame 0 (bench/settle.py; SimSpark: 0.60-0.70 s). 1.2 s is 0.75 of the slowest, as the
+        # paper's 0.5 s is 0.71 of SimSpark's slowest: the same share of the way to rest
         settle_time=1.2,
     ),
 }

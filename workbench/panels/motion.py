@@ -276,7 +276,7 @@ class MotionPanel:
             span = f"; capture time {seg['first_frame_s']:.2f}–{seg['last_frame_s']:.2f} s"
         self.info.content = (
             f"**{m.name}** — {m.num_frames} frames, {m.duration:.2f} s at {m.fps:g} Hz{span}"
-            f"  \nclamped joints: {clamped}"
+            f"  \nclamped joints: {clamped}" + (f"; mapped to robot {mapping['robot']}" if mapping.get("robot") else "")
         )
 
     def _on_upload(self, ev: viser.GuiEvent) -> None:
