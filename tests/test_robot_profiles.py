@@ -181,14 +181,15 @@ def test_robustness_on_the_other_robot_and_the_report(grid_store, tmp_path, caps
     assert main(["report", "--store", store, "-o", str(tmp_path / "rep")]) == 0
     summary = (tmp_path / "rep" / "summary.md").read_text()
     rows = [line for line in summary.splitlines() if line.startswith("| kick |")]
-    assert {line.split("|")[2].strip() for line in rows} == {"simspark", "nao-h25"}
-    ss_row = next(line for line in rows if line.split("|")[2].strip() == "simspark")
+    assert {line.split("|")[5].strip() for line in rows} == {"simspark", "nao-h25"}  # the robot column
+    ss_row = next(line for line in rows if line.split("|")[5].strip() == "simspark")
     assert "on both: stands / success" in summary and "(1) |" in ss_row  # one run replayed on the other robot
     table = (tmp_path / "rep" / "table.csv").read_text().splitlines()
     assert "stands_on_both" in table[0] and len(table) == 3
     assert main(["report", "--store", store, "-o", str(tmp_path / "rep25"), "--robot", "nao-h25"]) == 0
     only = (tmp_path / "rep25" / "summary.md").read_text()
-    assert "| kick | nao-h25 |" in only and "| kick | simspark |" not in only
+    robots = {line.split("|")[5].strip() for line in only.splitlines() if line.startswith("| kick |")}
+    assert robots == {"nao-h25"}
 
 
 def test_naoqi_export_says_its_profile_and_warns_for_simspark_only(grid_store, tmp_path, capsys):

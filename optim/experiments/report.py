@@ -326,7 +326,7 @@ def _markdown(rows: list[GroupRow], figs: dict[tuple[str, str, int, str], list[P
              "*robot*: the robot profile the runs were stabilised on (`sim.robots`); *on both*: of the runs replayed on",
              "the other robot too (`nao-workbench robustness RUN_ID --on ROBOT`), the share that stands on both robots /",
              "passes the success test on both (and how many were replayed).", ""]
-    head = ("| motion | robot | algorithm | robust opt. | method | runs | evals | min. err. | avg. err. | stddev | torso err. | "
+    head = ("| motion | algorithm | robust opt. | method | robot | runs | evals | min. err. | avg. err. | stddev | torso err. | "
             "joint err. | success | fall-only | kept | stand-still | baselines | MPJPE mm | labels | on both: stands / success |"
             " paper: evals / avg / joint / success |")
     sep = "|" + "---|" * 21
@@ -343,7 +343,7 @@ def _markdown(rows: list[GroupRow], figs: dict[tuple[str, str, int, str], list[P
             ptxt = "-" if pp is None else f"{pp[0]} / {pp[2]:.3f} / {pp[5]:.3f} / {100 * pp[6]:.0f}%"
             succ = "-" if r.success is None else _pct(r.success) + ("" if r.assessed_success == r.runs else f" ({r.assessed_success})")
             both = "-" if not r.cross_checked else f"{_pct(r.stands_on_both)} / {_pct(r.success_on_both)} ({r.cross_checked})"
-            lines.append(f"| {r.motion} | {r.robot} | {r.algorithm} | {r.robust} | {r.method} | {r.runs} | {r.evals:.0f} | "
+            lines.append(f"| {r.motion} | {r.algorithm} | {r.robust} | {r.method} | {r.robot} | {r.runs} | {r.evals:.0f} | "
                          f"{r.min_err:.3f} | {r.avg_err:.3f} | {r.std:.3f} | {r.torso_err:.3f} | {r.joint_err:.3f} | "
                          f"{succ} | {_pct(r.success_auto)} | {_f3(r.kept_ratio)} | {_f3(r.stand_joint_err)} | {base} | "
                          f"{'-' if r.mpjpe_mm is None else f'{r.mpjpe_mm:.0f}'} | {lab} | {both} | {ptxt} |")
