@@ -235,10 +235,16 @@ def test_web_app_robot_setting(grid_store, mocap_dir):
         assert not app.last_error
         assert app.state.motion.meta["mapping"]["robot"] == "nao-h25"
         h25_z = app.scene.torso_position()[2]
+        app.display.compare_with("captured")  # a second robot beside it: rebuilt with the model too
+        assert app.scene.compare_track is not None
         app.optimize.widgets["robot"].value = "simspark"  # the scene, the mapping and the replays follow
         wait_until(lambda: app.workspace.robot == "simspark" and app.state.motion.meta["mapping"]["robot"] == "simspark",
                    what="the motion to be mapped to simspark")
         assert robot_of_model(app.scene.model) is SIMSPARK and app.player.track is not None
+        assert app.scene.compare_track is None and app.state.compare is None
+        app.display.compare_with("captured")
+        assert app.scene.compare_track is not None and app.scene.compare_track.robot_geom_pos.shape[1] == sum(
+            len(idx) for _, idx in app.scene.compare.groups)
         assert app.scene.torso_position()[2] != pytest.approx(h25_z, abs=1e-3)
         # a run stored for the H25 is not replayed on the SimSpark Nao: the page says which robot to choose
         h25_run = grid_store["runs"]["nao-h25"].id
