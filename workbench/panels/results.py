@@ -26,6 +26,7 @@ from nao_workbench.export import EXPORT_FORMATS, ExportWarning, export_motion, g
 from nao_workbench.export.source import export_info_from_record, segment_of
 from nao_workbench.mapping.demo import DEMO_PREFIX
 from nao_workbench.optim.experiments.report import summarise
+from nao_workbench.optim.settings import RUN_SETTINGS
 from nao_workbench.optim.store import RunRecord, RunStore
 from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.sim.joints import ARM_JOINTS
@@ -187,6 +188,8 @@ def optimize_command(rec: RunRecord, source_meta: dict[str, Any] | None = None) 
     method = c.method()
     if method != "custom":
         args += ["--method", method]
+    if c.robot != RUN_SETTINGS["robot"].default:
+        args += ["--robot", c.robot]
     return " ".join(shlex.quote(a) for a in args)
 
 
