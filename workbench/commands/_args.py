@@ -76,9 +76,8 @@ def add_run_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run_settings(args: argparse.Namespace) -> dict[str, Any]:
-    """The run settings given by :func:`add_run_arguments` and ``--robot`` (``--sim-time`` replaces the evaluation budget)."""
+    """The run settings given by :func:`add_run_arguments` (``--sim-time`` replaces the evaluation budget)."""
     out = {name: getattr(args, name) for name in RUN_FLAGS}
-    out["robot"] = getattr(args, "robot", RUN_SETTINGS["robot"].default)
     if out["budget_sim_time"] is not None:
         out["budget_evals"] = None
     return out

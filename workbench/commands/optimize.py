@@ -96,7 +96,7 @@ def run(args: argparse.Namespace) -> int:
         if args.algorithm != "xnes":
             raise WorkbenchError("--adaptation-sampling applies to --algo xnes only")
         options["adaptation_sampling"] = args.adaptation_sampling == "on"
-    config = RunConfig(**run_settings(args), joints=LEG_JOINTS + (ARM_JOINTS if args.arms else ()), options=options,
+    config = RunConfig(**run_settings(args), robot=args.robot, joints=LEG_JOINTS + (ARM_JOINTS if args.arms else ()), options=options,
                        **method.run_fields())
     store = RunStore(args.store)
     job = start_stored_run(store, motion, config)
