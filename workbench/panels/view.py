@@ -132,7 +132,7 @@ class AboutText:
                      "(its bone lengths, the capture's directions), to compare joint by joint.")
         if self.note:
             lines.append(self.note)
-        lines.append("*Try*: **Play**, drag **Frame**; **View**: camera, **Compare with**; **Optimize**: **Start**.")
+        lines.append("*Try*: **Play**, drag **Time** (or Space, ←/→); **View**: camera, **Compare with**; **Optimize**: **Start**.")
         return "  \n".join(lines)
 
     def refresh(self) -> None:
