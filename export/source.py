@@ -7,12 +7,15 @@ run; the command line and the web app both use it.
 
 from __future__ import annotations
 
+import tempfile
+import warnings
 from collections.abc import Mapping
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
-from nao_workbench.export.errors import ExportError
+from nao_workbench.export import export_motion, get_format
+from nao_workbench.export.errors import ExportError, ExportWarning
 from nao_workbench.export.info import ExportInfo
 from nao_workbench.optim.experiments.cross_robot import stored_cross_checks
 from nao_workbench.optim.store import RunRecord, RunStore, StoreError, default_store_dir
@@ -21,7 +24,8 @@ from nao_workbench.sim.joints import JOINT_NAMES
 from nao_workbench.sim.motion import Motion
 from nao_workbench.sim.robots import robot_names
 
-__all__ = ["EXPORT_INFO_KEY", "export_info_from_record", "info_from_motion_meta", "resolve_export_source", "segment_of"]
+__all__ = ["EXPORT_INFO_KEY", "export_info_from_record", "export_run_files", "info_from_motion_meta", "resolve_export_source",
+           "segment_of"]
 
 
 def segment_of(segment: dict[str, Any] | None) -> tuple[float, float] | None:
@@ -67,6 +71,21 @@ def export_info_from_record(record: RunRecord, cross: Mapping[str, Mapping[str, 
 
 def _record_info(store: RunStore, run_id: str) -> ExportInfo:
     return export_info_from_record(store.get_run(run_id), stored_cross_checks(store).get(run_id))
+
+
+def export_run_files(store: RunStore, run_id: str, fmt: str) -> tuple[list[tuple[str, bytes]], list[str]]:
+    """A stored run's best motion rendered as ``fmt`` (its metadata and cross-robot checks included): every
+    file of the format as (name, bytes), and the export warnings' texts."""
+    rec = store.get_run(run_id)
+    if rec.best_motion is None:
+        raise WorkbenchError(f"run {run_id} has no result to export yet (status {rec.status})")
+    motion = store.load_motion(run_id, "best")
+    name = get_format(fmt).file_name(run_id)
+    with tempfile.TemporaryDirectory(prefix="nao-export-") as tmp, warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", ExportWarning)
+        paths = export_motion(motion, fmt, Path(tmp) / name, info=_record_info(store, run_id), force=True)
+        files = [(p.name, p.read_bytes()) for p in paths]
+    return files, [str(w.message) for w in caught if issubclass(w.category, ExportWarning)]
 
 
 EXPORT_INFO_KEY = "export_info"

@@ -240,6 +240,15 @@ class RunStore:
         self.mark_interrupted()
 
     # ------------------------------------------------------------------ connections
+    def table_connection(self, schema: str) -> sqlite3.Connection:
+        """A new autocommit connection to the store's database with ``schema`` (``CREATE TABLE IF NOT
+        EXISTS ...``) applied: for modules that keep their own tables beside the runs (robustness,
+        cross-robot checks). The caller closes it."""
+        c = sqlite3.connect(self.db_path, timeout=30.0, isolation_level=None)
+        c.execute("PRAGMA journal_mode=WAL")
+        c.executescript(schema)
+        return c
+
     def _conn(self) -> sqlite3.Connection:
         c = getattr(self._local, "conn", None)
         if c is None:

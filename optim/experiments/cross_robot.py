@@ -12,7 +12,6 @@ does it for a stored run and records the verdict in a side table of the store's 
 from __future__ import annotations
 
 import json
-import sqlite3
 import time
 from dataclasses import dataclass
 from typing import Any
@@ -96,13 +95,6 @@ def cross_assess(
                   joints=config.joints)
 
 
-def _connect(store: RunStore) -> sqlite3.Connection:
-    c = sqlite3.connect(store.db_path, timeout=30.0, isolation_level=None)
-    c.execute("PRAGMA journal_mode=WAL")
-    c.executescript(_SCHEMA)
-    return c
-
-
 def cross_check(store: RunStore, run_id: str, robot: str, *, engine: ReplayEngine | None = None,
                 record: bool = True) -> CrossCheck:
     """Replay the stored run's best motion on ``robot`` and judge it (errors against its source motion); record it."""
@@ -115,7 +107,7 @@ def cross_check(store: RunStore, run_id: str, robot: str, *, engine: ReplayEngin
                        stands=not v["fallen_extended"], kept_ratio=v["kept_ratio"], reasons=tuple(v["reasons"]),
                        assessment=a)
     if record:
-        c = _connect(store)
+        c = store.table_connection(_SCHEMA)
         try:
             c.execute("INSERT OR REPLACE INTO cross_robot VALUES (?,?,?,?,?,?,?,?)",
                       (run_id, name, int(check.success), int(check.stands), check.kept_ratio,
@@ -127,7 +119,7 @@ def cross_check(store: RunStore, run_id: str, robot: str, *, engine: ReplayEngin
 
 def stored_cross_checks(store: RunStore) -> dict[str, dict[str, dict[str, Any]]]:
     """Recorded checks by run id and robot: ``{run_id: {robot: {success, stands, kept_ratio, reasons}}}``."""
-    c = _connect(store)
+    c = store.table_connection(_SCHEMA)
     try:
         rows = c.execute("SELECT run_id, robot, success, stands, kept_ratio, reasons FROM cross_robot ORDER BY created").fetchall()
     finally:

@@ -8,7 +8,6 @@ Assessments of stored runs are kept in a side table of the store's SQLite file
 from __future__ import annotations
 
 import json
-import sqlite3
 import time
 from dataclasses import dataclass, field
 
@@ -87,13 +86,6 @@ def assess_motion(
     return RobustnessResult(trials, seed, float(np.mean(~r.fallen)), r.fallen.copy(), t.total, cfg)
 
 
-def _connect(store: RunStore) -> sqlite3.Connection:
-    c = sqlite3.connect(store.db_path, timeout=30.0, isolation_level=None)
-    c.execute("PRAGMA journal_mode=WAL")
-    c.executescript(_SCHEMA)
-    return c
-
-
 def assess_run(
     store: RunStore,
     run_id: str,
@@ -110,7 +102,7 @@ def assess_run(
     res = assess_motion(best, source, trials=trials, seed=seed, perturbation=perturbation,
                         joints=rec.config.joints, engine=engine or PerturbedReplayEngine(robot=rec.config.robot))
     if record:
-        c = _connect(store)
+        c = store.table_connection(_SCHEMA)
         try:
             c.execute("INSERT OR REPLACE INTO robustness VALUES (?,?,?,?,?,?,?)",
                       (run_id, trials, seed, json.dumps(res.perturbation.to_dict(), sort_keys=True), res.share_up,
@@ -122,7 +114,7 @@ def assess_run(
 
 def stored_assessments(store: RunStore) -> dict[str, list[dict]]:
     """Recorded assessments by run id: ``{run_id: [{trials, seed, share_up, mean_error, perturbation}, ...]}``."""
-    c = _connect(store)
+    c = store.table_connection(_SCHEMA)
     try:
         rows = c.execute("SELECT run_id, trials, seed, perturbation, share_up, mean_error FROM robustness "
                          "ORDER BY created").fetchall()
