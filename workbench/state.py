@@ -148,38 +148,37 @@ class WorkbenchState:
             self._publish("motion")
 
     def set_settings(self, settings: RunSettings) -> None:
-        with self._lock:
-            changed = settings != self._settings
-            self._settings = settings
-        if changed:
-            self._publish("settings")
+        self._set("_settings", settings, "settings")
 
     def select_run(self, run_id: str | None) -> None:
-        with self._lock:
-            changed = run_id != self._selected_run
-            self._selected_run = run_id
-        if changed:
-            self._publish("selected_run")
+        self._set("_selected_run", run_id, "selected_run")
 
     def set_shown(self, shown: ShowName) -> None:
         if shown not in SHOW_NAMES:
             raise ValueError(f"unknown view {shown!r}; valid: {', '.join(SHOW_NAMES)}")
-        with self._lock:
-            changed = shown != self._shown
-            self._shown = shown
-        if changed:
-            self._publish("shown")
+        self._set("_shown", shown, "shown")
 
     def set_compare(self, compare: str | None) -> None:
+        self._set("_compare", compare, "compare")
+
+    def _set(self, attr: str, value: Any, topic: Topic) -> None:
+        """Store ``value`` and tell ``topic``'s subscribers if it changed."""
         with self._lock:
-            changed = compare != self._compare
-            self._compare = compare
+            changed = value != getattr(self, attr)
+            setattr(self, attr, value)
         if changed:
-            self._publish("compare")
+            self._publish(topic)
 
     def runs_changed(self) -> None:
         """The run store changed (a run started, ended or was labelled)."""
         self._publish("runs")
+
+    def callback(self, what: str, fn: Callable[[Any], object]) -> Callable[[Any], None]:
+        """An event handler running ``fn(event)`` under :meth:`guard` (a GuiEvent or a CommandEvent; viser
+        types handlers as returning None)."""
+        def handler(ev: Any) -> None:
+            self.guard(ev, what, lambda: fn(ev))
+        return handler
 
     def guard(self, event: Any, what: str, fn: Callable[[], object]) -> bool:
         """Run a callback body; bad input (WorkbenchError) or a bug becomes a message, never a crash."""

@@ -79,7 +79,6 @@ PAPER_TABLES: dict[tuple[str, int], dict[tuple[str, str], tuple[int, float, floa
 }
 """The paper's Tables 1 (polynomial, N = 5) and 2 (sigmoid, N = 8): per (motion, algorithm)
 (evals, min err, avg err, std, torso err, joint err, success by a person's judgement)."""
-"""Columns of ``table.csv`` (the paper's, plus grouping and robustness)."""
 
 _DONE = ("finished", "stopped")
 

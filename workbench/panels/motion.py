@@ -111,28 +111,12 @@ class MotionPanel:
         self.load = gui.add_button("Load motion", icon=viser.Icon.DOWNLOAD, color="blue")
         self.info = gui.add_markdown("")
 
-        # viser types click and upload handlers as returning None; state.guard's bool is not needed here
-        def on_load(ev: viser.GuiEvent) -> None:
-            state.guard(ev, "Load motion", self.load_selected)
-
-        def on_upload(ev: viser.GuiEvent) -> None:
-            state.guard(ev, "Upload", lambda: self._on_upload(ev))
-
-        def on_field(ev: viser.GuiEvent) -> None:
-            state.guard(ev, "Motion", self._on_field)
-
-        def on_handles(ev: viser.GuiEvent) -> None:
-            state.guard(ev, "Motion", self._on_handles)
-
-        def on_source(ev: viser.GuiEvent) -> None:
-            state.guard(ev, "Capture", self._probe_clip)
-
-        self.load.on_click(on_load)
-        self.upload.on_upload(on_upload)
-        self.start.on_update(on_field)
-        self.end.on_update(on_field)
-        self.segment.on_update(on_handles)
-        self.source.on_update(on_source)
+        self.load.on_click(state.callback("Load motion", lambda _ev: self.load_selected()))
+        self.upload.on_upload(state.callback("Upload", self._on_upload))
+        self.start.on_update(state.callback("Motion", lambda _ev: self._on_field()))
+        self.end.on_update(state.callback("Motion", lambda _ev: self._on_field()))
+        self.segment.on_update(state.callback("Motion", lambda _ev: self._on_handles()))
+        self.source.on_update(state.callback("Capture", lambda _ev: self._probe_clip()))
         state.subscribe("motion", self.describe)
         state.guard(None, "Capture", self._probe_clip)
 

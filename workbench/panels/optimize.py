@@ -90,19 +90,9 @@ class OptimizePanel:
             handle.on_update(lambda _ev: state.set_settings(self.settings()))
         state.set_settings(self.settings())
 
-        # viser types click handlers as returning None; state.guard's bool is not needed here
-        def on_start(ev: viser.GuiEvent) -> None:
-            state.guard(ev, "Start", self.start_run)
-
-        def on_stop(ev: viser.GuiEvent) -> None:
-            state.guard(ev, "Stop", self.stop_run)
-
-        def on_replay_best(ev: viser.GuiEvent) -> None:
-            state.guard(ev, "Replay best", self.show_best)
-
-        self.start.on_click(on_start)
-        self.stop.on_click(on_stop)
-        self.replay_best.on_click(on_replay_best)
+        self.start.on_click(state.callback("Start", lambda _ev: self.start_run()))
+        self.stop.on_click(state.callback("Stop", lambda _ev: self.stop_run()))
+        self.replay_best.on_click(state.callback("Replay best", lambda _ev: self.show_best()))
         state.subscribe("selected_run", self._update_replay_best)
         state.subscribe("runs", self._update_replay_best)
 

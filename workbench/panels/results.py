@@ -9,21 +9,18 @@ import html
 import io
 import math
 import shlex
-import tempfile
 import threading
-import warnings
 import zipfile
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 import viser
 from viser import uplot
 
-from nao_workbench.export import EXPORT_FORMATS, ExportWarning, export_motion, get_format
-from nao_workbench.export.source import export_info_from_record, segment_of
+from nao_workbench.export import EXPORT_FORMATS
+from nao_workbench.export.source import export_run_files, segment_of
 from nao_workbench.mapping.demo import DEMO_PREFIX
 from nao_workbench.optim.experiments.report import summarise
 from nao_workbench.optim.settings import RUN_SETTINGS
@@ -262,12 +259,7 @@ class ResultsPanel:
             gui.add_command("Next unlabelled run", hotkey="N", description="skip to the next run with no label"),
         )
 
-        def guarded(what: str, fn: Callable[[Any], object]) -> Callable[[Any], None]:
-            # a GuiEvent or a CommandEvent (both carry .client); viser types callbacks as returning None
-            def cb(ev: Any) -> None:
-                state.guard(ev, what, lambda: fn(ev))
-            return cb
-
+        guarded = state.callback
         self.refresh_button.on_click(guarded("Refresh", lambda _ev: self.refresh()))
         self.replay.on_click(guarded("Replay run", lambda _ev: self.replay_selected()))
         self.next_unlabelled.on_click(guarded("Next unlabelled run", lambda _ev: self.go_next_unlabelled()))
@@ -590,18 +582,7 @@ class ResultsPanel:
     # ------------------------------------------------------------------ exports
     def export_files(self, run_id: str, fmt: str) -> tuple[list[tuple[str, bytes]], list[str]]:
         """Render the run's best motion as ``fmt``: every file of the format as (name, bytes), and the warnings."""
-        rec = self.store.get_run(run_id)
-        if rec.best_motion is None:
-            raise WorkbenchError(f"run {run_id} has no result to export yet (status {rec.status})")
-        motion = self.store.load_motion(run_id, "best")
-        info = export_info_from_record(rec)
-        name = get_format(fmt).file_name(run_id)
-        with tempfile.TemporaryDirectory(prefix="nao-export-") as tmp, warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always", ExportWarning)
-            paths = export_motion(motion, fmt, Path(tmp) / name, info=info, force=True)
-            files = [(p.name, p.read_bytes()) for p in paths]
-        notes = [str(w.message) for w in caught if issubclass(w.category, ExportWarning)]
-        return files, notes
+        return export_run_files(self.store, run_id, fmt)
 
     def export_bytes(self, run_id: str, fmt: str) -> tuple[str, bytes, list[str]]:
         """The download of ``fmt``: one file as it is, several (a CSV and its sidecar) as one zip; and the warnings."""

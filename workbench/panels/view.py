@@ -53,10 +53,7 @@ class ViewPanel:
             "Compare with", options=display.compare_choices(), initial_value=COMPARE_NONE,
             hint="a second robot beside the shown one, on the same timeline: the captured replay, the "
                  "initial fit, or a stored run of this motion (run A vs run B: show run A with Results: Replay run)")
-        def on_camera(ev: viser.GuiEvent) -> None:
-            state.guard(ev, "Camera", lambda: frame_view(server, scene, str(self.camera.value)))
-
-        self.camera.on_click(on_camera)
+        self.camera.on_click(state.callback("Camera", lambda _ev: frame_view(server, scene, str(self.camera.value))))
         self.follow.on_update(lambda _ev: self._start_follow())
         self.compare.on_update(self._on_compare)
         player.on_frame(self._on_frame)
