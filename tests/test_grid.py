@@ -225,9 +225,13 @@ def test_a_stopped_grid_driver_ends_its_runs_at_once(tmp_path):
         end = time.monotonic() + 120
         while time.monotonic() < end:  # wait for the run to be in flight (its generations are not stored until it ends)
             if (store_dir / "runs.sqlite").exists():
-                with sqlite3.connect(store_dir / "runs.sqlite") as con:
-                    if con.execute("SELECT count(*) FROM runs WHERE status='running'").fetchone()[0]:
-                        break
+                with contextlib.closing(sqlite3.connect(store_dir / "runs.sqlite")) as con:
+                    try:
+                        running = con.execute("SELECT count(*) FROM runs WHERE status='running'").fetchone()[0]
+                    except sqlite3.OperationalError:  # the file exists before the driver has made its tables
+                        running = 0
+                if running:
+                    break
             time.sleep(0.2)
         else:
             raise AssertionError("the grid's run never started")
