@@ -33,6 +33,7 @@ VARIANTS = {
     "ours - fall penalty": ({"fall_penalty": 0.0}, True),
     "ours - 2 s fall check": ({"fall_check": 0.0}, True),
     "ours - residual (basis traces)": ({"residual": False}, True),
+    "ours - command lead": ({"command_lead": False}, True),
     "paper": (None, False),
 }
 

@@ -7,6 +7,7 @@ one matrix product, replays them in one batched physics call and returns the fit
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -19,7 +20,15 @@ from nao_workbench.sim.metrics import scored_window
 from nao_workbench.sim.motion import CONTROL_FPS, Motion
 from nao_workbench.sim.rollout import AGENT_CYCLE, Replay, ReplayEngine
 
-__all__ = ["Evaluation", "StabilisationProblem"]
+__all__ = ["Evaluation", "StabilisationProblem", "led_angles"]
+
+
+def led_angles(angles: np.ndarray, frames: int) -> np.ndarray:
+    """(T, J) ``angles`` shifted ``frames`` earlier: frame t holds frame t + frames, the last frame held."""
+    a = np.asarray(angles, dtype=float)
+    if frames < 0:
+        raise ValueError(f"a lead of {frames} frames is negative")
+    return a[np.minimum(np.arange(a.shape[0]) + frames, a.shape[0] - 1)]
 
 
 @dataclass(frozen=True, eq=False)
@@ -54,6 +63,11 @@ class StabilisationProblem:
         fall_check: s of holding the last frame after the scored hold that are replayed, never
             scored, but count as the episode for falls (the fall flag and ``fall_penalty``), as in the
             success test (:mod:`optim.success`); the paper: 0.
+        command_lead: s by which the commanded traces run ahead of the capture (whole 20 ms frames):
+            the basis model is fitted to the capture shifted that much earlier (its last frame held),
+            so a controller that lags the command by about as much tracks the capture itself
+            (:attr:`sim.robots.RobotProfile.command_lead`); errors are still measured against the
+            capture as recorded; the paper: 0.
     """
 
     def __init__(
@@ -68,6 +82,7 @@ class StabilisationProblem:
         fall_penalty: float = 0.0,
         residual: bool = False,
         fall_check: float = 0.0,
+        command_lead: float = 0.0,
     ) -> None:
         if abs(motion.fps - CONTROL_FPS) > 1e-9:
             raise WorkbenchError(f"motion {motion.name!r} is at {motion.fps} Hz; optimisation needs {CONTROL_FPS:g} Hz frames")
@@ -76,21 +91,25 @@ class StabilisationProblem:
                 f"motion {motion.name!r} has {motion.num_frames} frames; a {spec.kind} basis with N = {spec.num_params} "
                 f"needs at least {max(2, spec.num_params)} (use fewer parameters or a longer segment)"
             )
+        if not (math.isfinite(command_lead) and 0.0 <= command_lead <= 0.5):
+            raise WorkbenchError(f"command_lead must be within 0..0.5 s, got {command_lead!r}")
         self.motion = motion
         self.spec = spec
+        self.lead_frames = int(round(command_lead / AGENT_CYCLE))
+        self.commanded_reference = led_angles(motion.angles, self.lead_frames)
         self.engine = engine or ReplayEngine()
         # a joint without its own motor (the H25's RHipYawPitch) is not optimised: it commands its leader's trace
         self._coupled = [(joint_index(f), joint_index(lead)) for f, lead in self.engine.robot.coupled_joints]
         followers = {f for f, _ in self.engine.robot.coupled_joints}
         self.error_joints = tuple(error_joints) if error_joints else tuple(joints)
         self.joints = tuple(j for j in joints if j not in followers)
-        self.model = TraceModel.fit(spec, motion.angles, self.joints)
+        self.model = TraceModel.fit(spec, self.commanded_reference, self.joints)
         self.early_stop = bool(early_stop)
         self.fallen_torso: float | None = FALLEN_TORSO_ERROR if self.early_stop else None
         self.fall_penalty = float(fall_penalty)
         self.residual = bool(residual)
         self.fall_check_frames = int(round(fall_check / AGENT_CYCLE))
-        self._offset = np.asarray(motion.angles, dtype=float) - self.model.traces() if residual else None
+        self._offset = self.commanded_reference - self.model.traces() if residual else None
 
     @property
     def dim(self) -> int:

@@ -24,6 +24,7 @@ from nao_workbench.optim.settings import MAX_BUDGET, RUN_SETTINGS, RunConfigErro
 from nao_workbench.optim.success import assess
 from nao_workbench.sim.joints import JOINT_NAMES, LEG_JOINTS
 from nao_workbench.sim.motion import Motion
+from nao_workbench.sim.robots import robot as robot_profile
 from nao_workbench.sim.rollout import Replay, ReplayEngine
 
 __all__ = ["RunConfig", "GenerationReport", "RunResult", "OptimizationRun", "RunConfigError", "MAX_BUDGET"]
@@ -49,7 +50,9 @@ class RunConfig:
         fall_penalty: rad^2 per share of frames after a fall, added to the fitness.
         residual: optimise a change to the captured traces instead of the basis traces themselves.
         fall_check: s of extra hold replayed (not scored) in which a fall still counts.
-        The last four are the fitness and trace settings of :mod:`optim.methods` (the paper: off, 0, off).
+        command_lead: command the traces ahead of the capture by the robot's tracking lag
+            (:attr:`sim.robots.RobotProfile.command_lead`; :class:`optim.problem.StabilisationProblem`).
+        The last five are the fitness and trace settings of :mod:`optim.methods` (the paper: off, 0, off, 0, off).
     """
 
     basis: BasisKind = RUN_SETTINGS["basis"].default
@@ -67,6 +70,7 @@ class RunConfig:
     fall_penalty: float = 0.0
     residual: bool = False
     fall_check: float = 0.0
+    command_lead: bool = False
 
     def __post_init__(self) -> None:
         for name, definition in RUN_SETTINGS.items():
@@ -81,7 +85,7 @@ class RunConfig:
         if bad or not joints:
             raise RunConfigError(f"joints {bad or '(none)'} invalid; choose among: {', '.join(JOINT_NAMES)}")
         object.__setattr__(self, "joints", joints)
-        for name in ("early_stop", "residual"):
+        for name in ("early_stop", "residual", "command_lead"):
             if not isinstance(getattr(self, name), bool):
                 raise RunConfigError(f"{name} must be true or false, got {getattr(self, name)!r}")
         if not (isinstance(self.fall_penalty, (int, float)) and math.isfinite(self.fall_penalty) and 0 <= self.fall_penalty <= 100):
@@ -218,7 +222,7 @@ class OptimizationRun:
         self.problem = problem or StabilisationProblem(
             motion, config.spec, joints=config.joints, engine=engine or ReplayEngine(robot=config.robot),
             early_stop=config.early_stop, fall_penalty=config.fall_penalty, residual=config.residual,
-            fall_check=config.fall_check)
+            fall_check=config.fall_check, command_lead=robot_profile(config.robot).command_lead if config.command_lead else 0.0)
         base_engine = getattr(getattr(self.problem, "base", self.problem), "engine", None)
         if base_engine is not None and base_engine.robot.name != config.robot:
             raise RunConfigError(f"the problem simulates robot {base_engine.robot.name!r}, the run settings say "

@@ -57,6 +57,9 @@ class RobotProfile:
         drag: body drag coefficient of the simulator, N s/m and N m s/rad (SimSpark: 0.01).
         settle_time: how long an episode commands frame 0 before the motion starts, s (the paper: 0.5;
             ``bench/settle.py`` measures how long each robot's torso takes to come to rest).
+        command_lead: how far the commanded angles run ahead of the wanted ones, s: the joint
+            controller's tracking lag (``bench/command_lead.py`` measures it on the robot with its torso
+            welded, where balance is no issue; used by ``command_lead`` runs, :mod:`optim.methods`).
     """
 
     name: str
@@ -75,6 +78,7 @@ class RobotProfile:
     stand_height: float
     drag: float
     settle_time: float = 0.5
+    command_lead: float = 0.0
 
     def __post_init__(self) -> None:
         for field_name in ("lower", "upper", "speed_limits", "torque_limits"):
@@ -126,6 +130,10 @@ ROBOTS: dict[str, RobotProfile] = {
         stand_height=0.385,
         drag=0.01,
         settle_time=0.5,  # the paper's; the torso is within 1 deg of rest after 0.60-0.70 s (bench/settle.py)
+        # the velocity loop (K = 10 /s, one cycle of delay) lags a moving target by about 0.1 s; the whole
+        # motions replayed on the welded robot track best 4 frames ahead (bench/command_lead.py): the
+        # kick's joint error 0.018 -> 0.003 rad^2, balance 0.009 -> 0.001, leg 0.007 -> 0.001
+        command_lead=0.08,
     ),
     "nao-h25": RobotProfile(
         name="nao-h25",
@@ -148,6 +156,8 @@ ROBOTS: dict[str, RobotProfile] = {
         # motions' frame 0 (bench/settle.py; SimSpark: 0.60-0.70 s). 1.2 s is 0.75 of the slowest, as the
         # paper's 0.5 s is 0.71 of SimSpark's slowest: the same share of the way to rest
         settle_time=1.2,
+        # the position servos lag less: best 1-3 frames ahead on the welded robot (bench/command_lead.py)
+        command_lead=0.04,
     ),
 }
 """Every robot profile by name."""
