@@ -3,7 +3,9 @@
 Same motions (``examples/paper-tables.toml``), same seeds, CMA-ES sigmoid N = 8, each motion's own
 budget (or ``--budget``). Rows: ``ours``; ``ours`` with ankles 0 (the paper's mapping); without
 early stop; without the fall penalty; without the 2 s fall check; optimising the basis traces
-instead of a correction to the capture; and ``paper``. Prints a Markdown table (success by the
+instead of a correction to the capture; without the command lead; searching the moving leg's hip
+pitch, hip roll and knee too (``keep_moving_leg`` off: all 12 leg traces, as the paper); and
+``paper``. Prints a Markdown table (success by the
 success test, fall-only, kept ratio, joint error, evaluations per second). Runs on a process pool
 (one physics thread per run). Run: ``python bench/ablation.py --motions kick --seeds 1,2``.
 """
@@ -34,6 +36,7 @@ VARIANTS = {
     "ours - 2 s fall check": ({"fall_check": 0.0}, True),
     "ours - residual (basis traces)": ({"residual": False}, True),
     "ours - command lead": ({"command_lead": False}, True),
+    "ours - moving leg kept (all 12 searched)": ({"keep_moving_leg": False}, True),
     "paper": (None, False),
 }
 

@@ -23,6 +23,7 @@ from nao_workbench.optim.problem import StabilisationProblem
 from nao_workbench.optim.settings import MAX_BUDGET, RUN_SETTINGS, RunConfigError
 from nao_workbench.optim.success import assess
 from nao_workbench.sim.joints import JOINT_NAMES, LEG_JOINTS
+from nao_workbench.sim.metrics import reference_features
 from nao_workbench.sim.motion import Motion
 from nao_workbench.sim.robots import robot as robot_profile
 from nao_workbench.sim.rollout import Replay, ReplayEngine
@@ -52,7 +53,12 @@ class RunConfig:
         fall_check: s of extra hold replayed (not scored) in which a fall still counts.
         command_lead: command the traces ahead of the capture by the robot's tracking lag
             (:attr:`sim.robots.RobotProfile.command_lead`; :class:`optim.problem.StabilisationProblem`).
-        The last five are the fitness and trace settings of :mod:`optim.methods` (the paper: off, 0, off, 0, off).
+        keep_moving_leg: leave the moving leg's hip pitch, hip roll and knee
+            (:attr:`sim.metrics.ReferenceFeatures.moving_leg_joints`) out of the search: they are
+            commanded as captured and the other leg traces keep the balance; errors and the success
+            test still cover every joint of ``joints``. No effect on a motion without a moving leg.
+        The last six are the fitness and trace settings of :mod:`optim.methods` (the paper: off, 0, off, 0,
+        off, off).
     """
 
     basis: BasisKind = RUN_SETTINGS["basis"].default
@@ -71,6 +77,7 @@ class RunConfig:
     residual: bool = False
     fall_check: float = 0.0
     command_lead: bool = False
+    keep_moving_leg: bool = False
 
     def __post_init__(self) -> None:
         for name, definition in RUN_SETTINGS.items():
@@ -85,7 +92,7 @@ class RunConfig:
         if bad or not joints:
             raise RunConfigError(f"joints {bad or '(none)'} invalid; choose among: {', '.join(JOINT_NAMES)}")
         object.__setattr__(self, "joints", joints)
-        for name in ("early_stop", "residual", "command_lead"):
+        for name in ("early_stop", "residual", "command_lead", "keep_moving_leg"):
             if not isinstance(getattr(self, name), bool):
                 raise RunConfigError(f"{name} must be true or false, got {getattr(self, name)!r}")
         if not (isinstance(self.fall_penalty, (int, float)) and math.isfinite(self.fall_penalty) and 0 <= self.fall_penalty <= 100):
@@ -219,10 +226,18 @@ class OptimizationRun:
         if engine is not None and engine.robot.name != config.robot:
             raise RunConfigError(f"the replay engine simulates robot {engine.robot.name!r}, the run settings say "
                                  f"robot {config.robot!r}")
-        self.problem = problem or StabilisationProblem(
-            motion, config.spec, joints=config.joints, engine=engine or ReplayEngine(robot=config.robot),
-            early_stop=config.early_stop, fall_penalty=config.fall_penalty, residual=config.residual,
-            fall_check=config.fall_check, command_lead=robot_profile(config.robot).command_lead if config.command_lead else 0.0)
+        if problem is None:
+            engine = engine or ReplayEngine(robot=config.robot)
+            searched = config.joints
+            if config.keep_moving_leg:
+                kept = set(reference_features(motion, engine.model).moving_leg_joints)
+                searched = tuple(j for j in config.joints if j not in kept) or config.joints
+            problem = StabilisationProblem(
+                motion, config.spec, joints=searched, error_joints=config.joints, engine=engine,
+                early_stop=config.early_stop, fall_penalty=config.fall_penalty, residual=config.residual,
+                fall_check=config.fall_check,
+                command_lead=robot_profile(config.robot).command_lead if config.command_lead else 0.0)
+        self.problem = problem
         base_engine = getattr(getattr(self.problem, "base", self.problem), "engine", None)
         if base_engine is not None and base_engine.robot.name != config.robot:
             raise RunConfigError(f"the problem simulates robot {base_engine.robot.name!r}, the run settings say "

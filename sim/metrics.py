@@ -196,6 +196,15 @@ class ReferenceFeatures:
         d["leg_peaks"] = {k: list(v) for k, v in self.leg_peaks.items()}
         return d
 
+    @property
+    def moving_leg_joints(self) -> tuple[str, ...]:
+        """The moving leg's hip pitch, hip roll and knee (the joints whose ranges the success test
+        judges); empty without a moving leg."""
+        if self.moving_leg is None:
+            return ()
+        prefix = "L" if self.moving_leg == "left" else "R"
+        return tuple(prefix + j for j in _LEG_PEAK_JOINTS)
+
 
 def _foot_heights(points: np.ndarray, qpos: np.ndarray) -> np.ndarray:
     """(N, 2) heights of the left and right ankle points along the torso's up axis, m.

@@ -1,5 +1,6 @@
-"""Command lead: the commanded traces run ahead of the capture by the controller's lag, and then the
-robot's joints follow the capture (real kick, real physics, torso welded so balance is no issue)."""
+"""What ``ours`` commands and searches. Command lead: the commanded traces run ahead of the capture by
+the controller's lag, and then the robot's joints follow the capture (real kick, real physics, torso
+welded so balance is no issue). Moving leg kept: its hip pitch, hip roll and knee are not searched."""
 
 from __future__ import annotations
 
@@ -13,6 +14,8 @@ from nao_workbench.optim.problem import StabilisationProblem, led_angles
 from nao_workbench.optim.run import OptimizationRun, RunConfig
 from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.sim.fitness import joint_error_per_frame
+from nao_workbench.sim.joints import LEG_JOINTS, joint_indices
+from nao_workbench.sim.metrics import ReferenceFeatures
 from nao_workbench.sim.robots import ROBOTS
 from nao_workbench.sim.rollout import AGENT_CYCLE, ReplayEngine
 from nao_workbench.sim.welded import welded_torso_model
@@ -69,3 +72,28 @@ def test_ours_leads_by_the_robot_profile_and_paper_does_not(kick):
     assert OptimizationRun(kick, h25, engine=ReplayEngine(robot="nao-h25", nthread=1)).problem.lead_frames == 2
     paper = RunConfig(budget_evals=8, popsize=4, **get_method("paper").run_fields())
     assert OptimizationRun(kick, paper, engine=ReplayEngine(nthread=1)).problem.lead_frames == 0
+
+
+def test_keep_moving_leg_leaves_the_kicking_legs_hip_and_knee_as_captured(kick):
+    """The Bandai kick's right leg kicks: with ``keep_moving_leg`` its hip pitch, hip roll and knee are
+    not searched and stay the (led) capture for any parameters; errors still cover all 12 leg joints."""
+    cfg = RunConfig(budget_evals=8, popsize=4, **{**get_method("ours").run_fields(),
+                                                                       "keep_moving_leg": True})
+    prob = OptimizationRun(kick, cfg, engine=ReplayEngine(nthread=1)).problem
+    kept = ("RHipPitch", "RHipRoll", "RKneePitch")
+    assert prob.joints == tuple(j for j in LEG_JOINTS if j not in kept)
+    assert prob.error_joints == LEG_JOINTS
+    x = prob.x0() + np.random.default_rng(1).normal(0.0, 0.3, prob.dim)
+    traces = prob.traces(x[None])[0]
+    idx = joint_indices(kept)
+    assert np.allclose(traces[:, idx], led_angles(kick.angles, 4)[:, idx])
+    searched = joint_indices(("LHipPitch", "RAnkleRoll"))
+    assert not np.allclose(traces[:, searched], led_angles(kick.angles, 4)[:, searched])
+
+
+def test_a_motion_without_a_moving_leg_keeps_nothing_out():
+    ref = ReferenceFeatures(moving_joints=(), ranges={}, moving_leg=None, swing_peak=0.0, swing_peak_time=0.0,
+                            leg_peaks={}, lean_peak=0.1)
+    assert ref.moving_leg_joints == ()
+    assert ReferenceFeatures(moving_joints=(), ranges={}, moving_leg="left", swing_peak=0.1, swing_peak_time=0.0,
+                             leg_peaks={}, lean_peak=0.0).moving_leg_joints == ("LHipPitch", "LHipRoll", "LKneePitch")
