@@ -17,8 +17,8 @@ traces themselves or a correction added to the captured traces.
   robot's tracking lag (``command_lead``: 80 ms on SimSpark's velocity loop, so the robot's joints
   follow the capture instead of trailing it by about 0.1 s; ``bench/command_lead.py``), and the moving
   leg's hip pitch, hip roll and knee are not searched (``keep_moving_leg``: commanded as captured, so
-  the search balances the robot with the other leg traces and cannot give the kick up; it did,
-  30-37 % of a key joint's range on 2 of 10 whole balances, ``docs/results/ablation.md``).
+  the search balances the robot with the other leg traces and cannot give the kick up; searching
+  them, it gave up 36-37 % of one's range on 2 of 10 whole balances, ``docs/results/ablation.md``).
 """
 
 from __future__ import annotations
@@ -54,12 +54,13 @@ class Method:
 
 METHODS: dict[str, Method] = {
     "paper": Method("paper", sole_parallel=False, early_stop=False, fall_penalty=0.0, residual=False, fall_check=0.0,
-                    command_lead=False, keep_moving_leg=False, description="the paper's protocol: ankles 0, full episodes, joint + torso error, basis traces"),
+                    command_lead=False, keep_moving_leg=False,
+                    description="the paper's protocol: ankles 0, full episodes, joint + torso error, basis traces"),
     "ours": Method("ours", sole_parallel=True, early_stop=True, fall_penalty=1.0, residual=True, fall_check=2.0,
                    command_lead=True, keep_moving_leg=True,
                    description="sole-parallel ankles, fallen candidates stopped and penalised, correction to the captured"
-                               " traces, falls checked 2 s past the hold, commands ahead by the servo lag, the moving leg's hip and knee as"
-                               " captured"),
+                               " traces, falls checked 2 s past the hold, commands ahead by the servo lag, the"
+                               " moving leg's hip and knee as captured"),
 }
 METHOD_NAMES = tuple(METHODS)
 DEFAULT_METHOD = "ours"
