@@ -145,7 +145,9 @@ def test_optimize_on_the_h25(mocap_dir, tmp_path, capsys):
     # the run's physics is the H25's: its episode settles 1.2 s and the engine holds the H25 model
     run = OptimizationRun(best, rec.config)
     assert robot_of_model(run.problem.engine.model) is H25 and run.problem.engine.config.settle_time == 1.2
-    assert "RHipYawPitch" not in run.problem.joints and run.problem.dim == 8 * 11
+    # ours searches neither the follower nor the kicking leg's hip pitch, hip roll and knee (keep_moving_leg)
+    assert rec.config.keep_moving_leg and "RHipYawPitch" not in run.problem.joints
+    assert not {"RHipPitch", "RHipRoll", "RKneePitch"} & set(run.problem.joints) and run.problem.dim == 8 * (11 - 3)
     with pytest.raises(RunConfigError, match="engine simulates robot 'simspark'"):
         OptimizationRun(best, rec.config, engine=OptimizationRun(best, RunConfig(budget_evals=1)).problem.engine)
 
