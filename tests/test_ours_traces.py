@@ -77,8 +77,8 @@ def test_ours_leads_by_the_robot_profile_and_paper_does_not(kick):
 def test_keep_moving_leg_leaves_the_kicking_legs_hip_and_knee_as_captured(kick):
     """The Bandai kick's right leg kicks: with ``keep_moving_leg`` its hip pitch, hip roll and knee are
     not searched and stay the (led) capture for any parameters; errors still cover all 12 leg joints."""
-    cfg = RunConfig(budget_evals=8, popsize=4, **{**get_method("ours").run_fields(),
-                                                                       "keep_moving_leg": True})
+    cfg = RunConfig(budget_evals=8, popsize=4, **get_method("ours").run_fields())
+    assert cfg.keep_moving_leg
     prob = OptimizationRun(kick, cfg, engine=ReplayEngine(nthread=1)).problem
     kept = ("RHipPitch", "RHipRoll", "RKneePitch")
     assert prob.joints == tuple(j for j in LEG_JOINTS if j not in kept)
