@@ -20,15 +20,15 @@ for folder in FOLDERS:
     find = find_namespace_packages if folder == "assets" else find_packages
     packages += [f"{NAMESPACE}.{folder}.{sub}" for sub in find(folder, exclude=["*__pycache__*"])]
 
-# every robot model folder (assets/nao, assets/nao-h25, ...; a folder name need not be an identifier)
-# ships its MJCF and README
+# every robot model folder (assets/nao, assets/nao-h25, assets/booster-t1, ...; a folder name need not be an
+# identifier) ships its MJCF and README, and the Booster models their meshes (meshes/*.STL) and LICENSE
 robot_folders = sorted(p for p in packages if p.startswith(f"{NAMESPACE}.assets."))
 setup(
     packages=packages,
     package_dir=package_dir,
-    # the robot models' MJCF and README; py.typed (PEP 561) in each code folder: the package is typed
+    # the robot models' MJCF, README, meshes and licence; py.typed (PEP 561) in each code folder: the package is typed
     package_data={
-        **{folder: ["*.xml", "*.md"] for folder in robot_folders},
+        **{folder: ["*.xml", "*.md", "*.STL", "LICENSE"] for folder in robot_folders},
         **{f"{NAMESPACE}.{folder}": ["py.typed"] for folder in FOLDERS if folder != "assets"},
     },
 )
