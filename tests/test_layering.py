@@ -193,9 +193,10 @@ def test_panels_do_not_import_the_command_line():
     assert not wrong, "\n".join(wrong)
 
 
-PURE_WORKBENCH = ("track", "camera", "run_table", "verdict", "workspace", "state", "cli")
-"""The web app's pure parts (scene conversion, camera maths, results rows, verdict text, the current motion's
-tracks, the shared state) and the command line: modules of ``workbench`` that must import without viser."""
+PURE_WORKBENCH = ("track", "camera", "run_table", "verdict", "capture_phases", "workspace", "state", "cli")
+"""The web app's pure parts (scene conversion, camera maths, results rows, verdict text, the capture's phases on the
+timeline, the current motion's tracks, the shared state) and the command line: modules of ``workbench`` that must
+import without viser."""
 
 
 def _pure_workbench_modules() -> list[str]:

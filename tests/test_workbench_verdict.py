@@ -1,16 +1,17 @@
 """Pure pieces of the web app's review texts and plots (issue 23), without a server: the verdict in words,
-export warnings, notification text, the overlaid learning curves' data and the comparison's framing."""
+what a result kept of the captured motion and what not, export warnings, notification text, the overlaid learning curves' data and the comparison's framing."""
 
 from __future__ import annotations
 
 import numpy as np
 
+from nao_workbench.mapping.demo import demo_motion
 from nao_workbench.optim.store import RunRecord
 from nao_workbench.workbench.app import notification_text
 from nao_workbench.workbench.panels.results import overlay_plot
 from nao_workbench.workbench.panels.view import free_share
 from nao_workbench.workbench.scene import CAMERA_FOV, frame_pose, view_axes
-from nao_workbench.workbench.verdict import export_warnings, verdict_line, verdict_summary
+from nao_workbench.workbench.verdict import export_warnings, kept_items, kept_text, verdict_line, verdict_summary
 
 
 def _rec(**kw) -> RunRecord:
@@ -88,3 +89,66 @@ def test_frame_pose_puts_the_box_inside_the_free_part_of_the_view():
         y = (v @ up) / (v @ fwd) / t
         assert np.allclose((look - pos) / np.linalg.norm(look - pos), fwd)
         assert free[0] <= x.min() and x.max() <= free[1] and np.abs(y).max() <= 1, preset
+
+
+def _assessment(reference: dict, features: dict, **criteria) -> dict:
+    """A stored assessment (the keys :meth:`optim.success.Assessment.as_dict` writes that the kept list reads)."""
+    return {"reference": reference, "criteria": criteria, "verdicts": {"result": {"features": features}}}
+
+
+def test_the_kept_list_judges_the_moving_leg_as_the_success_test_does():
+    ref = {"moving_leg": "right", "swing_peak": 0.13, "lean_peak": 0.6, "flight": [], "walks": False}
+    feats = {"range_ratio": {"RHipPitch": 0.96, "RKneePitch": 0.58, "LHipPitch": 0.1}, "swing_ratio": 0.88}
+    kept, lost = kept_items(_assessment(ref, feats))
+    assert kept == ["RHipPitch range 96 %", "swing lift 88 %"]  # the other leg and the lean are not judged
+    assert lost == ["RKneePitch range 58 % (< 65 %)"]
+    text = kept_text(_assessment(ref, feats))
+    assert text == "kept: RHipPitch range 96 %, swing lift 88 %; not kept: RKneePitch range 58 % (< 65 %)"
+    low = _assessment({**ref, "swing_peak": 0.05}, feats, min_range_ratio=0.5)  # a lift under 8 cm is not judged
+    assert kept_items(low) == (["RHipPitch range 96 %", "RKneePitch range 58 %"], [])
+    assert kept_text(_assessment(ref, feats), fallen=True).endswith("(< 65 %); moot: it falls")
+
+
+def test_the_kept_list_says_the_lean_the_flights_and_a_walk():
+    ref = {"moving_leg": None, "swing_peak": 0.0, "lean_peak": 0.6, "flight": [[1.43, 1.9], [2.5, 2.9]], "walks": False}
+    kept, lost = kept_items(_assessment(ref, {"lean_ratio": 0.74, "airborne": [0.6, 0.1]}))
+    assert kept == ["lean 74 %", "flight 1.43-1.90 s (feet off the floor)"]
+    assert lost == ["flight 2.50-2.90 s (feet stayed on the floor)"]
+    jumps = [[1.0 + 2 * k, 1.4 + 2 * k] for k in range(10)]
+    walk = {**ref, "lean_peak": 0.1, "flight": jumps, "walks": True, "contacts": {"travel": 3.14, "steps": 21}}
+    kept, lost = kept_items(_assessment(walk, {"lean_ratio": 0.2, "airborne": []}))
+    assert kept == [] and lost == [
+        "10 flights, 1.00-1.40 s to 19.00-19.40 s (feet stayed on the floor)",  # ten jumps in short
+        "the walk (3.14 m in 21 steps; a replay stays in place)",
+    ]
+    assert kept_text(None) == "" and kept_items({"verdicts": {}}) == ([], [])
+
+
+def test_the_kept_list_of_a_real_assessment_matches_its_reasons():
+    """The kick demo replayed as captured and with the kicking leg at half height: every item not kept is one of
+    the success test's reasons, and the Results line says both lists."""
+    from nao_workbench.optim.success import SuccessCriteria, assess
+    from nao_workbench.sim.joints import joint_index
+
+    m = demo_motion("kick")
+    half = np.array(m.angles)
+    for j in ("RHipPitch", "RHipRoll", "RKneePitch"):
+        half[:, joint_index(j)] *= 0.5
+    a = assess(m, {"result": m.angles, "half": half}, criteria=SuccessCriteria(margin_replays=0)).as_dict()
+    for name in ("result", "half"):
+        kept, lost = kept_items(a, name)
+        reasons = a["verdicts"][name]["reasons"]
+        motion_reasons = [r for r in reasons if "range" in r or "lifts" in r or "leans" in r or "flight" in r]
+        assert len(lost) == len(motion_reasons), (name, lost, reasons)
+        for item in lost:
+            word = item.split(" ")[0]
+            assert any(r.startswith(word if word != "swing" else "swing foot") for r in motion_reasons), (item, reasons)
+        assert kept or lost
+    assert kept_items(a, "half")[1], "the half kick keeps its whole range"
+    rec = _rec(
+        success=False,
+        fallen=a["verdicts"]["half"]["fallen"],
+        assessment={**a, "verdicts": {"result": a["verdicts"]["half"]}},
+    )
+    line = verdict_line(rec)
+    assert "of the captured motion, " in line and "not kept: " in line

@@ -1,5 +1,6 @@
 """Timeline panel: play/pause/step (buttons and keys), a time slider in seconds with the replay's phases
-and first fall marked, speed, loop, which replay is shown, view toggles, per-frame errors under a cursor."""
+and first fall marked, under it the capture's lifted feet, flight and lean (what the success test judges),
+speed, loop, which replay is shown, view toggles, per-frame errors under a cursor."""
 
 from __future__ import annotations
 
@@ -9,6 +10,8 @@ import time
 import numpy as np
 import viser
 
+from nao_workbench.sim.motion import Motion
+from nao_workbench.workbench.capture_phases import CapturePhases, capture_phases, strip_html
 from nao_workbench.workbench.display import Display
 from nao_workbench.workbench.player import SPEEDS, Player
 from nao_workbench.workbench.scene import Scene, Track
@@ -120,6 +123,7 @@ class TimelinePanel:
         self.state, self.player, self.display = state, player, display
         self.settle = float(display.workspace.engine.config.settle_time)
         self.phases: Phases | None = None
+        self._capture: tuple[Motion, CapturePhases] | None = None  # the current motion's, computed once
         self._plot_at = 0.0
         gui = server.gui
         with gui.add_folder("Timeline", expand_by_default=True):
@@ -138,8 +142,10 @@ class TimelinePanel:
                 max=1.0,
                 step=0.02,
                 initial_value=0.0,
-                hint="s from the first motion frame; the marks show where the hold starts and the first fall",
+                hint="s from the first motion frame; the marks show where the hold starts and the first fall, "
+                "the strip below what the capture does then (feet lifted, flight, lean)",
             )
+            self.capture = gui.add_html("")
             self.phase_info = gui.add_markdown("")
             self.speed = gui.add_dropdown("Speed", options=tuple(_speed_label(s) for s in SPEEDS), initial_value="1x")
             self.loop = gui.add_checkbox("Loop", initial_value=True)
@@ -241,6 +247,16 @@ class TimelinePanel:
         self._update_show_options()
         self.show.value = self.state.shown
 
+    def capture_phases(self) -> CapturePhases | None:
+        """The current motion's contact schedule and lean (:func:`workbench.capture_phases.capture_phases`),
+        computed once per motion; None without a motion."""
+        m = self.state.motion
+        if m is None:
+            return None
+        if self._capture is None or self._capture[0] is not m:
+            self._capture = (m, capture_phases(m))
+        return self._capture[1]
+
     def _update_show_options(self) -> None:
         options = self.show_options()
         if tuple(self.show.options) != options:
@@ -253,6 +269,7 @@ class TimelinePanel:
         if tr is None:
             self.status.content = "*no motion loaded*"
             self.phase_info.content = ""
+            self.capture.content = ""
             self.phases = None
             return
         m = self.state.motion
@@ -261,6 +278,12 @@ class TimelinePanel:
         self.time.step = 1.0 / tr.fps
         self.time.max = max(ph.end, 1.0 / tr.fps)
         set_slider_marks(self.time, ph.marks())  # viser sets marks only at creation
+        cp = self.capture_phases()
+        self.capture.content = (
+            ""
+            if cp is None
+            else strip_html(cp, self.time.max, hold=ph.motion_end if ph.motion_end < ph.end else None, fall=ph.fall)
+        )
         self.phase_info.content = f"{ph.describe()}  \n{KEYS}"
         self.plot.scales = {"x": {"time": False}, "y": {"range": (0.0, plot_top(tr))}}
         self.status.content = (
