@@ -67,9 +67,11 @@ __all__ = [
     "nao_rest_frames",
     "nao_skeleton",
     "nao_zero_pose_joints",
+    "rest_frames_of",
     "robot_torso_rotation",
     "to_body",
     "torso_orientation",
+    "torso_rotation_for_rest",
     "unit",
     "upper_body_axes",
     "upper_body_rotation",
@@ -290,9 +292,17 @@ def nao_skeleton(
 
 @functools.lru_cache(maxsize=4)
 def _rest_frames(robot: str) -> tuple[tuple[str, np.ndarray], ...]:
-    p = nao_skeleton(np.zeros((1, NUM_JOINTS)), robot=robot)
+    return tuple(rest_frames_of(nao_skeleton(np.zeros((1, NUM_JOINTS)), robot=robot), "the Nao").items())
+
+
+def rest_frames_of(p: np.ndarray, what: str) -> dict[str, np.ndarray]:
+    """A robot's own body frames (``upper``, ``lower``, ``lower_neck``), (3, 3) read-only each, from its (1, 15, 3) points.
+
+    ``p``: the robot's skeleton points at its zero pose, torso at the origin, upright; ``what`` names
+    the robot in errors.
+    """
     if lower_frame_uses_neck(p)[0]:
-        raise ModelError("the Nao's torso centre lies on its hip line; the lower-body frame is undefined")
+        raise ModelError(f"{what}'s torso centre lies on its hip line; the lower-body frame is undefined")
     on_hip_line = p.copy()
     hips = 0.5 * (joint_positions(p, "l_hip") + joint_positions(p, "r_hip"))
     on_hip_line[:, SKELETON_JOINTS.index("torso")] = hips
@@ -303,7 +313,7 @@ def _rest_frames(robot: str) -> tuple[tuple[str, np.ndarray], ...]:
     }
     for r in frames.values():
         r.setflags(write=False)
-    return tuple(frames.items())
+    return frames
 
 
 @functools.lru_cache(maxsize=4)
@@ -350,8 +360,17 @@ def robot_torso_rotation(
     Columns: the robot torso's forward, left and up axes in world coordinates. Vectors ``x`` of the
     skeleton in that torso's coordinates are ``R^T x``.
     """
+    return torso_rotation_for_rest(positions, frame, nao_rest_frames(robot), origin=origin)
+
+
+def torso_rotation_for_rest(
+    positions: np.ndarray, frame: str, rest: dict[str, np.ndarray], *, origin: str = "<skeleton>"
+) -> np.ndarray:
+    """(T, 3, 3) ``H N^T`` for a robot whose own frames in its torso coordinates are ``rest``.
+
+    ``rest`` as :func:`nao_rest_frames` returns it (``upper``, ``lower``, ``lower_neck``), for any robot.
+    """
     _check_frame(frame)
-    rest = nao_rest_frames(robot)
     if frame == "upper":
         return upper_body_rotation(positions, origin=origin) @ rest["upper"].T
     human = lower_body_rotation(positions, origin=origin)

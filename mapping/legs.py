@@ -71,6 +71,7 @@ __all__ = [
     "LegChain",
     "LegTable",
     "leg_chain",
+    "leg_plane",
     "leg_tables",
     "map_legs",
     "plane_for",
@@ -282,6 +283,32 @@ def _sole_parallel_ankles(
     return pitch, roll
 
 
+def leg_plane(
+    thigh: np.ndarray, tibia: np.ndarray, *, straight_knee_deg: float = 15.0
+) -> tuple[np.ndarray, np.ndarray]:
+    """The leg-plane normal (T, 3) and the signed knee bend (T,), rad, of unit thigh and tibia vectors (T, 3).
+
+    Both vectors in torso coordinates (x forward, y left, z up). The normal is ``thigh x tibia``
+    (it points left for a flexed knee), faded to the fallback plane below ``straight_knee_deg`` of
+    bend, as the module docstring says; the bend is negative for a hyperextended straight knee.
+    """
+    t, b = thigh, tibia
+    left = np.array([0.0, 1.0, 0.0])
+    cross = np.cross(t, b)
+    s = np.linalg.norm(cross, axis=-1)
+    bend = np.arctan2(s, np.sum(t * b, axis=-1))
+    ref = left - (t @ left)[:, None] * t
+    sideways = np.linalg.norm(ref, axis=-1) < 1e-6
+    ref = np.where(sideways[:, None], np.cross(t, [1.0, 0.0, 0.0]), ref)
+    ref = unit(ref)
+    raw = np.where((s > 1e-12)[:, None], cross / np.maximum(s, 1e-12)[:, None], ref)
+    straightish = bend < math.radians(straight_knee_deg)
+    orient = np.where((np.sum(raw * ref, axis=-1) < 0) & straightish, -1.0, 1.0)
+    raw = raw * orient[:, None]
+    w = bend_weight(bend, math.radians(straight_knee_deg))[:, None]
+    return unit(w * raw + (1.0 - w) * ref), orient * bend
+
+
 def map_legs(
     positions: np.ndarray,
     torso: np.ndarray,
@@ -304,28 +331,15 @@ def map_legs(
     """
     robot = robot_profile(robot).name
     tables = leg_tables(robot=robot)
-    left = np.array([0.0, 1.0, 0.0])
     lookups = {}
     for side in LEG_SIDES:
         lo = side.lower()
         hip, knee, foot = (joint_positions(positions, f"{lo}_{j}") for j in ("hip", "knee", "foot"))
         t = unit(to_body(torso, knee - hip))
         b = unit(to_body(torso, foot - knee))
-        cross = np.cross(t, b)
-        s = np.linalg.norm(cross, axis=-1)
-        bend = np.arctan2(s, np.sum(t * b, axis=-1))
-        ref = left - (t @ left)[:, None] * t
-        sideways = np.linalg.norm(ref, axis=-1) < 1e-6
-        ref = np.where(sideways[:, None], np.cross(t, [1.0, 0.0, 0.0]), ref)
-        ref = unit(ref)
-        raw = np.where((s > 1e-12)[:, None], cross / np.maximum(s, 1e-12)[:, None], ref)
-        straightish = bend < math.radians(straight_knee_deg)
-        orient = np.where((np.sum(raw * ref, axis=-1) < 0) & straightish, -1.0, 1.0)
-        raw = raw * orient[:, None]
-        w = bend_weight(bend, math.radians(straight_knee_deg))[:, None]
-        normal = unit(w * raw + (1.0 - w) * ref)
+        normal, bend = leg_plane(t, b, straight_knee_deg=straight_knee_deg)
         dist, idx = tables[side].tree.query(normal)
-        lookups[side] = (t, orient * bend, normal, idx, 2.0 * np.arcsin(np.clip(dist / 2.0, 0.0, 1.0)))
+        lookups[side] = (t, bend, normal, idx, 2.0 * np.arcsin(np.clip(dist / 2.0, 0.0, 1.0)))
 
     angles: dict[str, np.ndarray] = {}
     misfit: dict[str, np.ndarray] = {}
