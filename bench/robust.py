@@ -13,7 +13,8 @@ For each motion and seed, side by side in one run:
 * the stopped result is replayed in **100** other perturbed worlds (a seed no run or verdict uses):
   the share that stands, and the share that stands and keeps the motion;
 * the baselines (the captured motion, stand-still, hold-frame-0, the least-squares fit) are judged by
-  the same test, margin included, first: a success means nothing if they pass.
+  the same test, margin included, first: a success means nothing if they pass; for a method with gyro
+  feedback (``ours-feedback``) also with the law its runs start from, so the law alone is a baseline.
 
 Run: ``python bench/robust.py [--motions leg,kick,balance] [--seeds 10] [--first-seed 1] [--methods ours,ours-nominal]``.
 Prints one line per run and a table per method; the figures of 2026-12-19 are in ``docs/results/robust.md``.
@@ -62,14 +63,16 @@ def run_once(motion: Motion, method: str, seed: int, budget: int, engine: Pertur
         box["last"] = g.best
         c0 = time.perf_counter()
         _, best = run.best_so_far()
-        fit = run.problem.model.traces()
-        v = assess(motion, {"result": best.angles}, engine=engine, fit=fit, criteria=NOMINAL).verdicts["result"]
+        fit, fb = run.problem.model.traces(), best.feedback
+        v = assess(motion, {"result": best.angles}, engine=engine, fit=fit, criteria=NOMINAL, feedback=fb).verdicts[
+            "result"
+        ]
         if v.success and box["t1"] is None:
             box["t1"] = time.perf_counter() - t0  # the first one-replay success (the test before the margin)
         if v.success:
-            v = assess(motion, {"result": best.angles}, engine=engine, fit=fit, margin_for=("result",)).verdicts[
-                "result"
-            ]
+            v = assess(
+                motion, {"result": best.angles}, engine=engine, fit=fit, margin_for=("result",), feedback=fb
+            ).verdicts["result"]
         box["check_s"] += time.perf_counter() - c0
         if v.success:
             box["t"], box["evals"] = time.perf_counter() - t0, g.evaluations
@@ -85,6 +88,7 @@ def run_once(motion: Motion, method: str, seed: int, budget: int, engine: Pertur
         fit=run.problem.model.traces(),
         criteria=HELD_OUT,
         margin_for=("result",),
+        feedback=res.best_motion.feedback,
     ).verdicts["result"]
     return {
         "method": method,
@@ -106,10 +110,13 @@ def run_once(motion: Motion, method: str, seed: int, budget: int, engine: Pertur
     }
 
 
-def baselines(motion: Motion, engine: PerturbedReplayEngine) -> dict[str, tuple[bool, float]]:
-    config = apply_method(RunConfig(budget_evals=50, seed=1), "ours")
-    fit = OptimizationRun(motion, config, engine=engine).problem.model.traces()
-    a = assess(motion, {"captured": motion.angles}, engine=engine, fit=fit)
+def baselines(motion: Motion, engine: PerturbedReplayEngine, method: str) -> dict[str, tuple[bool, float]]:
+    """The baselines judged by the success test, with the gyro law ``method``'s runs start from (if any)."""
+    config = apply_method(RunConfig(budget_evals=50, seed=1), method)
+    problem = OptimizationRun(motion, config, engine=engine).problem
+    a = assess(
+        motion, {"captured": motion.angles}, engine=engine, fit=problem.model.traces(), feedback=problem.feedback
+    )
     return {k: (v.success, v.margin_share or 0.0) for k, v in a.verdicts.items()}
 
 
@@ -131,12 +138,15 @@ def main() -> None:
     rows: dict[tuple[str, str], list[dict]] = {}
     for name in names:
         motion, budget = motions[name]
-        b = baselines(motion, engine)
-        print(
-            f"{name}: baselines (success, margin): "
-            + ", ".join(f"{k} {'yes' if s else 'no'} {m:.0%}" for k, (s, m) in b.items()),
-            flush=True,
-        )
+        for method in dict.fromkeys(
+            ("ours" if get_method(m).feedback == "off" else m) for m in args.methods.split(",")
+        ):
+            b = baselines(motion, engine, method)
+            print(
+                f"{name}: baselines (success, margin){'' if method == 'ours' else ' with ' + method + ' feedback'}: "
+                + ", ".join(f"{k} {'yes' if s else 'no'} {m:.0%}" for k, (s, m) in b.items()),
+                flush=True,
+            )
         for seed in range(args.first_seed, args.first_seed + args.seeds):
             for method in args.methods.split(","):
                 r = run_once(motion, method, seed, budget, engine)

@@ -28,7 +28,7 @@ from __future__ import annotations
 import os
 import warnings
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from nao_workbench.export._common import portable_info, portable_motion, resample
@@ -263,6 +263,19 @@ def export_motion(
     spec = get_format(fmt)
     paths = output_paths(fmt, out_path)
     check_output_paths(paths, force=force, error=ExportError)
+    feedback = motion.feedback
+    if feedback is not None:  # the law travels in the metadata; the angles alone are its open-loop part
+        info = replace(
+            info or ExportInfo(),
+            feedback=feedback.to_dict(),
+            feedback_reference=motion.meta.get("feedback_reference"),
+        )
+        warnings.warn(
+            f"{motion.name}: stabilised with {feedback.describe()}; the {fmt} file holds the open-loop angles,"
+            " and the law is in its metadata ('feedback'): played without it, the motion may fall",
+            ExportWarning,
+            stacklevel=2,
+        )
     _warn_label(info)
     if fmt in NAOQI_FORMATS:
         _warn_robot(info)

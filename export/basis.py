@@ -193,9 +193,15 @@ def read_basis(path: str | os.PathLike[str], *, formula: bool = False) -> Motion
     except (KeyError, TypeError, ValueError) as e:
         raise ExportError(f"{path}: basis file is missing or has a bad field: {e}") from None
     motion_name = (doc.get("motion") or {}).get("name", path.stem)
+    run = doc.get("run")
+    meta = {  # the balance law the angles play with and its reference (sim.feedback)
+        k: run[k] for k in ("feedback", "feedback_reference") if isinstance(run, dict) and run.get(k) is not None
+    }
     trajectory = doc.get("trajectory")
     if trajectory is not None and not formula:
-        return Motion(angles=_trajectory(trajectory, frames, path), fps=fps, name=motion_name, source=str(path))
+        return Motion(
+            angles=_trajectory(trajectory, frames, path), fps=fps, name=motion_name, source=str(path), meta=meta
+        )
     missing = [n for n in JOINT_NAMES if n not in params and n not in traces]
     if missing:
         raise ExportError(f"{path}: joints with neither parameters nor a trace: {', '.join(missing)}")
@@ -208,7 +214,7 @@ def read_basis(path: str | os.PathLike[str], *, formula: bool = False) -> Motion
             if trace.shape != (frames,):
                 raise ExportError(f"{path}: trace of {name} has {trace.size} values, expected {frames}")
             angles[:, j] = trace
-    return Motion(angles=angles, fps=fps, name=motion_name, source=str(path))
+    return Motion(angles=angles, fps=fps, name=motion_name, source=str(path), meta=meta)
 
 
 def _trajectory(trajectory: Any, frames: int, path: Path) -> np.ndarray:

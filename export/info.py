@@ -12,6 +12,7 @@ import numpy as np
 
 from nao_workbench.export.errors import ExportError
 from nao_workbench.optim.basis import BASIS_KINDS
+from nao_workbench.sim.feedback import BalanceFeedback, FeedbackReference
 from nao_workbench.sim.joints import JOINT_NAMES, NUM_JOINTS
 from nao_workbench.sim.robots import robot as robot_profile
 from nao_workbench.sim.robots import robot_choices, robot_names
@@ -90,6 +91,11 @@ class ExportInfo:
             robot's test and the cross-robot checks, :mod:`optim.experiments.cross_robot`).
         margin_share: share of the success test's perturbed replays (real-robot sizes) that stand and
             keep the motion, on the run's own robot; None where the margin test was not run.
+        feedback: the balance feedback the motion was stabilised with and plays with
+            (:meth:`sim.feedback.BalanceFeedback.to_dict`: gains, low-pass, cap in rad), or None: open loop.
+            Its angles alone are the open-loop part of a closed-loop motion.
+        feedback_reference: what the law holds the robot to, per 20 ms frame from the motion's first
+            (:meth:`sim.feedback.FeedbackReference.to_dict`: torso roll and pitch, rad; torso rate, rad/s).
     """
 
     run_id: str | None = None
@@ -114,6 +120,8 @@ class ExportInfo:
     robot: str | None = None
     success_on: Mapping[str, bool] = field(default_factory=dict)
     margin_share: float | None = None
+    feedback: Mapping[str, float] | None = None
+    feedback_reference: Mapping[str, Any] | None = None
 
     def __post_init__(self) -> None:
         _choice("label", self.label, LABELS)
@@ -156,6 +164,20 @@ class ExportInfo:
                 f" (servo variants: {', '.join(robot_choices()[len(robot_names()) :])})"
             )
         self._set("success_on", MappingProxyType({k: bool(v) for k, v in self.success_on.items()}))
+        if self.feedback is not None:
+            try:
+                fb = BalanceFeedback.from_dict(dict(self.feedback))
+            except (TypeError, ValueError) as e:
+                raise ExportError(f"ExportInfo.feedback: {e}") from None
+            assert fb is not None
+            self._set("feedback", MappingProxyType(fb.to_dict()))
+        if self.feedback_reference is not None:
+            try:
+                ref = FeedbackReference.from_dict(dict(self.feedback_reference))
+            except (TypeError, ValueError) as e:
+                raise ExportError(f"ExportInfo.feedback_reference: {e}") from None
+            assert ref is not None
+            self._set("feedback_reference", MappingProxyType(ref.to_dict()))
         mu, n = self.basis_mu, self.n_basis
         if self.basis == "sigmoid" and n is not None and mu is not None and len(mu) != n - 1:
             raise ExportError(
@@ -201,7 +223,7 @@ class ExportInfo:
             v = getattr(self, f.name)
             if f.name == "parameters":
                 v = {k: list(vals) for k, vals in v.items()}
-            elif f.name == "success_on":
+            elif f.name in ("success_on", "feedback", "feedback_reference") and v is not None:
                 v = dict(v)
             elif isinstance(v, tuple):
                 v = list(v)

@@ -220,8 +220,8 @@ def _geometry(name: str) -> BoosterGeometry:
     points.setflags(write=False)
     object.__setattr__(geo, "points", points)
     _check_chains(geo)
-    for a in (geo.lower, geo.upper):
-        a.setflags(write=False)
+    for limits in (geo.lower, geo.upper):
+        limits.setflags(write=False)
     return geo
 
 
@@ -252,7 +252,7 @@ def _skeleton(
 ) -> np.ndarray:
     layout = booster_layout(m)
     d = mujoco.MjData(m)
-    refs = []
+    refs: list[tuple[str, int, np.ndarray | None]] = []
     for joint in SKELETON_JOINTS:
         kind, name = BOOSTER_POINTS[joint]
         if kind == "centre":

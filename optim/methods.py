@@ -24,7 +24,10 @@ traces themselves or a correction added to the captured traces.
   fitness the mean plus a charge per fall rate, so that a result stands with a margin (the success
   test's criterion 5, :mod:`optim.success`) instead of in one exact replay;
 * ``ours-nominal``: ``ours`` with one nominal replay per candidate (the method until 2026-12-19, kept
-  so its runs and figures stay comparable).
+  so its runs and figures stay comparable);
+* ``ours-feedback``: ``ours`` with gyro feedback on the ankles closed in every replay (:mod:`sim.feedback`),
+  as real teams play keyframe motions: the result is a closed-loop motion (the angles and the law),
+  reported apart from the open-loop ones; its exports carry the law in their metadata.
 """
 
 from __future__ import annotations
@@ -51,6 +54,7 @@ class Method:
     keep_moving_leg: bool
     description: str
     robust_replays: int = 0
+    feedback: str = "off"
 
     def run_fields(self) -> dict[str, Any]:
         """The :class:`optim.run.RunConfig` fields this method sets (this module does not import it: run.py names its method)."""
@@ -62,6 +66,7 @@ class Method:
             "command_lead": self.command_lead,
             "keep_moving_leg": self.keep_moving_leg,
             "robust_replays": self.robust_replays,
+            "feedback": self.feedback,
         }
 
 
@@ -98,6 +103,14 @@ METHODS["ours-nominal"] = replace(
     name="ours-nominal",
     robust_replays=0,
     description="ours with one nominal replay per candidate (the method until 2026-12-19)",
+)
+METHODS["ours-feedback"] = replace(
+    METHODS["ours"],
+    name="ours-feedback",
+    feedback="tuned",
+    description="ours with a balance loop on the ankles and hips closed in the perturbed replays around each"
+    " candidate's nominal one (torso tilt and rate deviations; 8 gains searched beside the traces, from"
+    " sim.feedback.STARTING_FEEDBACK); the result plays with it (exports carry the law and its reference)",
 )
 METHOD_NAMES = tuple(METHODS)
 DEFAULT_METHOD = "ours"

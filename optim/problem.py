@@ -14,12 +14,13 @@ import numpy as np
 
 from nao_workbench.optim.basis import BasisSpec, TraceModel
 from nao_workbench.sim.errors import WorkbenchError
+from nao_workbench.sim.feedback import GAIN_NAMES, MAX_GAIN, BalanceFeedback
 from nao_workbench.sim.fitness import FALLEN_TORSO_ERROR, FitnessTerms, fall_penalty_share, fitness
 from nao_workbench.sim.joints import LEG_JOINTS, joint_index
 from nao_workbench.sim.metrics import scored_window
 from nao_workbench.sim.motion import CONTROL_FPS, Motion
 from nao_workbench.sim.perturb import PerturbationConfig, Perturbations, PerturbedReplayEngine, sample_perturbations
-from nao_workbench.sim.rollout import AGENT_CYCLE, Replay, ReplayEngine
+from nao_workbench.sim.rollout import AGENT_CYCLE, FeedbackRows, Replay, ReplayEngine
 
 __all__ = ["Evaluation", "StabilisationProblem", "led_angles", "FALL_RATE_COST"]
 
@@ -81,6 +82,11 @@ class StabilisationProblem:
             ``fall_rate_cost`` x the share of them that fell (:data:`FALL_RATE_COST`); it counts
             as fallen when its first replay falls or at least half of them do. The engine must be a
             :class:`sim.perturb.PerturbedReplayEngine`. None (the paper): one nominal replay.
+        feedback: the balance feedback closed in every perturbed replay (:mod:`sim.feedback`), around the
+            candidate's own nominal replay (the first of its K, replayed first: inert there, so the nominal
+            replay is the open-loop one); None: open loop (the paper). Needs ``perturbations``.
+        tune_feedback: the feedback's 8 gains are searched beside the traces: the last 8 entries of a
+            parameter vector, started at ``feedback``'s gains (and clipped to +-:data:`sim.feedback.MAX_GAIN`).
     """
 
     def __init__(
@@ -98,6 +104,8 @@ class StabilisationProblem:
         command_lead: float = 0.0,
         perturbations: Perturbations | None = None,
         fall_rate_cost: float = FALL_RATE_COST,
+        feedback: BalanceFeedback | None = None,
+        tune_feedback: bool = False,
     ) -> None:
         if abs(motion.fps - CONTROL_FPS) > 1e-9:
             raise WorkbenchError(
@@ -132,11 +140,35 @@ class StabilisationProblem:
         self.perturbations = perturbations
         self.fall_rate_cost = float(fall_rate_cost)
         self._resample: tuple[PerturbationConfig, np.random.Generator] | None = None
+        if tune_feedback and feedback is None:
+            raise WorkbenchError("tune_feedback needs a feedback to start from (its filter, cap and first gains)")
+        if feedback is not None and perturbations is None:
+            raise WorkbenchError(
+                "balance feedback acts on the deviation from the nominal replay: it needs perturbed replays"
+                " (robust_replays > 1)"
+            )
+        self.feedback = feedback
+        self.tune_feedback = bool(tune_feedback)
 
     @property
     def dim(self) -> int:
-        """Number of optimised parameters, N x len(joints)."""
-        return self.model.dim
+        """Number of optimised parameters: N x len(joints), and the 8 feedback gains when they are tuned."""
+        return self.model.dim + (len(GAIN_NAMES) if self.tune_feedback else 0)
+
+    def feedback_of(self, vector: np.ndarray) -> BalanceFeedback | None:
+        """The gyro feedback that one parameter vector plays with (None: open loop)."""
+        if self.feedback is None or not self.tune_feedback:
+            return self.feedback
+        return self.feedback.with_gains(self._gains(np.asarray(vector)[None])[0])
+
+    def _gains(self, population: np.ndarray) -> np.ndarray:
+        """(P, 8) the feedback gains of (P, dim) vectors, clipped to the accepted range."""
+        return np.clip(population[:, self.model.dim :], -MAX_GAIN, MAX_GAIN)
+
+    def _feedback_rows(self, population: np.ndarray) -> "FeedbackRows | BalanceFeedback | None":
+        if self.feedback is None or not self.tune_feedback:
+            return self.feedback
+        return FeedbackRows(self._gains(population), self.feedback.smoothing, self.feedback.max_correction)
 
     @property
     def replays(self) -> int:
@@ -149,8 +181,13 @@ class StabilisationProblem:
         return self.engine.episode_cycles(self.motion.num_frames) * AGENT_CYCLE * self.replays
 
     def x0(self) -> np.ndarray:
-        """The least-squares parameters of the optimised joints (the start of every optimiser)."""
-        return self.model.initial_vector()
+        """The least-squares parameters of the optimised joints (the start of every optimiser), and the
+        feedback's gains when they are tuned."""
+        x = self.model.initial_vector()
+        if self.tune_feedback:
+            assert self.feedback is not None  # checked in __init__
+            x = np.concatenate([x, self.feedback.gains()])
+        return x
 
     def evaluate(self, population: np.ndarray) -> Evaluation:
         """Replay (P, dim) parameter vectors in one batched call; return their fitness (a generation:
@@ -161,7 +198,8 @@ class StabilisationProblem:
                 config, self.perturbations.size - 1, self.motion.num_frames, self.engine.model.nbody, rng
             )
             self.perturbations = Perturbations.concat([self.perturbations.take(np.arange(1)), drawn])
-        return self.evaluate_targets(self.traces(population))
+        population = np.atleast_2d(population)
+        return self.evaluate_targets(self.traces(population), feedback=self._feedback_rows(population))
 
     def resample_perturbations(self, config: PerturbationConfig, seed: int) -> None:
         """Draw the perturbed worlds (all but the first) anew for every generation, from ``seed``."""
@@ -169,7 +207,7 @@ class StabilisationProblem:
 
     def traces(self, population: np.ndarray) -> np.ndarray:
         """(P, T, 22) commanded traces of (P, dim) parameter vectors (rad)."""
-        targets = self.model.population_traces(np.atleast_2d(population))
+        targets = self.model.population_traces(np.atleast_2d(population)[:, : self.model.dim])
         targets = targets if self._offset is None else targets + self._offset[None]
         for follower, leader in self._coupled:
             targets[:, :, follower] = targets[:, :, leader]
@@ -179,16 +217,22 @@ class StabilisationProblem:
         """(T, 22) the traces the search starts from: the least-squares fit (residual: the capture)."""
         return self.traces(self.x0()[None])[0]
 
-    def evaluate_targets(self, targets: np.ndarray) -> Evaluation:
+    def evaluate_targets(
+        self, targets: np.ndarray, *, feedback: "FeedbackRows | BalanceFeedback | None | str" = "problem"
+    ) -> Evaluation:
         """Replay (P, T, 22) explicit target traces (e.g. the captured motion itself), K times each under
-        :attr:`perturbations` when given."""
+        :attr:`perturbations` when given; ``feedback``: the gyro feedback (default: the problem's, at its
+        starting gains; rows: one per trace)."""
         targets = np.asarray(targets, dtype=float)
+        fb = self.feedback if isinstance(feedback, str) else feedback
         if self.perturbations is None:
-            terms, r = self._judge(targets, None)
+            terms, r = self._judge(targets, None, fb)
             return Evaluation(terms=terms, replay=r, targets=targets)
         t = targets if targets.ndim == 3 else targets[None]
         P, K = t.shape[0], self.perturbations.size
-        terms, r = self._judge(np.repeat(t, K, axis=0), self.perturbations.take(np.tile(np.arange(K), P)))
+        if isinstance(fb, FeedbackRows):
+            fb = fb.take(np.repeat(np.arange(P), K))
+        terms, r = self._judge(np.repeat(t, K, axis=0), self.perturbations.take(np.tile(np.arange(K), P)), fb, K)
 
         def mean(x: np.ndarray) -> np.ndarray:
             return np.asarray(x, dtype=float).reshape(P, K).mean(axis=1)
@@ -206,17 +250,48 @@ class StabilisationProblem:
         )
         return Evaluation(terms=terms, replay=r.rows(np.arange(P) * K), targets=targets)
 
-    def _replay(self, targets: np.ndarray, sets: Perturbations | None) -> Replay:
+    def _replay(
+        self,
+        targets: np.ndarray,
+        sets: Perturbations | None,
+        feedback: "FeedbackRows | BalanceFeedback | None",
+        worlds: int = 1,
+    ) -> Replay:
+        """Rows of ``worlds`` consecutive replays per candidate, the first nominal; with ``feedback`` the nominal
+        ones first, then the others closed around them (two batched calls)."""
         if sets is None:
             return self.engine.replay(targets, stop_fallen=self.early_stop)
         assert isinstance(self.engine, PerturbedReplayEngine)  # checked in __init__
-        return self.engine.replay_perturbed(targets, sets, stop_fallen=self.early_stop)
+        if feedback is None or worlds <= 1:
+            return self.engine.replay_perturbed(targets, sets, stop_fallen=self.early_stop)
+        B = targets.shape[0]
+        nominal = np.arange(0, B, worlds)
+        others = np.setdiff1d(np.arange(B), nominal)
+        nom = self.engine.replay_perturbed(targets[nominal], sets.take(nominal), stop_fallen=self.early_stop)
+        rows = FeedbackRows.of(feedback, B)
+        if rows is None:  # every gain 0: open loop
+            rest = self.engine.replay_perturbed(targets[others], sets.take(others), stop_fallen=self.early_stop)
+        else:
+            own = others // worlds  # each replay's candidate: its nominal replay is the reference
+            assert nom.torso_tilt is not None and nom.torso_rate is not None
+            rows = rows.take(others).with_reference(nom.torso_tilt[own], nom.torso_rate[own])
+            rest = self.engine.replay_perturbed(
+                targets[others], sets.take(others), stop_fallen=self.early_stop, feedback=rows
+            )
+        return Replay.concat([nom, rest]).rows(np.argsort(np.concatenate([nominal, others])))
 
-    def _judge(self, targets: np.ndarray, sets: Perturbations | None) -> tuple[FitnessTerms, Replay]:
-        """Fitness terms and the scored replay of (B, T, 22) targets, one replay each (set i for row i)."""
+    def _judge(
+        self,
+        targets: np.ndarray,
+        sets: Perturbations | None,
+        feedback: "FeedbackRows | BalanceFeedback | None" = None,
+        worlds: int = 1,
+    ) -> tuple[FitnessTerms, Replay]:
+        """Fitness terms and the scored replay of (B, T, 22) targets, one replay each (set i for row i), in
+        groups of ``worlds`` per candidate (the first nominal)."""
         n = self.fall_check_frames
         if not n:
-            r = self._replay(targets, sets)
+            r = self._replay(targets, sets, feedback, worlds)
             terms = fitness(
                 r,
                 self.motion.angles,
@@ -227,7 +302,7 @@ class StabilisationProblem:
             )
             return terms, r
         t = targets if targets.ndim == 3 else targets[None]
-        full = self._replay(np.concatenate([t, np.repeat(t[:, -1:], n, axis=1)], axis=1), sets)
+        full = self._replay(np.concatenate([t, np.repeat(t[:, -1:], n, axis=1)], axis=1), sets, feedback, worlds)
         r = scored_window(full, t.shape[1] + self.engine.config.hold_cycles)
         terms = fitness(r, self.motion.angles, self.motion.torso, self.error_joints, fallen_torso=self.fallen_torso)
         penalty = np.where(terms.diverged, 0.0, fall_penalty_share(full, self.fall_penalty))
@@ -242,9 +317,13 @@ class StabilisationProblem:
         return terms, r
 
     def motion_for(self, vector: np.ndarray, *, name: str | None = None, meta: dict | None = None) -> Motion:
-        """The Motion commanded by one parameter vector (keeps the capture's torso and skeleton)."""
+        """The Motion commanded by one parameter vector (keeps the capture's torso and skeleton); with
+        feedback, its ``meta["feedback"]`` holds the gains it plays with (:meth:`sim.feedback.BalanceFeedback.to_dict`;
+        the reference is its nominal replay, :func:`optim.success.feedback_reference`)."""
+        fb = self.feedback_of(vector)
+        extra = {} if fb is None else {"feedback": fb.to_dict()}
         return self.motion.with_angles(
             self.traces(np.asarray(vector)[None])[0],
             name=name or self.motion.name,
-            meta={**self.motion.meta, **(meta or {})},
+            meta={**self.motion.meta, **extra, **(meta or {})},
         )

@@ -22,9 +22,11 @@ from nao_workbench.optim.methods import DEFAULT_METHOD, get_method
 from nao_workbench.optim.optimizers import OptimizerName, make_optimizer, options_class
 from nao_workbench.optim.problem import StabilisationProblem
 from nao_workbench.optim.settings import MAX_BUDGET, RUN_SETTINGS, RunConfigError
-from nao_workbench.optim.success import assess, perturbed_engine
+from nao_workbench.optim.success import SuccessCriteria, assess, perturbed_engine
+from nao_workbench.sim.feedback import FEEDBACK_MODES, STARTING_FEEDBACK, BalanceFeedback
 from nao_workbench.sim.joints import JOINT_NAMES, LEG_JOINTS
 from nao_workbench.sim.metrics import reference_features
+from nao_workbench.sim.model import AGENT_CYCLE
 from nao_workbench.sim.motion import Motion
 from nao_workbench.sim.perturb import PerturbationConfig, Perturbations, sample_perturbations
 from nao_workbench.sim.robots import DEFAULT_SERVO_VARIANT, SERVO_VARIANTS, RobotProfile, servo_variants_of
@@ -111,6 +113,10 @@ class RunConfig:
             (:attr:`sim.metrics.ReferenceFeatures.moving_leg_joints`) out of the search: they are
             commanded as captured and the other leg traces keep the balance; errors and the success
             test still cover every joint of ``joints``. No effect on a motion without a moving leg.
+        feedback: the gyro loop closed during every replay (:mod:`sim.feedback`): ``"off"`` (open loop),
+            ``"fixed"`` (:data:`sim.feedback.STARTING_FEEDBACK`) or ``"tuned"`` (its gains searched beside the
+            traces), closed in the perturbed replays around each candidate's nominal one (needs
+            ``robust_replays`` > 1); the result's motion carries the gains it plays with (``Motion.feedback``).
         robust_replays: K, replays per candidate: the nominal world and K - 1 perturbed ones
             (:func:`robust_perturbations`: the real-robot sizes of :class:`sim.perturb.PerturbationConfig`,
             drawn once per run from ``seed``), all P x K in one batched call; the fitness is the mean
@@ -121,7 +127,7 @@ class RunConfig:
             values); the fitness is the mean over all of them + the fall-rate charge, and the success test
             judges the result on each variant (``assessment["servo_variants"]``; :attr:`RunResult.success`
             needs all). Default off; records stored before it read as off. Not a method setting.
-        The seven before it are the fitness and trace settings of :mod:`optim.methods`; their defaults are the
+        The eight before it are the fitness and trace settings of :mod:`optim.methods`; their defaults are the
         default method's (``ours``), so ``RunConfig()`` is what the command line, the web app and a grid
         without ``methods`` run (:func:`optim.methods.apply_method` gives ``paper``'s).
 
@@ -146,6 +152,7 @@ class RunConfig:
     command_lead: bool = _DEFAULT_METHOD_FIELDS["command_lead"]
     keep_moving_leg: bool = _DEFAULT_METHOD_FIELDS["keep_moving_leg"]
     robust_replays: int = _DEFAULT_METHOD_FIELDS["robust_replays"]
+    feedback: str = _DEFAULT_METHOD_FIELDS["feedback"]
     all_servo_variants: bool = False
 
     def __post_init__(self) -> None:
@@ -182,6 +189,13 @@ class RunConfig:
         ):
             raise RunConfigError(
                 f"robust_replays must be an integer within 0..{MAX_ROBUST_REPLAYS}, got {self.robust_replays!r}"
+            )
+        if self.feedback not in FEEDBACK_MODES:
+            raise RunConfigError(f"feedback must be one of {', '.join(FEEDBACK_MODES)}; got {self.feedback!r}")
+        if self.feedback != "off" and (self.robust_replays < 2 or self.all_servo_variants):
+            raise RunConfigError(
+                f"feedback {self.feedback!r} acts in the perturbed replays: it needs robust_replays >= 2"
+                f" (got {self.robust_replays}) and is not supported with all_servo_variants"
             )
         if self.all_servo_variants:
             try:
@@ -331,6 +345,7 @@ def variant_assessment(
     engine: ReplayEngine | None,
     fit: np.ndarray,
     joints: tuple[str, ...],
+    feedback: BalanceFeedback | None = None,
 ) -> dict[str, Any]:
     """The success test of the result ``best`` on every servo variant of ``config.robot`` (margin included; the
     baselines replayed on each variant for the kept ratio, their margin left out): ``{"servo_variants": {name:
@@ -344,11 +359,23 @@ def variant_assessment(
             continue
         eng = ReplayEngine(None if engine is None else engine.config, robot=p, nthread=nthread)
         try:
-            a = assess(motion, {"result": best}, engine=eng, fit=fit, joints=joints, margin_for=("result",)).as_dict()
+            a = assess(
+                motion, {"result": best}, engine=eng, fit=fit, joints=joints, margin_for=("result",), feedback=feedback
+            ).as_dict()
         finally:
             eng.close()
         verdicts[p.name] = a["verdicts"]["result"]
     return {"servo_variants": verdicts, "servo_variants_success": all(bool(v["success"]) for v in verdicts.values())}
+
+
+def with_feedback_reference(motion: Motion, engine: ReplayEngine, extra_hold: float | None = None) -> Motion:
+    """``motion`` with ``meta["feedback_reference"]``: its nominal replay's torso tilt and rate per frame
+    (:class:`sim.feedback.FeedbackReference`, full precision) over motion + hold + ``extra_hold`` (default: the
+    success test's), the reference an agent playing it with its balance feedback holds the robot to."""
+    extra = int(round((SuccessCriteria().extra_hold if extra_hold is None else extra_hold) / AGENT_CYCLE))
+    a = np.asarray(motion.angles, dtype=float)
+    ref = engine.replay(np.concatenate([a, np.repeat(a[-1:], extra, axis=0)])).feedback_reference(0)
+    return motion.with_angles(a, meta={**motion.meta, "feedback_reference": ref.to_dict()})
 
 
 class OptimizationRun:
@@ -408,6 +435,8 @@ class OptimizationRun:
                 fall_check=config.fall_check,
                 command_lead=robot_profile(config.robot).command_lead if config.command_lead else 0.0,
                 perturbations=sets,
+                feedback=None if config.feedback == "off" else STARTING_FEEDBACK,
+                tune_feedback=config.feedback == "tuned",
             )
             if sets is not None and resample:
                 problem.resample_perturbations(perturbation or PerturbationConfig(), draw_seed)
@@ -514,9 +543,17 @@ class OptimizationRun:
         )
         base_engine = getattr(base, "engine", None)
         joints = getattr(base, "error_joints", cfg.joints)
+        feedback = prob.feedback_of(best_x) if hasattr(prob, "feedback_of") else None
         assessment = assess(
-            self.motion, {"result": best_motion.angles}, engine=base_engine, fit=prob.model.traces(), joints=joints
+            self.motion,
+            {"result": best_motion.angles},
+            engine=base_engine,
+            fit=prob.model.traces(),
+            joints=joints,
+            feedback=feedback,
         ).as_dict()
+        if feedback is not None and base_engine is not None:  # for agents: what the law holds the robot to
+            best_motion = with_feedback_reference(best_motion, base_engine)
         if cfg.all_servo_variants:
             assessment.update(
                 variant_assessment(
@@ -527,6 +564,7 @@ class OptimizationRun:
                     engine=base_engine,
                     fit=prob.model.traces(),
                     joints=joints,
+                    feedback=feedback,
                 )
             )
         return RunResult(
@@ -548,6 +586,6 @@ class OptimizationRun:
             stopped=evals < self.budget,
             history=tuple(self.history()),
             basis=prob.model.description().as_dict(),
-            params_table=prob.model.params_table(best_x),
+            params_table=prob.model.params_table(best_x[: prob.model.dim]),
             assessment=assessment,
         )

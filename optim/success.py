@@ -58,6 +58,7 @@ from typing import Any
 
 import numpy as np
 
+from nao_workbench.sim.feedback import BalanceFeedback
 from nao_workbench.sim.joints import HEAD_JOINTS, LEG_JOINTS, joint_indices
 from nao_workbench.sim.metrics import (
     MotionMetrics,
@@ -69,7 +70,7 @@ from nao_workbench.sim.metrics import (
 from nao_workbench.sim.model import AGENT_CYCLE
 from nao_workbench.sim.motion import Motion
 from nao_workbench.sim.perturb import PerturbationConfig, Perturbations, PerturbedReplayEngine, sample_perturbations
-from nao_workbench.sim.rollout import ReplayEngine
+from nao_workbench.sim.rollout import FeedbackRows, ReplayEngine
 
 __all__ = [
     "BASELINES",
@@ -267,6 +268,7 @@ def assess(
     joints: tuple[str, ...] = LEG_JOINTS,
     criteria: SuccessCriteria | None = None,
     margin_for: tuple[str, ...] | None = None,
+    feedback: BalanceFeedback | None = None,
 ) -> Assessment:
     """Replay the named (T, 22) target traces and the baselines in one batch and judge each.
 
@@ -274,7 +276,10 @@ def assess(
     the metrics cover motion + hold, the fall check all of it. The kept ratio divides by the
     stand-still replay's joint error (at least 1e-6 rad^2). The margin test (criterion 5) replays
     every named trace (``margin_for``: only these; a trace left out is judged without it, its
-    ``margin_share`` None) in the ``criteria.margin_replays`` perturbed worlds.
+    ``margin_share`` None) in the ``criteria.margin_replays`` perturbed worlds. ``feedback``: the balance
+    loop (:mod:`sim.feedback`) every trace plays with in the perturbed worlds, around its own nominal replay
+    (inert there: the nominal replay is the open-loop one), the baselines too (a law that keeps the
+    stand-still or the capture up is no result of the search).
     """
     crit = criteria or SuccessCriteria()
     eng = engine or ReplayEngine()
@@ -296,7 +301,11 @@ def assess(
     tested = [i for i, n in enumerate(names) if margin_for is None or n in margin_for]
     margin = None
     if crit.margin_replays and tested:
-        shares = _margin(motion, targets[tested], eng, crit, ref, joints, stand_joint)
+        references = None
+        if feedback is not None:
+            assert full.torso_tilt is not None and full.torso_rate is not None
+            references = (full.torso_tilt[tested], full.torso_rate[tested])
+        shares = _margin(motion, targets[tested], eng, crit, ref, joints, stand_joint, feedback, references)
         margin = {i: (float(shares[0][k]), float(shares[1][k])) for k, i in enumerate(tested)}
     verdicts = {}
     for i, n in enumerate(names):
@@ -358,13 +367,21 @@ def _margin(
     ref: ReferenceFeatures,
     joints: tuple[str, ...],
     stand_joint: float,
+    feedback: BalanceFeedback | None = None,
+    references: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """(share passing criteria 1-4, share standing) of each of the (N, T', 22) extended targets over the
-    margin test's perturbed worlds, all N x M replays in one batched call (fallen ones stopped early)."""
+    margin test's perturbed worlds, all N x M replays in one batched call (fallen ones stopped early);
+    with ``feedback`` closed around ``references`` ((N, F, 2) tilt, (N, F, 3) rate: the nominal replays')."""
     N, M = targets.shape[0], crit.margin_replays
     eng = perturbed_engine(engine)
     sets = margin_perturbations(crit, motion.num_frames, eng.model.nbody)
-    full = eng.replay_perturbed(np.repeat(targets, M, axis=0), sets.take(np.tile(np.arange(M), N)), stop_fallen=True)
+    closed = FeedbackRows.of(feedback, N * M)
+    if closed is not None and references is not None:
+        closed = closed.with_reference(np.repeat(references[0], M, axis=0), np.repeat(references[1], M, axis=0))
+    full = eng.replay_perturbed(
+        np.repeat(targets, M, axis=0), sets.take(np.tile(np.arange(M), N)), stop_fallen=True, feedback=closed
+    )
     fallen = full.fallen.reshape(N, M)
     standing = ~fallen
     passing = np.zeros((N, M), dtype=bool)

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from nao_workbench.sim.errors import MotionError
+from nao_workbench.sim.feedback import BalanceFeedback
 from nao_workbench.sim.files.atomic import atomic_write_bytes
 from nao_workbench.sim.files.limits import (
     MAX_ABS_ANGLE_RAD,
@@ -146,6 +147,16 @@ class Motion:
     def times(self) -> np.ndarray:
         """(T,) frame times, s, starting at 0."""
         return np.arange(self.num_frames) / self.fps
+
+    @property
+    def feedback(self) -> BalanceFeedback | None:
+        """The balance feedback this motion plays with (a stabilised result's ``meta["feedback"]``,
+        :mod:`sim.feedback`; its reference is the motion's nominal replay, kept for agents in
+        ``meta["feedback_reference"]``), or None: open loop."""
+        try:
+            return BalanceFeedback.from_dict(self.meta.get("feedback"))
+        except (TypeError, ValueError) as e:
+            raise MotionError(f"motion {self.name!r}: meta 'feedback' is invalid: {e}") from None
 
     def joint(self, name: str) -> np.ndarray:
         """(T,) trace of one joint, rad."""

@@ -50,10 +50,11 @@ import mujoco
 import numpy as np
 from mujoco import batch as mjbatch
 
+from nao_workbench.sim.feedback import BalanceFeedback, FeedbackReference
 from nao_workbench.sim.joints import NUM_JOINTS
 from nao_workbench.sim.model import AGENT_CYCLE
 from nao_workbench.sim.robots import RobotProfile
-from nao_workbench.sim.rollout import EpisodeConfig, Replay, ReplayEngine, TorsoPush, check_targets
+from nao_workbench.sim.rollout import EpisodeConfig, FeedbackRows, Replay, ReplayEngine, TorsoPush, check_targets
 from nao_workbench.sim.servos import ServoModel, servo_arrays
 
 __all__ = ["PerturbationConfig", "Perturbations", "PerturbedReplayEngine", "sample_perturbations"]
@@ -316,11 +317,19 @@ class PerturbedReplayEngine(ReplayEngine):
         return found[1]
 
     def replay_perturbed(
-        self, targets: np.ndarray, perturbations: Perturbations, *, stop_fallen: bool | None = None
+        self,
+        targets: np.ndarray,
+        perturbations: Perturbations,
+        *,
+        stop_fallen: bool | None = None,
+        feedback: "BalanceFeedback | FeedbackRows | None" = None,
+        reference: "FeedbackReference | None" = None,
     ) -> Replay:
         """Replay (B, T, 22) targets, simulation i under ``perturbations`` set i (B sets), in one batched call.
 
-        ``stop_fallen`` overrides :attr:`sim.rollout.EpisodeConfig.stop_fallen` for this call."""
+        ``stop_fallen`` overrides :attr:`sim.rollout.EpisodeConfig.stop_fallen` for this call; ``feedback``
+        closes the balance loop (:mod:`sim.feedback`) around ``reference`` (typically the nominal replay's,
+        :meth:`sim.rollout.Replay.feedback_reference`), one for all or one row each."""
         t = check_targets(targets)
         if perturbations.size != t.shape[0]:
             raise ValueError(
@@ -329,17 +338,20 @@ class PerturbedReplayEngine(ReplayEngine):
         if self.config.controller.delay_cycles + int(perturbations.extra_delay.max(initial=0)) > MAX_DELAY:
             raise ValueError(f"controller delay plus extra delay must be at most {MAX_DELAY} cycles")
         noisy = t + perturbations.joint_offset[:, None, :] + perturbations.noise(t.shape[1:])
+        fb = FeedbackRows.of(feedback, t.shape[0], reference)
         with self._lock:
             self._stop_fallen = bool(self.config.stop_fallen if stop_fallen is None else stop_fallen)
             try:
-                return self._replay_perturbed(noisy, perturbations)
+                return self._replay_perturbed(noisy, perturbations, fb)
             finally:
                 self._stop_fallen = bool(self.config.stop_fallen)
 
-    def _replay_perturbed(self, targets: np.ndarray, p: Perturbations) -> Replay:
+    def _replay_perturbed(self, targets: np.ndarray, p: Perturbations, feedback: FeedbackRows | None = None) -> Replay:
         delays = self.config.controller.delay_cycles + p.extra_delay.astype(int)
         push = TorsoPush(force=p.push_force, start=p.push_start, cycles=p.push_cycles)
-        return self._sharded(targets, delays, push, False, lambda shard, ids: self._perturbed_batch(p, shard, ids))
+        return self._sharded(
+            targets, delays, push, False, lambda shard, ids: self._perturbed_batch(p, shard, ids), feedback
+        )
 
 
 @functools.lru_cache(maxsize=256)

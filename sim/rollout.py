@@ -22,8 +22,12 @@ actuators are MuJoCo ``intvelocity`` servos, whose set-point integrates the comm
 ``(s_k - s_{k-1}) / h``: within a cycle the set-point ramps linearly instead of jumping, as the
 real robot's interpolation does, so a step command never drives a joint faster than its limit.
 
+Balance feedback (:mod:`sim.feedback`, optional): from the first motion frame on, the agent adds to the
+leg targets a correction of its torso's deviation from a reference (tilt and rate, read after each
+cycle's physics), which then goes through the delay like any command.
+
 Recorded per frame of motion + hold (after the cycle's physics): joint angles, torso position and
-orientation, foot contact forces. Targets outside the joint ranges are clipped and the largest
+orientation, torso tilt and rate as the agent reads them, foot contact forces. Targets outside the joint ranges are clipped and the largest
 excursion is reported per candidate (``Replay.target_clip``).
 """
 
@@ -42,6 +46,7 @@ import numpy as np
 from mujoco import batch as mjbatch
 
 from nao_workbench.sim.errors import MotionError
+from nao_workbench.sim.feedback import BalanceFeedback, FeedbackReference, feedback_corrections
 from nao_workbench.sim.joints import NUM_JOINTS
 from nao_workbench.sim.model import (
     AGENT_CYCLE,
@@ -60,6 +65,7 @@ __all__ = [
     "ControllerConfig",
     "EpisodeConfig",
     "FallCriteria",
+    "FeedbackRows",
     "Replay",
     "ReplayEngine",
     "TorsoPush",
@@ -197,6 +203,8 @@ class Replay:
         max_joint_speed: (B, F, 22) largest |joint velocity| over each cycle's physics steps, rad/s
             (only with ``diagnostics=True``, else None).
         max_torque: (B, F, 22) largest |actuator torque| over each cycle's physics steps, N m (idem).
+        torso_rate: (B, F, 3) torso angular velocity in the torso frame, rad/s (what a gyro reads), or None.
+        torso_tilt: (B, F, 2) torso roll and pitch as the agent loop reads them, rad, or None.
     """
 
     qpos: np.ndarray
@@ -211,6 +219,8 @@ class Replay:
     num_motion_frames: int
     max_joint_speed: np.ndarray | None = None
     max_torque: np.ndarray | None = None
+    torso_rate: np.ndarray | None = None
+    torso_tilt: np.ndarray | None = None
 
     @property
     def batch_size(self) -> int:
@@ -239,6 +249,8 @@ class Replay:
             self.num_motion_frames,
             opt(self.max_joint_speed),
             opt(self.max_torque),
+            opt(self.torso_rate),
+            opt(self.torso_tilt),
         )
 
     @classmethod
@@ -256,6 +268,13 @@ class Replay:
     def candidate(self, i: int) -> "Replay":
         """The replay of candidate ``i`` alone (batch size 1)."""
         return self.rows(slice(i, i + 1))
+
+    def feedback_reference(self, i: int = 0) -> FeedbackReference:
+        """What the torso of replay ``i`` does per frame (:class:`sim.feedback.FeedbackReference`): the reference
+        the balance feedback holds a perturbed replay of the same targets to."""
+        if self.torso_rate is None or self.torso_tilt is None:
+            raise ValueError("this replay recorded no torso rate and tilt")
+        return FeedbackReference(self.torso_tilt[i], self.torso_rate[i])
 
 
 def check_targets(targets: np.ndarray) -> np.ndarray:
@@ -320,6 +339,65 @@ def _drag_generalized(
     wrench *= -c
     per_dof = ancestry[:, 1:] @ wrench  # (B, nv, 6): the wrenches each dof carries
     np.einsum("bjk,bjk->bj", cdof, per_dof, out=qfrc)
+
+
+@dataclass(frozen=True, eq=False)
+class FeedbackRows:
+    """Balance feedback of each simulation of a batch (:mod:`sim.feedback`): gains and reference per row,
+    one filter and cap.
+
+    Attributes:
+        gains: (B, 8) in :data:`sim.feedback.GAIN_NAMES` order.
+        smoothing: weight of the newest rate reading in the low-pass.
+        max_correction: cap of each joint's correction, rad.
+        tilt: (B, F', 2) reference torso roll and pitch per recorded frame, rad, or None (upright).
+        rate: (B, F', 3) reference torso rate per recorded frame, rad/s, or None (still).
+    """
+
+    gains: np.ndarray
+    smoothing: float
+    max_correction: float
+    tilt: np.ndarray | None = None
+    rate: np.ndarray | None = None
+
+    @classmethod
+    def of(
+        cls,
+        feedback: "BalanceFeedback | FeedbackRows | None",
+        batch: int,
+        reference: "FeedbackReference | None" = None,
+    ) -> "FeedbackRows | None":
+        """Rows for a batch of ``batch``: one feedback (and ``reference``) for all, or rows as given (checked);
+        None: open loop."""
+        if feedback is None:
+            return None
+        if isinstance(feedback, BalanceFeedback):
+            if not feedback.active:
+                return None
+            rows = cls(np.repeat(feedback.gains()[None], batch, axis=0), feedback.smoothing, feedback.max_correction)
+            if reference is not None:
+                rows = rows.with_reference(
+                    np.repeat(reference.tilt[None], batch, axis=0), np.repeat(reference.rate[None], batch, axis=0)
+                )
+            return rows
+        g = np.asarray(feedback.gains, dtype=float)
+        if g.shape != (batch, 8) or not np.all(np.isfinite(g)):
+            raise ValueError(f"feedback gains must be finite and of shape ({batch}, 8), got {g.shape}")
+        if (feedback.tilt is None) != (feedback.rate is None) or (
+            feedback.tilt is not None and (feedback.tilt.shape[0] != batch or feedback.rate.shape[0] != batch)  # type: ignore[union-attr]
+        ):
+            raise ValueError(f"feedback references must come as tilt and rate, one row per simulation ({batch})")
+        return cls(g, float(feedback.smoothing), float(feedback.max_correction), feedback.tilt, feedback.rate)
+
+    def with_reference(self, tilt: np.ndarray, rate: np.ndarray) -> "FeedbackRows":
+        """These rows with the (B, F', 2) tilt and (B, F', 3) rate references."""
+        return FeedbackRows(self.gains, self.smoothing, self.max_correction, tilt, rate)
+
+    def take(self, ids: np.ndarray) -> "FeedbackRows":
+        def sub(a: np.ndarray | None) -> np.ndarray | None:
+            return None if a is None else a[ids]
+
+        return FeedbackRows(self.gains[ids], self.smoothing, self.max_correction, sub(self.tilt), sub(self.rate))
 
 
 @dataclass(frozen=True, eq=False)
@@ -407,6 +485,7 @@ class ReplayEngine:
         push: "TorsoPush | None",
         diagnostics: bool,
         batch_for: "Callable[[int, np.ndarray], mjbatch.Batch]",
+        feedback: "FeedbackRows | None" = None,
     ) -> Replay:
         """Run :meth:`_episode` on one shard per worker, in parallel, and join the results in order."""
         B = targets.shape[0]
@@ -415,7 +494,8 @@ class ReplayEngine:
         def run(shard: int) -> Replay:
             ids = shards[shard]
             sub = None if push is None else TorsoPush(push.force[ids], push.start[ids], push.cycles)
-            return self._episode(batch_for(shard, ids), targets[ids], delays[ids], sub, diagnostics)
+            fb = None if feedback is None else feedback.take(ids)
+            return self._episode(batch_for(shard, ids), targets[ids], delays[ids], sub, diagnostics, fb)
 
         if len(shards) == 1:
             return run(0)
@@ -438,24 +518,35 @@ class ReplayEngine:
         """Agent cycles of one episode for a motion of ``num_frames`` frames (settle + motion + hold)."""
         return self.config.settle_cycles + num_frames + self.config.hold_cycles
 
-    def replay(self, targets: np.ndarray, *, diagnostics: bool = False, stop_fallen: bool | None = None) -> Replay:
+    def replay(
+        self,
+        targets: np.ndarray,
+        *,
+        diagnostics: bool = False,
+        stop_fallen: bool | None = None,
+        feedback: "BalanceFeedback | FeedbackRows | None" = None,
+        reference: "FeedbackReference | None" = None,
+    ) -> Replay:
         """Replay (B, T, 22) or (T, 22) target angles (rad, NAOqi); see the module docstring.
 
         With ``diagnostics`` the physics steps one substep at a time to record the largest joint
         speed and actuator torque within each cycle (slower; for tests of the motor model).
-        ``stop_fallen`` overrides :attr:`EpisodeConfig.stop_fallen` for this call.
+        ``stop_fallen`` overrides :attr:`EpisodeConfig.stop_fallen` for this call. ``feedback``
+        closes the balance loop (:mod:`sim.feedback`) around ``reference`` (default: upright and still): one
+        for every simulation, or one row each.
         """
         t = check_targets(targets)
+        fb = FeedbackRows.of(feedback, t.shape[0], reference)
         with self._lock:
             self._stop_fallen = bool(self.config.stop_fallen if stop_fallen is None else stop_fallen)
             try:
-                return self._replay(t, diagnostics)
+                return self._replay(t, diagnostics, fb)
             finally:
                 self._stop_fallen = bool(self.config.stop_fallen)
 
-    def _replay(self, targets: np.ndarray, diagnostics: bool) -> Replay:
+    def _replay(self, targets: np.ndarray, diagnostics: bool, feedback: "FeedbackRows | None" = None) -> Replay:
         delays = np.full(targets.shape[0], self.config.controller.delay_cycles, dtype=int)
-        return self._sharded(targets, delays, None, diagnostics, self._batch)
+        return self._sharded(targets, delays, None, diagnostics, self._batch, feedback)
 
     def _episode(
         self,
@@ -464,8 +555,10 @@ class ReplayEngine:
         delays: np.ndarray,
         push: TorsoPush | None,
         diagnostics: bool = False,
+        feedback: FeedbackRows | None = None,
     ) -> Replay:
-        """The agent loop over one batch: ``delays`` (B,) cycles per simulation, an optional torso push."""
+        """The agent loop over one batch: ``delays`` (B,) cycles per simulation, an optional torso push
+        and balance feedback."""
         cfg, m = self.config, self.model
         B, T, _ = targets.shape
         clipped = np.clip(targets, self._lo, self._hi)
@@ -517,16 +610,28 @@ class ReplayEngine:
             out_speed = np.zeros((B, F, NUM_JOINTS))
             out_torque = np.zeros((B, F, NUM_JOINTS))
         joints_q = qpos[:, QPOS_JOINT0:]
+        out_rate = np.empty((B, F, 3))
+        out_tilt = np.empty((B, F, 2))
+        if feedback is not None:  # deviations from the reference: tilt (rad) and low-passed rate (rad/s, torso frame)
+            rate_error = np.zeros((B, 3))
+            tilt_error = np.zeros((B, 2))
+            smoothing, cap = feedback.smoothing, feedback.max_correction
+            last_ref = None if feedback.tilt is None else feedback.tilt.shape[1] - 1
         for k in range(S + T + H):
             frame = min(max(k - S, 0), T - 1)
             command = history[k % ring]
+            goal = clipped[:, frame]
+            if feedback is not None and k > S:  # closed from the first motion frame's reading: the settle is the stand
+                goal = np.clip(
+                    goal + feedback_corrections(feedback.gains, tilt_error, rate_error, cap), self._lo, self._hi
+                )
             if position:  # rate of the commanded angle, which moves at most v_max h per cycle
-                np.subtract(clipped[:, frame], setpoint, out=command)
+                np.subtract(goal, setpoint, out=command)
                 np.clip(command, -step_max, step_max, out=command)
                 setpoint += command
                 command /= AGENT_CYCLE
             else:
-                np.subtract(clipped[:, frame], joints_q, out=command)
+                np.subtract(goal, joints_q, out=command)
                 command *= K
                 np.clip(command, -vmax, vmax, out=command)
             applied = history[(k - delays) % ring, rows]  # slots not yet written hold zeros
@@ -555,6 +660,17 @@ class ReplayEngine:
                 qpos[bad] = last_good[bad]
                 qvel[bad] = 0.0
             np.copyto(last_good, qpos, where=alive[:, None])
+            if k >= S:  # what an agent's IMU reads after this cycle (the reference of the balance feedback)
+                tilt_now = rpy_from_quat(qpos[:, 3:7])[:, :2]
+            if feedback is not None and k >= S:  # its deviations from the reference
+                tilt_error[:] = tilt_now
+                rate = qvel[:, 3:6]
+                if last_ref is not None:
+                    r = min(k - S, last_ref)
+                    tilt_error -= feedback.tilt[:, r]  # type: ignore[index]
+                    rate = rate - feedback.rate[:, r]  # type: ignore[index]
+                rate_error *= 1.0 - smoothing
+                rate_error += smoothing * rate
             quat = qpos[:, 3:7]
             up_z = 1.0 - 2.0 * (quat[:, 1] ** 2 + quat[:, 2] ** 2) / np.einsum("ij,ij->i", quat, quat)
             down = alive & ~fallen & ((up_z < cos_max_tilt) | (qpos[:, 2] < min_h))
@@ -566,6 +682,8 @@ class ReplayEngine:
             if k >= S:
                 f = k - S
                 out_qpos[:, f] = qpos
+                out_rate[:, f] = qvel[:, 3:6]
+                out_tilt[:, f] = tilt_now
                 out_force[:, f] = sensordata[:, feet]
                 out_force[diverged, f] = 0.0
         fallen |= diverged
@@ -584,4 +702,6 @@ class ReplayEngine:
             num_motion_frames=T,
             max_joint_speed=out_speed if diagnostics else None,
             max_torque=out_torque if diagnostics else None,
+            torso_rate=out_rate,
+            torso_tilt=out_tilt,
         )

@@ -22,6 +22,7 @@ from nao_workbench.optim.basis import TraceModel
 from nao_workbench.optim.run import RunConfig
 from nao_workbench.optim.store import RunStore
 from nao_workbench.optim.success import Assessment, assess
+from nao_workbench.sim.feedback import BalanceFeedback
 from nao_workbench.sim.motion import Motion
 from nao_workbench.sim.robots import robot as robot_profile
 from nao_workbench.sim.rollout import ReplayEngine
@@ -87,11 +88,13 @@ def cross_assess(
     *,
     engine: ReplayEngine | None = None,
     extra: dict[str, np.ndarray] | None = None,
+    feedback: BalanceFeedback | None = None,
 ) -> Assessment:
     """The success test of the (T, 22) result ``best`` of a run with ``config`` on ``source``, replayed on ``robot``.
 
     The baselines (stand-still, hold-frame-0, the run's least-squares fit) are replayed on the same
-    robot; ``extra`` adds more named (T, 22) replays (e.g. the captured motion itself).
+    robot; ``extra`` adds more named (T, 22) replays (e.g. the captured motion itself); ``feedback``: the
+    result's gyro law (:attr:`sim.motion.Motion.feedback`), closed in every replay.
     """
     profile = robot_profile(robot)
     eng = engine or ReplayEngine(robot=profile)
@@ -99,7 +102,12 @@ def cross_assess(
         raise ValueError(f"the engine simulates robot {eng.robot.name!r}, not {profile.name!r}")
     fit = TraceModel.fit(config.spec, source.angles, config.joints).traces()
     return assess(
-        source, {"result": np.asarray(best, dtype=float), **(extra or {})}, engine=eng, fit=fit, joints=config.joints
+        source,
+        {"result": np.asarray(best, dtype=float), **(extra or {})},
+        engine=eng,
+        fit=fit,
+        joints=config.joints,
+        feedback=feedback,
     )
 
 
@@ -110,7 +118,7 @@ def cross_check(
     name = robot_profile(robot).name
     rec = store.get_run(run_id)
     best, source = store.load_motion(run_id, "best"), store.load_motion(run_id, "source")
-    a = cross_assess(source, best.angles, rec.config, name, engine=engine).as_dict()
+    a = cross_assess(source, best.angles, rec.config, name, engine=engine, feedback=best.feedback).as_dict()
     v = a["verdicts"]["result"]
     check = CrossCheck(
         run_id=run_id,

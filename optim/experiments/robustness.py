@@ -70,7 +70,8 @@ def assess_motion(
     joints: tuple[str, ...] | None = None,
     engine: PerturbedReplayEngine | None = None,
 ) -> RobustnessResult:
-    """Replay ``commanded`` under ``trials`` perturbations; errors are measured against ``reference``."""
+    """Replay ``commanded`` (with its gyro feedback, if any) under ``trials`` perturbations; errors are measured
+    against ``reference``."""
     if isinstance(trials, bool) or not isinstance(trials, int) or not 1 <= trials <= 10_000:
         raise WorkbenchError(f"trials must be an integer within 1..10000, got {trials!r}")
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
@@ -78,7 +79,12 @@ def assess_motion(
     cfg = perturbation or PerturbationConfig()
     eng = engine or PerturbedReplayEngine()
     sets = sample_perturbations(cfg, trials, commanded.num_frames, eng.model.nbody, np.random.default_rng(seed))
-    r = eng.replay_perturbed(np.repeat(commanded.angles[None], trials, axis=0), sets)
+    feedback, nominal = commanded.feedback, None
+    if feedback is not None:  # the law holds each perturbed replay to the motion's own nominal one
+        nominal = eng.replay(commanded.angles).feedback_reference(0)
+    r = eng.replay_perturbed(
+        np.repeat(commanded.angles[None], trials, axis=0), sets, feedback=feedback, reference=nominal
+    )
     if joints is None:
         t = fitness(r, reference.angles, reference.torso)
     else:

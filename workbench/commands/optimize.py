@@ -178,6 +178,7 @@ def run(args: argparse.Namespace) -> int:
         "store": str(store.root),
         "method": config.method(),
         "robot": config.robot,
+        "feedback": None if res.best_motion.feedback is None else res.best_motion.feedback.to_dict(),
         **success_fields(res.assessment),
     }
     if args.json:
@@ -197,6 +198,8 @@ def run(args: argparse.Namespace) -> int:
             f"  best after {res.evaluations} evals: error {res.best_error:.4f} (torso {res.torso_error:.4f}, joint {res.joint_error:.4f})"
             f"  {'FALLS' if res.fallen else 'stands'}"
         )
+        if res.best_motion.feedback is not None:  # a closed-loop result: the angles and the law it plays with
+            print(f"  plays with {res.best_motion.feedback.describe()}; the baselines are judged with it too")
         for line in success_lines(res.assessment):
             print("  " + line)
         print(f"  {res.wall_s:.1f} s wall, {res.sim_time / 3600:.2f} h simulated; stored in {store.root}")
