@@ -8,7 +8,7 @@ For each motion and seed, side by side in one run:
   motion's catalogue budget (``examples/paper-tables.toml``);
 * after every generation that improves the best motion (and does not fall), the success test
   (:func:`optim.success.assess`): one nominal replay first, then, if that passes, the margin test
-  (50 perturbed replays, criterion 5). The run stops at its first result that passes the whole test
+  (50 perturbed replays, criterion 4). The run stops at its first result that passes the whole test
   (the time to success, the test's replays included), else at its budget;
 * the stopped result is replayed in **100** other perturbed worlds (a seed no run or verdict uses):
   the share that stands, and the share that stands and keeps the motion;

@@ -22,7 +22,7 @@ traces themselves or a correction added to the captured traces.
   and every candidate is judged in 8 worlds (``robust_replays``: the nominal one and 7 perturbed by
   the real-robot sizes of :class:`sim.perturb.PerturbationConfig`, in the same batched call), its
   fitness the mean plus a charge per fall rate, so that a result stands with a margin (the success
-  test's criterion 5, :mod:`optim.success`) instead of in one exact replay;
+  test's criterion 4, :mod:`optim.success`) instead of in one exact replay;
 * ``ours-nominal``: ``ours`` with one nominal replay per candidate (the method until 2026-12-19, kept
   so its runs and figures stay comparable);
 * ``ours-feedback``: ``ours`` with gyro feedback on the ankles closed in every replay (:mod:`sim.feedback`),

@@ -165,7 +165,7 @@ class RunRecord:
 
     @property
     def margin_share(self) -> float | None:
-        """Share of the success test's perturbed replays that pass (criterion 5); None before the margin test."""
+        """Share of the success test's perturbed replays that pass (criterion 4); None before the margin test."""
         v = ((self.assessment or {}).get("verdicts") or {}).get("result") or {}
         share = v.get("margin_share")
         return None if share is None else float(share)

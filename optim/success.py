@@ -8,44 +8,67 @@ a person would, against the trivial baselines replayed on the same motion:
 * ``hold_frame0``: every joint at the captured frame 0 for the whole motion;
 * ``fit``: the unoptimised least-squares basis fit (the optimiser's start).
 
-A replay **succeeds** when all of :class:`SuccessCriteria` hold:
+A replay **succeeds** when all of :class:`SuccessCriteria` hold (:func:`checks` writes each as a :class:`Check`, the
+one rule set that :func:`judge`, the stored verdict and the web app's kept list, :func:`workbench.verdict.kept_items`,
+all read):
 
 1. it does not fall during settle, motion, the paper's hold *and* ``extra_hold`` (2 s) more of
    holding the last frame (replayed, never scored: a motion that falls just after the scored hold
    would fall on a real robot too);
 2. ``kept_ratio`` = its joint error / the stand-still joint error (same motion, same joints, over
    motion + hold) is at most ``max_kept_ratio``;
-3. the moving leg (:func:`sim.metrics.reference_features`) still moves: each of its hip pitch, hip
-   roll and knee that moves more than 20 deg in the capture keeps at least ``min_range_ratio`` of
-   its captured range, and (when the captured lift is 8 cm or more) its ankle lifts at least
-   ``min_swing_ratio`` of the captured lift above the stance ankle;
-4. a motion without a moving leg whose captured torso leans 15 deg or more (a lean) keeps at least
-   ``min_lean_ratio`` of the peak lean; a captured flight phase (:mod:`sim.contacts`: both feet off the
-   floor, the body in free fall) is reproduced (at least half of it with neither sole loaded; a Nao
-   cannot jump, so a jump is said, "flight 1.88-2.26 s not reproduced", never passed), and the capture
-   does not walk (two steps or more and 0.5 m of travel: a replay from a standing start stays in place);
-5. **a margin**: replayed in ``margin_replays`` (50) perturbed worlds, the same fixed, seeded set for
+3. the motion follows the capture, on either leg and the trunk:
+
+   a. every captured leg joint (hip yaw-pitch, roll, pitch, knee; the sole-parallel ankles are the mapping's, a
+      skeleton has no foot orientation) that moves more than 20 deg in the capture keeps ``min_range_ratio`` of its
+      range;
+   b. each lifted phase of a foot in the capture's contact schedule (:mod:`sim.contacts`, world frame) lifts: the
+      replay's sole (lowest corner, world frame, from its qpos) reaches ``min_lift_ratio`` of the height our Nao posed as
+      captured lifts it (:func:`sim.metrics.reference_world_qpos`: the robot-scale capture, standing on its support
+      foot, its torso at the mapped pelvis orientation, :func:`capture_pelvis`) when that is :data:`LIFT_JUDGED`
+      (5 cm) or more;
+   c. planted feet stay planted: over each planted phase (trimmed 0.2 s where it borders a lift) the sole rises at
+      most ``max_unplanned_lift`` and slides at most ``max_slide`` beyond what the captured pose itself does;
+   d. a captured peak torso lean of 10 deg or more keeps ``min_lean_ratio`` of it, whether or not a leg moves;
+   e. torso error at most ``max_torso_error`` and MPJPE at most ``max_mpjpe_mm``;
+   f. a captured flight phase (both feet off the floor, the body in free fall) is reproduced (at least half of it with
+      neither sole loaded; a Nao cannot jump, so a jump is said, "flight 1.88-2.26 s not reproduced", never passed),
+      and the capture does not walk (two steps or more and 0.5 m of travel: a replay from a standing start stays in
+      place);
+4. **a margin**: replayed in ``margin_replays`` (50) perturbed worlds, the same fixed, seeded set for
    every result and baseline (the real-robot sizes of :class:`sim.perturb.PerturbationConfig`:
    friction, link masses, calibration offsets, motor delay, a push, encoder noise; drawn from
    ``margin_seed``, never the seeds a run optimises in), at least ``min_margin_share`` (96 %, 48 of
-   50) of the replays pass 1-4 too: evidence that the motion stands 9 times in 10. One exact replay
-   that stands is not a motion a robot can rely on: the kick that passed 1-4 stood in 5 % of
+   50) of the replays pass 1-3 too: evidence that the motion stands 9 times in 10. One exact replay
+   that stands is not a motion a robot can rely on: the kick that passed 1-3 stood in 5 % of
    perturbed replays (``docs/results/robust.md``).
 
-How the thresholds were chosen (measured on six whole-motion segments: the Bandai kick, the CMU
-arabesque, the CMU kick, a CMU knee raise and retiré, a Bandai side kick with trunk tilt; sole-parallel
-mapping; ``docs/success-thresholds.md`` has the table):
+How the thresholds were chosen. ``max_kept_ratio`` 0.35 is the acceptance bound (it rejects hold-frame-0, 0.42-1.07;
+``docs/success-thresholds.md``). The capture-following thresholds (issue 21 part 3) were measured with
+``bench/verdict_thresholds.py`` on nine segments *outside* the catalogue (CMU 10_05 kick, 05_14 retiré, Bandai side kick
+5.6-7.6 s, 13_29 left knee raise, squat and windmill, the Macarena, the NiTE Kinect knee lift, the iClone squat and
+scoop), each replayed led by the profile's 80 ms on the Nao welded to the captured pelvis's world path
+(:func:`sim.welded.capture_welded_engine`: balance is no issue, the torso leans and moves as captured), beside its
+degraded versions (:func:`degraded_targets`); ``tests/test_success.py`` checks the catalogue with them:
 
-* on a Nao whose torso is welded to the world (:mod:`sim.welded`: it cannot fall, so it shows what
-  the controller alone loses) the captured motions keep 0.82-0.99 of every moving-leg range, lift
-  the swing ankle 0.70-0.98 of the captured lift, and have kept ratios 0.03-0.11;
-* the same motions with the moving leg's angles halved ("kick at half height") keep 0.15-0.54 of
-  the ranges and -0.13-0.27 of the lift, while their kept ratios (0.17-0.32) are *below* the
-  issue's bound 0.35: the kept ratio alone cannot tell a half kick from a kick;
-* stand-still keeps under 0.02 of the ranges; hold-frame-0 under 0.25.
+* ranges (``min_range_ratio`` 0.65, kept from before): the welded captures keep 0.70-0.99 of every captured leg
+  joint's range (the NiTE capture 0.70; the CMU kick, a walk, 0.47); the same at half amplitude 0.27-0.62;
+* lifts (``min_lift_ratio`` 0.5, the issue's): the welded captures reach 0.88-0.97 of the captured lift, frozen or one
+  leg removed -0.01-0.43;
+* unplanned lift (``max_unplanned_lift`` 20 mm): the welded captures' planted soles rise at most 8 mm beyond the
+  captured pose's (the squat), the time-reversed motions 35-138 mm, the one-leg squat 36 mm;
+* slide (``max_slide`` 60 mm): the welded captures' planted soles slide 5-46 mm beyond the captured pose's (the
+  squat-and-scoop 59 mm, the noisy NiTE capture 79 mm), frozen and reversed versions 46-315 mm;
+* lean (``min_lean_ratio`` 0.5): the welded captures keep 0.66-1.41 of the captured peak lean (the squat 0.28: its
+  chest leans, its pelvis far less), the upright weld 0.00-0.13;
+* torso error (``max_torso_error`` 0.35 rad^2) and MPJPE (``max_mpjpe_mm`` 150 mm): the welded captures reach
+  0.009-0.30 rad^2 and 31-128 mm (the robot's one torso follows the pelvis, the torso target is the chest's: the
+  windmill's and the squat-and-scoop's bends split them most), so the bounds only catch gross departures (the
+  windmill and squat-and-scoop with the lean removed: 0.49 and 0.72 rad^2, the reversed windmill 156 mm).
 
-So ``min_range_ratio = 0.65`` (between 0.54 and 0.82), ``min_swing_ratio = 0.5`` (between 0.27
-and 0.70) and ``max_kept_ratio = 0.35`` (the acceptance bound; it rejects hold-frame-0, 0.42-1.07).
+On the catalogue the welded capture passes on all four motions and every degraded version fails on a motion
+criterion. On the arabesque the robot-scale capture lifts the left sole only 3 cm (LHipPitch asks 27 deg beyond its
+range, :func:`sim.contacts.feasibility_notes` says so), so its lift is not judged; its hip ranges carry it.
 """
 
 from __future__ import annotations
@@ -61,6 +84,7 @@ import numpy as np
 from nao_workbench.sim.feedback import BalanceFeedback
 from nao_workbench.sim.joints import HEAD_JOINTS, LEG_JOINTS, joint_indices
 from nao_workbench.sim.metrics import (
+    LEAN_MIN,
     MotionMetrics,
     ReferenceFeatures,
     motion_metrics,
@@ -74,12 +98,18 @@ from nao_workbench.sim.rollout import FeedbackRows, ReplayEngine
 
 __all__ = [
     "BASELINES",
+    "LIFT_JUDGED",
+    "Check",
     "SuccessCriteria",
     "Verdict",
     "Assessment",
     "baseline_targets",
     "assess",
     "judge",
+    "checks",
+    "capture_pelvis",
+    "DEGRADATIONS",
+    "degraded_targets",
     "verdict_rows",
     "margin_perturbations",
     "perturbed_engine",
@@ -88,13 +118,11 @@ __all__ = [
 BASELINES = ("stand_still", "hold_frame0", "fit")
 """The trivial baselines every result is compared with (see the module docstring)."""
 
-SWING_CRITERION_MIN = 0.08
-"""The swing-lift criterion applies when the captured ankle lifts at least this above the other along
-the torso's up axis, m: a leg stretched *back* (the arabesque: 5 cm) rotates about the hip, so its lift
-in the torso frame is small and noisy while its hip range (criterion 3) says whether it moved."""
-
-LEAN_MOTION = math.radians(15.0)
-"""A captured peak torso lean from which a motion without a moving leg counts as a lean, rad."""
+LIFT_JUDGED = 0.05
+"""A lifted phase is judged when our Nao posed as captured lifts that sole at least this above the floor, m (robot
+scale: every lifted phase of the contact schedule is >= 10 cm in the capture's own scale, :data:`sim.contacts.LIFT_ON`,
+so the bound means something only on the robot; the catalogue's arabesque lifts its left sole 3 cm there, see
+:func:`assess`)."""
 
 
 @dataclass(frozen=True)
@@ -106,15 +134,30 @@ class SuccessCriteria:
     max_kept_ratio: float = 0.35
     """Largest joint error / stand-still joint error."""
     min_range_ratio: float = 0.65
-    """Smallest kept share of the captured range of the moving leg's hip pitch, hip roll, knee."""
-    min_swing_ratio: float = 0.5
-    """Smallest kept share of the captured swing-ankle lift."""
+    """Smallest kept share of the captured range of every captured leg joint moving > 20 deg (welded captures outside the
+    catalogue 0.70-0.99, half amplitude 0.27-0.62; ``bench/verdict_thresholds.py``)."""
+    min_lift_ratio: float = 0.5
+    """Smallest share of a lifted phase's captured sole height (world frame, robot scale) the replay reaches (the issue's
+    bound; welded captures 0.88-0.97, one leg removed or frozen -0.01-0.43)."""
+    max_unplanned_lift: float = 0.02
+    """Largest rise of a planted sole above what the captured pose asks of it (world frame), m (welded captures at most
+    8 mm, time-reversed 35-138 mm)."""
+    max_slide: float = 0.06
+    """Largest slide of a planted sole beyond what the captured pose asks of it, m (welded captures 5-46 mm, the
+    squat-and-scoop 59 mm; frozen and reversed 46-315 mm)."""
     min_lean_ratio: float = 0.5
-    """Smallest kept share of the captured peak lean (lean motions only)."""
+    """Smallest kept share of the captured peak lean (captures leaning >= 10 deg, with or without a moving leg; the
+    issue's bound; welded captures 0.66-1.41, the torso held upright 0.00-0.13)."""
+    max_torso_error: float = 0.35
+    """Largest torso error over motion and hold, rad^2 (welded captures 0.009-0.30: the robot's one torso cannot be both
+    the pelvis the legs are mapped in and the chest the target is; the squat-and-scoop and windmill without their lean
+    0.72 and 0.49)."""
+    max_mpjpe_mm: float = 150.0
+    """Largest root-relative MPJPE over motion and hold, mm (welded captures 31-128, the reversed windmill 156)."""
     margin_replays: int = 50
     """Perturbed replays of the margin test (0: no margin test, the one-replay verdict)."""
     min_margin_share: float = 0.96
-    """Smallest share of the perturbed replays that must pass criteria 1-4 (48 of 50): the line a person
+    """Smallest share of the perturbed replays that must pass criteria 1-3 (48 of 50): the line a person
     draws is "stands 9 times in 10", and 50 replays only estimate that share (+-4 %): a motion that
     truly passes 90 % shows 48 of 50 in 11 % of draws, one that passes 97 % in 81 %, so a success
     here passes 90 % of other worlds too (``bench/robust.py`` checks each in 100 more)."""
@@ -132,13 +175,203 @@ class SuccessCriteria:
             raise ValueError(f"margin_replays must be an integer within 0..1000, got {self.margin_replays!r}")
         if not 0 <= self.min_margin_share <= 1:
             raise ValueError(f"min_margin_share must be within 0..1, got {self.min_margin_share}")
-        for name in ("max_kept_ratio", "min_range_ratio", "min_swing_ratio", "min_lean_ratio"):
+        for name in (
+            "max_kept_ratio",
+            "min_range_ratio",
+            "min_lift_ratio",
+            "max_unplanned_lift",
+            "max_slide",
+            "min_lean_ratio",
+            "max_torso_error",
+            "max_mpjpe_mm",
+        ):
             v = getattr(self, name)
             if not (math.isfinite(v) and v >= 0):
                 raise ValueError(f"{name} must be a finite number >= 0, got {v}")
 
     def as_dict(self) -> dict[str, float]:
         return asdict(self)
+
+
+@dataclass(frozen=True)
+class Check:
+    """One item of the success test (:func:`checks`): what it judges, the replay's figure, the bound, kept or not.
+
+    Attributes:
+        key: stable id, e.g. ``"range:RHipPitch"``, ``"lift:right:0.64"``, ``"planted:left:0.00"``, ``"lean"``.
+        kind: ``"stability"`` (falls, the kept ratio) or ``"motion"`` (what of the captured motion is kept).
+        label: what is judged, in words (``"RHipPitch range"``, ``"right foot lift 0.64-1.66 s"``).
+        value: the replay's figure (a share for ratios, m or mm or rad^2 as ``unit`` says).
+        bound: the threshold it is held to.
+        kept: it holds.
+        reason: why the success test fails on it (empty when kept).
+        shown: the figure as shown in the kept list (``"97 %"``, ``"12 mm"``).
+    """
+
+    key: str
+    kind: str
+    label: str
+    value: float
+    bound: float
+    kept: bool
+    reason: str = ""
+    shown: str = ""
+
+    def as_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+def _pct(x: float) -> str:
+    return f"{100 * x:.0f}%"
+
+
+def _num(d: dict[str, Any], key: str, default: float = 0.0) -> float:
+    v = d.get(key)
+    return float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) else default
+
+
+def checks(verdict: dict[str, Any], ref: dict[str, Any], criteria: dict[str, Any]) -> tuple[Check, ...]:
+    """Every item of the success test for one replay, from plain data: ``verdict`` as :meth:`Verdict.as_dict` writes it
+    (at least ``fallen``, ``fallen_extended``, ``kept_ratio``, ``torso_error``, ``mpjpe_mm``, ``features``), ``ref`` as
+    :meth:`sim.metrics.ReferenceFeatures.as_dict`, ``criteria`` as :meth:`SuccessCriteria.as_dict` (missing keys: the
+    defaults). The rules live here once: :func:`judge` (the reasons of a failure), the stored ``checks`` of a verdict and
+    the web app's kept list (:func:`workbench.verdict.kept_items`) all read them. An item whose figures a stored
+    assessment lacks (written before it existed) is left out."""
+    crit = {**SuccessCriteria().as_dict(), **(criteria or {})}
+    f = verdict.get("features") or {}
+    out: list[Check] = []
+    if verdict.get("fallen"):
+        out.append(Check("falls", "stability", "stands", 1.0, 0.0, False, "falls during the motion or hold"))
+    elif verdict.get("fallen_extended"):
+        out.append(
+            Check(
+                "falls", "stability", "stands", 1.0, 0.0, False, f"falls within {crit['extra_hold']:g} s after the hold"
+            )
+        )
+    else:
+        out.append(Check("falls", "stability", "stands", 0.0, 0.0, True))
+    kept = _num(verdict, "kept_ratio", math.inf)
+    bound = float(crit["max_kept_ratio"])
+    out.append(
+        Check(
+            "kept_ratio",
+            "stability",
+            "kept ratio",
+            kept,
+            bound,
+            kept <= bound,
+            "" if kept <= bound else f"kept ratio {kept:.2f} > {bound:g}",
+            f"{kept:.2f}",
+        )
+    )
+
+    def ratio(key: str, label: str, value: float, bound: float, why: str) -> None:
+        ok = value >= bound
+        out.append(Check(key, "motion", label, value, bound, ok, "" if ok else f"{why} (< {_pct(bound)})", _pct(value)))
+
+    # 1. every captured leg joint that moves > 20 deg keeps its range, on either leg (the ankles are the mapping's, not
+    # the capture's: a skeleton has no foot orientation, the sole-parallel ankles follow the floor)
+    for j, r in (f.get("range_ratio") or {}).items():
+        if isinstance(r, (int, float)) and "Ankle" not in j:
+            ratio(
+                f"range:{j}",
+                f"{j} range",
+                float(r),
+                float(crit["min_range_ratio"]),
+                f"{j} keeps {_pct(r)} of its captured range",
+            )
+    # 2 and 3. the feet, phase by phase of the capture's contact schedule (world frame, robot scale)
+    heights, slides = list(f.get("foot_height") or []), list(f.get("foot_slide") or [])
+    for i, p in enumerate(ref.get("feet") or []):
+        if i >= len(heights) or not isinstance(p, dict):
+            break
+        foot, span = str(p.get("foot")), f"{_num(p, 'start'):.2f}-{_num(p, 'end'):.2f} s"
+        h_ref, h = _num(p, "height"), float(heights[i])
+        if p.get("lifted"):
+            if h_ref >= LIFT_JUDGED:
+                r = h / h_ref
+                ratio(
+                    f"lift:{foot}:{_num(p, 'start'):.2f}",
+                    f"{foot} foot lift {span}",
+                    r,
+                    float(crit["min_lift_ratio"]),
+                    f"the {foot} foot lifts {_pct(r)} of the captured {100 * h_ref:.0f} cm at {span}",
+                )
+            continue
+        rise = h - max(h_ref, 0.0)
+        slide = (float(slides[i]) if i < len(slides) else 0.0) - _num(p, "slide")
+        for what, value, bound, why in (
+            ("planted", rise, float(crit["max_unplanned_lift"]), f"the planted {foot} foot rises {1000 * rise:.0f} mm"),
+            ("slide", slide, float(crit["max_slide"]), f"the planted {foot} foot slides {1000 * slide:.0f} mm"),
+        ):
+            ok = value <= bound
+            out.append(
+                Check(
+                    f"{what}:{foot}:{_num(p, 'start'):.2f}",
+                    "motion",
+                    f"{foot} foot {'planted' if what == 'planted' else 'slide'} {span}",
+                    value,
+                    bound,
+                    ok,
+                    "" if ok else f"{why} at {span} (> {1000 * bound:.0f} mm)",
+                    f"{1000 * max(value, 0.0):.0f} mm",
+                )
+            )
+    # 4. a lean of 10 deg or more keeps half, whether or not a leg moves
+    if _num(ref, "lean_peak") >= LEAN_MIN and "lean_ratio" in f:
+        lr = _num(f, "lean_ratio")
+        ratio("lean", "lean", lr, float(crit["min_lean_ratio"]), f"torso leans {_pct(lr)} of the captured lean")
+    # 5. torso error and MPJPE
+    for key, label, value, bound, shown in (
+        (
+            "torso_error",
+            "torso error",
+            _num(verdict, "torso_error", math.nan),
+            float(crit["max_torso_error"]),
+            "{:.3f} rad²",
+        ),
+        ("mpjpe", "MPJPE", _num(verdict, "mpjpe_mm", math.nan), float(crit["max_mpjpe_mm"]), "{:.0f} mm"),
+    ):
+        if math.isnan(value):
+            continue
+        ok = value <= bound
+        why = "" if ok else f"{label} {shown.format(value)} > {shown.format(bound)}"
+        out.append(Check(key, "motion", label, value, bound, ok, why, shown.format(value)))
+    # what the robot cannot do is said, never hidden: such a result is no plain success
+    flights = [(float(p[0]), float(p[1])) for p in ref.get("flight") or []]
+    airborne = list(f.get("airborne") or [])
+    for k, (a, b) in enumerate(flights):
+        up = float(airborne[k]) if k < len(airborne) and isinstance(airborne[k], (int, float)) else 0.0
+        out.append(
+            Check(
+                f"flight:{a:.2f}",
+                "motion",
+                f"flight {a:.2f}-{b:.2f} s",
+                up,
+                0.5,
+                up >= 0.5,
+                ""
+                if up >= 0.5
+                else f"flight {a:.2f}-{b:.2f} s (motion time) not reproduced: the feet stayed on the floor"
+                f" ({100 * up:.0f}% of it unloaded)",
+                _pct(up),
+            )
+        )
+    if ref.get("walks"):
+        c = ref.get("contacts") or {}
+        out.append(
+            Check(
+                "walk",
+                "motion",
+                "the walk",
+                _num(c, "travel"),
+                0.0,
+                False,
+                f"the capture travels {_num(c, 'travel'):.2f} m in {c.get('steps', 0)} steps: not reproduced"
+                " from a standing start",
+            )
+        )
+    return tuple(out)
 
 
 @dataclass(frozen=True)
@@ -152,13 +385,16 @@ class Verdict:
     success: bool
     reasons: tuple[str, ...]
     margin_share: float | None = None
-    """Share of the margin test's perturbed replays that pass criteria 1-4 (None: not run)."""
+    """Share of the margin test's perturbed replays that pass criteria 1-3 (None: not run)."""
     standing_share: float | None = None
     """Share of them that stand through motion, hold and the extra hold (None: not run)."""
     margin_replays: int = 0
+    checks: tuple[Check, ...] = ()
+    """Every item of the success test (:func:`checks`), kept or not (the margin test's included when run)."""
 
     def as_dict(self) -> dict[str, Any]:
         return {
+            "checks": [c.as_dict() for c in self.checks],
             "success": self.success,
             "fallen": self.metrics.fallen,
             "fallen_extended": self.fallen_extended,
@@ -216,47 +452,80 @@ def baseline_targets(motion: Motion, fit: np.ndarray | None = None) -> dict[str,
     return out
 
 
+DEGRADATIONS = ("half", "one_leg", "no_lift", "no_lean", "frozen", "reversed")
+"""The degraded versions of a capture every success criterion must reject together (:func:`degraded_targets`)."""
+
+
+def degraded_targets(motion: Motion, targets: np.ndarray | None = None) -> dict[str, tuple[np.ndarray, bool]]:
+    """Degraded versions of ``targets`` ((T, 22), default the captured angles; e.g. the led capture) of ``motion``:
+    name -> (targets, upright), ``upright`` meaning the replay's torso is to be held upright (the lean removed; on
+    :func:`sim.welded.capture_welded_engine` with ``upright=True``). Names (:data:`DEGRADATIONS`): ``half`` (every joint
+    at half its deviation from frame 0), ``one_leg`` (the leg that moves more held at frame 0), ``no_lift`` (each lifted
+    foot's leg held at the lift's first frame over the lift, blended in and out over 0.2 s; absent when the capture lifts
+    no foot), ``no_lean`` (the targets as given, the torso upright), ``frozen`` (frame 0 held), ``reversed`` (time
+    reversed)."""
+    a = np.asarray(motion.angles if targets is None else targets, dtype=float)
+    T = a.shape[0]
+    out: dict[str, tuple[np.ndarray, bool]] = {"half": (a[:1] + 0.5 * (a - a[:1]), False)}
+    legs = {side: joint_indices([j for j in LEG_JOINTS if j[0] == side]) for side in "LR"}
+    span = {side: float(np.ptp(a[:, idx], axis=0).sum()) for side, idx in legs.items()}
+    one = a.copy()
+    idx = legs[max(span, key=lambda k: span[k])]
+    one[:, idx] = a[0, idx]
+    out["one_leg"] = (one, False)
+    if motion.skeleton is not None:
+        from nao_workbench.sim.contacts import contact_schedule
+
+        sched = contact_schedule(motion.skeleton, motion.fps)
+        ramp = max(1, int(round(0.2 * motion.fps)))
+        flat = a.copy()
+        lifted = False
+        for side in "LR":
+            for p in sched.lifts["left" if side == "L" else "right"]:
+                lifted = True
+                s0, s1 = int(round(p.start * motion.fps)), int(round(p.end * motion.fps))
+                t = np.arange(T)
+                w = np.clip(np.minimum((t - (s0 - ramp)) / ramp, ((s1 + ramp) - t) / ramp), 0.0, 1.0)
+                hold = a[max(s0 - ramp, 0), legs[side]]
+                flat[:, legs[side]] = (1 - w[:, None]) * flat[:, legs[side]] + w[:, None] * hold
+        if lifted:
+            out["no_lift"] = (flat, False)
+    out["no_lean"] = (a.copy(), True)
+    out["frozen"] = (np.repeat(a[:1], T, axis=0), False)
+    out["reversed"] = (a[::-1].copy(), False)
+    return out
+
+
+def capture_pelvis(motion: Motion) -> np.ndarray | None:
+    """(T, 2) roll and pitch of the robot torso whose lower-body frame is the capture's (the frame the leg angles are
+    mapped in, :func:`mapping.frames.torso_orientation` ``"lower"``), rad; None without a source skeleton or when its
+    frame is undefined. The captured pose stands in the world with this orientation
+    (:func:`sim.metrics.reference_world_qpos`): the torso target is the *upper* body's, and a dancer's arched back
+    (the arabesque: pelvis and chest 43 deg apart in roll) puts the legs of a robot posed with it into the floor."""
+    if motion.skeleton is None:
+        return None
+    from nao_workbench.mapping.frames import torso_orientation
+
+    robot_name = str(((motion.meta or {}).get("mapping") or {}).get("robot") or "simspark")
+    try:
+        rpy = torso_orientation(motion.skeleton, "lower", origin=motion.source or "<skeleton>", robot=robot_name)
+    except Exception:  # a degenerate skeleton (hips on one point): the torso target stands in
+        return None
+    return rpy[:, :2] if np.isfinite(rpy[:, :2]).all() else None
+
+
 def judge(
     metrics: MotionMetrics, fallen_extended: bool, kept_ratio: float, ref: ReferenceFeatures, criteria: SuccessCriteria
 ) -> tuple[str, ...]:
-    """Why a replay fails the success test (empty when it succeeds)."""
-    reasons = []
-    if metrics.fallen:
-        reasons.append("falls during the motion or hold")
-    elif fallen_extended:
-        reasons.append(f"falls within {criteria.extra_hold:g} s after the hold")
-    if not kept_ratio <= criteria.max_kept_ratio:
-        reasons.append(f"kept ratio {kept_ratio:.2f} > {criteria.max_kept_ratio:g}")
-    f = metrics.features
-    if ref.moving_leg is not None:
-        prefix = "L" if ref.moving_leg == "left" else "R"
-        for j in ("HipPitch", "HipRoll", "KneePitch"):
-            r = f.range_ratio.get(prefix + j)
-            if r is not None and r < criteria.min_range_ratio:
-                reasons.append(
-                    f"{prefix + j} keeps {100 * r:.0f}% of its captured range (< {100 * criteria.min_range_ratio:.0f}%)"
-                )
-        if ref.swing_peak >= SWING_CRITERION_MIN and f.swing_ratio < criteria.min_swing_ratio:
-            reasons.append(
-                f"swing foot lifts {100 * f.swing_ratio:.0f}% of the captured lift (< {100 * criteria.min_swing_ratio:.0f}%)"
-            )
-    elif ref.lean_peak >= LEAN_MOTION and f.lean_ratio < criteria.min_lean_ratio:
-        reasons.append(
-            f"torso leans {100 * f.lean_ratio:.0f}% of the captured lean (< {100 * criteria.min_lean_ratio:.0f}%)"
-        )
-    for (a, b), up in zip(ref.flight, f.airborne or (0.0,) * len(ref.flight), strict=False):
-        if up < 0.5:  # what the robot cannot do is said, never hidden: such a result is no plain success
-            reasons.append(
-                f"flight {a:.2f}-{b:.2f} s (motion time) not reproduced: the feet stayed on the floor"
-                f" ({100 * up:.0f}% of it unloaded)"
-            )
-    if ref.walks:
-        c = ref.contacts or {}
-        reasons.append(
-            f"the capture travels {c.get('travel', 0.0):.2f} m in {c.get('steps', 0)} steps: not reproduced"
-            " from a standing start"
-        )
-    return tuple(reasons)
+    """Why a replay fails the success test (empty when it succeeds): the reasons of :func:`checks` not kept."""
+    return tuple(c.reason for c in _checks(metrics, fallen_extended, kept_ratio, ref, criteria) if not c.kept)
+
+
+def _checks(
+    metrics: MotionMetrics, fallen_extended: bool, kept_ratio: float, ref: ReferenceFeatures, criteria: SuccessCriteria
+) -> tuple[Check, ...]:
+    v = {**metrics.as_dict(), "fallen_extended": fallen_extended, "kept_ratio": kept_ratio}
+    return checks(v, ref.as_dict(), criteria.as_dict())
 
 
 def assess(
@@ -274,7 +543,7 @@ def assess(
 
     Every replay runs for settle + motion + hold + ``criteria.extra_hold`` (the last frame held);
     the metrics cover motion + hold, the fall check all of it. The kept ratio divides by the
-    stand-still replay's joint error (at least 1e-6 rad^2). The margin test (criterion 5) replays
+    stand-still replay's joint error (at least 1e-6 rad^2). The margin test (criterion 4) replays
     every named trace (``margin_for``: only these; a trace left out is judged without it, its
     ``margin_share`` None) in the ``criteria.margin_replays`` perturbed worlds. ``feedback``: the balance
     loop (:mod:`sim.feedback`) every trace plays with in the perturbed worlds, around its own nominal replay
@@ -295,7 +564,7 @@ def assess(
     )
     full = eng.replay(targets)
     scored = scored_window(full, T + eng.config.hold_cycles)
-    ref = reference_features(motion, eng.model)
+    ref = reference_features(motion, eng.model, capture_pelvis(motion))
     metrics = motion_metrics(scored, motion, joints=joints, reference=ref, model=eng.model)
     stand_joint = max(metrics[names.index("stand_still")].joint_error, 1e-6)
     tested = [i for i, n in enumerate(names) if margin_for is None or n in margin_for]
@@ -312,15 +581,17 @@ def assess(
         m = metrics[i]
         fe = bool(full.fallen[i])
         kept = m.joint_error / stand_joint
-        reasons = judge(m, fe, kept, ref, crit)
+        items = _checks(m, fe, kept, ref, crit)
         share = standing = None
         if margin is not None and i in margin:
             share, standing = margin[i]
-            if share < crit.min_margin_share:
-                reasons += (
-                    f"passes in {100 * share:.0f}% of {crit.margin_replays} perturbed replays"
-                    f" (< {100 * crit.min_margin_share:.0f}%; stands in {100 * standing:.0f}%)",
-                )
+            ok = share >= crit.min_margin_share
+            why = (
+                f"passes in {100 * share:.0f}% of {crit.margin_replays} perturbed replays"
+                f" (< {100 * crit.min_margin_share:.0f}%; stands in {100 * standing:.0f}%)"
+            )
+            items += (Check("margin", "stability", "margin", share, crit.min_margin_share, ok, "" if ok else why),)
+        reasons = tuple(c.reason for c in items if not c.kept)
         ft = float(full.fall_time[i]) if fe and np.isfinite(full.fall_time[i]) else None
         verdicts[n] = Verdict(
             metrics=m,
@@ -332,6 +603,7 @@ def assess(
             margin_share=share,
             standing_share=standing,
             margin_replays=crit.margin_replays if share is not None else 0,
+            checks=items,
         )
     return Assessment(reference=ref, verdicts=verdicts, criteria=crit)
 
@@ -370,7 +642,7 @@ def _margin(
     feedback: BalanceFeedback | None = None,
     references: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """(share passing criteria 1-4, share standing) of each of the (N, T', 22) extended targets over the
+    """(share passing criteria 1-3, share standing) of each of the (N, T', 22) extended targets over the
     margin test's perturbed worlds, all N x M replays in one batched call (fallen ones stopped early);
     with ``feedback`` closed around ``references`` ((N, F, 2) tilt, (N, F, 3) rate: the nominal replays')."""
     N, M = targets.shape[0], crit.margin_replays

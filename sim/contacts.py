@@ -21,11 +21,13 @@ not from the robot's angles:
   standing start stays where it is.
 
 :func:`contact_schedule` returns a :class:`ContactSchedule`; :func:`feasibility` turns it into what
-the robot cannot do, in words, with the longest segment that it can.
+the robot cannot do, in words, with the longest segment that it can; :func:`joint_limit_excursions` adds the joint limits
+the robot lacks (captured hip and knee angles beyond its ranges by more than :data:`JOINT_LIMIT_NOTE`, with their frames).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -35,8 +37,8 @@ from scipy.ndimage import median_filter
 from nao_workbench.sim.motion import Motion
 
 __all__ = [
-    "LIFT_ON", "LIFT_OFF", "MIN_PHASE", "FLIGHT_MIN_DECEL", "MAX_TRAVEL", "STEP_MIN", "Phase", "ContactSchedule",
-    "contact_schedule", "feasibility", "feasibility_notes",
+    "LIFT_ON", "LIFT_OFF", "MIN_PHASE", "FLIGHT_MIN_DECEL", "MAX_TRAVEL", "STEP_MIN", "JOINT_LIMIT_NOTE", "LIMIT_JOINTS",
+    "Phase", "ContactSchedule", "contact_schedule", "joint_limit_excursions", "feasibility", "feasibility_notes",
 ]  # fmt: skip
 
 LIFT_ON = 0.10
@@ -164,17 +166,74 @@ def contact_schedule(skeleton: np.ndarray, fps: float) -> ContactSchedule:
     return ContactSchedule(float(fps), floor, lifted, lifts, tuple(flight), travel, steps)
 
 
+JOINT_LIMIT_NOTE = 0.2618  # 15 deg
+"""rad: a captured leg angle beyond the robot's range by more than this is a joint limit the robot lacks. Measured on
+the mapped captures of ``../shared/mocap`` (sole-parallel): standing, side, squat, retiré and Macarena segments clamp
+their hips and knees by 1-12 deg (the mapping's reach, not the motion's point); the catalogue arabesque asks 26.6 deg of
+hip extension beyond LHipPitch's range, the CMU 10_05 kick 29.5 deg, the iClone squat-and-scoop 34-41 deg of hip flexion."""
+
+LIMIT_JOINTS = ("HipYawPitch", "HipRoll", "HipPitch", "KneePitch")
+"""The leg joints a capture gives (the ankles are the mapping's: a skeleton has no foot orientation; the arms are
+neither optimised nor judged)."""
+
+
+def joint_limit_excursions(
+    motion: Motion, bound: float = JOINT_LIMIT_NOTE
+) -> list[tuple[str, float, list[tuple[float, float]]]]:
+    """The captured leg joints the mapping clamped by more than ``bound`` (rad) to the robot's range (the mapping's clamp
+    report, ``motion.meta["mapping"]["clamp"]``): (joint, largest excursion rad, spans (start, end) s from the motion
+    start of the frames held at the limit). [] for a motion without a clamp report."""
+    from nao_workbench.sim.joints import joint_index
+    from nao_workbench.sim.robots import robot
+
+    mapping = (motion.meta or {}).get("mapping") or {}
+    report = mapping.get("clamp") or {}
+    if not isinstance(report, dict) or not report:
+        return []
+    try:
+        profile = robot(str(mapping.get("robot") or "simspark"))
+    except Exception:
+        return []
+    lo, hi = profile.lower_limits(), profile.upper_limits()
+    a = np.asarray(motion.angles, dtype=float)
+    out = []
+    for name, r in report.items():
+        if not isinstance(r, dict) or not any(name.endswith(j) for j in LIMIT_JOINTS):
+            continue
+        excursion = float(r.get("max_excursion_rad") or 0.0)
+        if excursion <= bound:
+            continue
+        k = joint_index(name)
+        held = (np.abs(a[:, k] - lo[k]) < 1e-6) | (np.abs(a[:, k] - hi[k]) < 1e-6)
+        spans = [(i / motion.fps, (j - 1) / motion.fps) for i, j in _runs(held)]
+        out.append((name, excursion, spans))
+    return out
+
+
 def feasibility(
-    schedule: ContactSchedule, duration: float, offset: float = 0.0
+    schedule: ContactSchedule,
+    duration: float,
+    offset: float = 0.0,
+    limits: list[tuple[str, float, list[tuple[float, float]]]] | None = None,
 ) -> tuple[list[str], tuple[float, float] | None]:
     """(what a replay from a standing start cannot do, in words; the longest segment without it, or None when
     the whole motion is feasible or no such segment of at least 0.5 s exists). Times are s from the motion
-    start plus ``offset`` (the segment's start in the capture's clock)."""
+    start plus ``offset`` (the segment's start in the capture's clock). ``limits``: the captured leg angles beyond the
+    robot's ranges (:func:`joint_limit_excursions`), each said with its frames; the segment avoids them too."""
     problems = [
         f"flight {p.start + offset:.2f}-{p.end + offset:.2f} s (both feet {100 * p.peak:.0f} cm up): the Nao"
         " cannot jump; the replay keeps its feet on the floor"
         for p in schedule.flight
     ]
+    blocked = [(p.start, p.end) for p in schedule.flight]
+    for name, excursion, spans in limits or []:
+        shown = ", ".join(f"{a + offset:.2f}-{b + offset:.2f} s" for a, b in spans[:3])
+        more = f" and {len(spans) - 3} more" if len(spans) > 3 else ""
+        problems.append(
+            f"{name} beyond the robot's range by up to {math.degrees(excursion):.0f} deg ({shown}{more}): the joint"
+            " stops at its limit there, the pose is not the captured one"
+        )
+        blocked += spans
     if schedule.walks:
         problems.append(
             f"travels {schedule.travel:.2f} m in {schedule.steps} steps (a walk or a jump forward): a replay"
@@ -184,22 +243,33 @@ def feasibility(
         return problems, None
     if schedule.walks:
         return problems, None  # a walk: no part of it both travels less and keeps the motion's point
-    cuts = [0.0] + [t for p in schedule.flight for t in (p.start, p.end)] + [duration]
-    gaps = [(cuts[i], cuts[i + 1]) for i in range(0, len(cuts) - 1, 2)]
-    best = max(gaps, key=lambda g: g[1] - g[0])
+    t, best = 0.0, (0.0, 0.0)
+    for a, b in sorted(blocked):
+        if a - t > best[1] - best[0]:
+            best = (t, a)
+        t = max(t, b)
+    if duration - t > best[1] - best[0]:
+        best = (t, duration)
     return problems, ((best[0] + offset, best[1] + offset) if best[1] - best[0] >= 0.5 else None)
 
 
 def feasibility_notes(motion: Motion) -> list[str]:
-    """Notes on what the robot cannot do of ``motion`` (:func:`feasibility`), with the longest feasible
-    segment, in the capture's clock; [] without a source skeleton or when all of it is feasible."""
-    if motion.skeleton is None:
+    """Notes on what the robot cannot do of ``motion`` (:func:`feasibility`: flight, a walk, joint limits it lacks), with
+    the longest feasible segment, in the capture's clock; [] when all of it is feasible (flight and walks need a source
+    skeleton, the joint limits the mapping's clamp report)."""
+    limits = joint_limit_excursions(motion)
+    if motion.skeleton is None and not limits:
         return []
     offset = float((motion.meta.get("segment") or {}).get("first_frame_s") or 0.0)
-    problems, segment = feasibility(contact_schedule(motion.skeleton, motion.fps), motion.duration, offset)
+    schedule = (
+        contact_schedule(motion.skeleton, motion.fps)
+        if motion.skeleton is not None
+        else ContactSchedule(float(motion.fps), 0.0, np.zeros((motion.num_frames, 2), dtype=bool), {}, (), 0.0, 0)
+    )
+    problems, segment = feasibility(schedule, motion.duration, offset, limits)
     out = [f"note: the robot cannot reproduce this: {p}" for p in problems]
     if problems and segment is not None:
         out.append(f"note: feasible segment: --start {segment[0]:.2f} --end {segment[1]:.2f}")
-    if problems:
+    if schedule.flight or schedule.walks:
         out.append("note: the success test says so in its reasons; such a result is never a plain success")
     return out

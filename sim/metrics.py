@@ -36,11 +36,11 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from nao_workbench.sim.contacts import contact_schedule
+from nao_workbench.sim.contacts import _runs, contact_schedule
 from nao_workbench.sim.errors import MotionError
 from nao_workbench.sim.fitness import hold_extend, joint_error_per_frame, torso_error_per_frame
 from nao_workbench.sim.joints import LEG_JOINTS, NUM_JOINTS, joint_index
-from nao_workbench.sim.model import AGENT_CYCLE, QPOS_JOINT0, load_model
+from nao_workbench.sim.model import AGENT_CYCLE, QPOS_JOINT0, load_model, standing_qpos
 from nao_workbench.sim.motion import Motion
 from nao_workbench.sim.rollout import Replay
 
@@ -48,11 +48,14 @@ __all__ = [
     "CONTACT_FORCE",
     "MOVING_JOINT_RANGE",
     "POSITION_POINTS",
+    "PLANTED_TRIM",
+    "FootPhase",
     "MotionMetrics",
     "ReferenceFeatures",
     "ReplayFeatures",
     "motion_metrics",
     "reference_features",
+    "reference_world_qpos",
     "scored_window",
 ]
 
@@ -188,6 +191,121 @@ def _reference_qpos(angles: np.ndarray, rpy: np.ndarray, root: np.ndarray) -> np
     return q
 
 
+PLANTED_TRIM = 0.2
+"""s cut from each end of a planted phase that borders a lifted one: the capture's foot is planted until its ankle
+rises :data:`sim.contacts.LIFT_ON` (10 cm, human scale), so those frames already carry the lift-off and touch-down."""
+LIFT_WINDOW = 0.1
+"""s by which a lifted phase's window is widened on each side when the replay's lift is measured (tracking lag)."""
+
+
+@dataclass(frozen=True)
+class FootPhase:
+    """A lifted or planted phase of one foot in the capture's contact schedule, measured on our Nao posed as
+    captured in the world (:func:`reference_world_qpos`).
+
+    Attributes:
+        foot: ``"left"`` or ``"right"``.
+        lifted: a lifted phase (else planted; a planted phase is trimmed by :data:`PLANTED_TRIM` where it borders a
+            lift).
+        start, end: first and last frame time from the motion start, s.
+        height: the sole's peak height above the floor (lowest corner) over the phase, m (robot scale).
+        slide: planted phases: the sole centre's largest horizontal distance from where it stood at the phase's
+            first frame, m (the captured angles' own drift; 0 for lifted phases).
+        capture_peak: the capture's ankle's peak height above its floor over the phase, m (human scale,
+            :class:`sim.contacts.Phase`; 0 for planted phases).
+    """
+
+    foot: str
+    lifted: bool
+    start: float
+    end: float
+    height: float
+    slide: float = 0.0
+    capture_peak: float = 0.0
+
+
+def _support_order(lifted: np.ndarray, low: np.ndarray) -> np.ndarray:
+    """(T,) index of the foot that carries the captured pose: a planted foot, kept while it stays planted; at first
+    the foot planted longest over the motion (ties: the lower one at frame 0)."""
+    planted = ~lifted
+    share = planted.mean(axis=0)
+    sup = int(np.argmax(share)) if share[0] != share[1] else int(low[0, 1] < low[0, 0])
+    out = np.empty(lifted.shape[0], dtype=int)
+    for t in range(lifted.shape[0]):
+        if lifted[t, sup] and planted[t, 1 - sup]:
+            sup = 1 - sup
+        out[t] = sup
+    return out
+
+
+def reference_world_qpos(
+    motion: Motion,
+    model: mujoco.MjModel | None = None,
+    lifted: np.ndarray | None = None,
+    pelvis: np.ndarray | None = None,
+) -> np.ndarray:
+    """(T, nq) qpos of our Nao posed as captured in the world: the captured angles, the torso at ``pelvis`` ((T, 2) roll
+    and pitch of the robot torso whose lower-body frame is the human's, rad: the frame the leg angles are mapped in;
+    default the captured torso target, yaw 0), and the root placed so that the support foot stays where it was set down (its sole centre's horizontal
+    position held) and the lower sole rests on the floor (the standing pose's sole height; a "lifted" foot that the
+    captured angles put lower than the planted one carries the pose, as it would in physics).
+
+    The support foot is a planted one of the capture's contact schedule (``lifted``: (T, 2) left / right lifted,
+    default :func:`sim.contacts.contact_schedule` of the skeleton; none lifted without one), kept until it lifts while
+    the other is planted. This is the captured motion in the robot's size: the lifts, planted feet and slides the
+    success test compares a replay's world-frame feet with (a human's 50 cm lift is no Nao's)."""
+    k = _kin(model)
+    a = np.asarray(motion.angles, dtype=float)
+    T = a.shape[0]
+    if pelvis is not None:
+        torso = np.asarray(pelvis, dtype=float)
+        if torso.shape != (T, 2) or not np.isfinite(torso).all():
+            raise MotionError(f"pelvis must be finite (T, 2) roll and pitch, got shape {torso.shape}")
+    else:
+        torso = np.zeros((T, 2)) if motion.torso is None else np.asarray(motion.torso, dtype=float)
+    q = _reference_qpos(a, np.column_stack([torso, np.zeros(T)]), np.zeros((T, 3)))
+    if lifted is None:
+        lifted = (
+            contact_schedule(motion.skeleton, motion.fps).lifted
+            if motion.skeleton is not None
+            else np.zeros((T, 2), dtype=bool)
+        )
+    _, soles, low = k.run(q)
+    _, stand_soles, stand_low = k.run(standing_qpos(k.m)[None])
+    floor = float(stand_low.min())
+    sup = _support_order(lifted, low)
+    anchor = stand_soles[0, sup[0], :2].copy()
+    root = np.zeros((T, 3))
+    for t in range(T):
+        if t and sup[t] != sup[t - 1]:  # the new support foot stays where the last pose put it
+            anchor = soles[t - 1, sup[t], :2] + root[t - 1, :2]
+        root[t, :2] = anchor - soles[t, sup[t], :2]
+        root[t, 2] = floor - low[t].min()
+    q[:, :3] = root
+    return q
+
+
+def _foot_phases(
+    q_world: np.ndarray, kin: "_Kinematics", lifted: np.ndarray, fps: float, capture_peaks: dict[str, list[float]]
+) -> tuple[FootPhase, ...]:
+    """The lifted and (trimmed) planted phases of both feet, measured on the world pose ``q_world``."""
+    _, soles, low = kin.run(q_world)
+    T = q_world.shape[0]
+    trim = int(round(PLANTED_TRIM * fps))
+    out = []
+    for k, foot in enumerate(("left", "right")):
+        lifts = iter(capture_peaks.get(foot, []))
+        for a, b in _runs(lifted[:, k]):
+            out.append(FootPhase(foot, True, a / fps, (b - 1) / fps, float(low[a:b, k].max()), 0.0, next(lifts, 0.0)))
+        for a, b in _runs(~lifted[:, k]):
+            a2, b2 = a + (trim if a > 0 else 0), b - (trim if b < T else 0)
+            if b2 - a2 < 2:
+                continue
+            slide = float(np.linalg.norm(soles[a2:b2, k, :2] - soles[a2, k, :2], axis=1).max())
+            out.append(FootPhase(foot, False, a2 / fps, (b2 - 1) / fps, float(low[a2:b2, k].max()), slide))
+    return tuple(sorted(out, key=lambda p: (p.start, p.foot)))
+
+
 @dataclass(frozen=True)
 class ReferenceFeatures:
     """What the captured motion does (from its angles' forward kinematics and its torso), over its frames.
@@ -207,6 +325,8 @@ class ReferenceFeatures:
         walks: the capture walks (two steps or more and a net travel beyond 0.5 m).
         contacts: the whole contact schedule (:meth:`sim.contacts.ContactSchedule.as_dict`), or None
             without a source skeleton.
+        feet: every lifted and planted phase of the contact schedule, measured on our Nao posed as captured in the
+            world (:class:`FootPhase`, :func:`reference_world_qpos`); empty without a source skeleton.
     """
 
     moving_joints: tuple[str, ...]
@@ -219,9 +339,11 @@ class ReferenceFeatures:
     flight: tuple[tuple[float, float], ...] = ()
     walks: bool = False
     contacts: dict[str, Any] | None = None
+    feet: tuple[FootPhase, ...] = ()
 
     def as_dict(self) -> dict[str, Any]:
         d = asdict(self)
+        d["feet"] = [asdict(p) for p in self.feet]
         d["moving_joints"] = list(self.moving_joints)
         d["leg_peaks"] = {k: list(v) for k, v in self.leg_peaks.items()}
         d["flight"] = [list(p) for p in self.flight]
@@ -251,8 +373,11 @@ def _foot_heights(points: np.ndarray, qpos: np.ndarray) -> np.ndarray:
     return np.einsum("nsk,nk->ns", feet, up)
 
 
-def reference_features(motion: Motion, model: mujoco.MjModel | None = None) -> ReferenceFeatures:
-    """The features of the captured motion (see :class:`ReferenceFeatures`)."""
+def reference_features(
+    motion: Motion, model: mujoco.MjModel | None = None, pelvis: np.ndarray | None = None
+) -> ReferenceFeatures:
+    """The features of the captured motion (see :class:`ReferenceFeatures`); ``pelvis``: the world pose's torso
+    orientation (:func:`reference_world_qpos`; :func:`optim.success.capture_pelvis` gives the mapped one)."""
     a = np.asarray(motion.angles, dtype=float)
     leg = [joint_index(j) for j in LEG_JOINTS]
     rng = a[:, leg].max(axis=0) - a[:, leg].min(axis=0)
@@ -261,8 +386,8 @@ def reference_features(motion: Motion, model: mujoco.MjModel | None = None) -> R
     rpy = np.column_stack([torso, np.zeros(a.shape[0])])
     q_ref = _reference_qpos(a, rpy, np.zeros((a.shape[0], 3)))
     pts, _, _ = _kin(model).run(q_ref)
-    feet = _foot_heights(pts, q_ref)
-    lift = np.stack([feet[:, 0] - feet[:, 1], feet[:, 1] - feet[:, 0]], axis=1)
+    ankles = _foot_heights(pts, q_ref)
+    lift = np.stack([ankles[:, 0] - ankles[:, 1], ankles[:, 1] - ankles[:, 0]], axis=1)
     side = int(np.argmax(lift.max(axis=0)))
     peak = float(lift[:, side].max())
     moving_leg = ("left", "right")[side] if peak >= SWING_MIN_HEIGHT else None
@@ -276,6 +401,11 @@ def reference_features(motion: Motion, model: mujoco.MjModel | None = None) -> R
             peaks[prefix + j] = (float(x[i]), i * dt)
     lean = _lean(torso[:, 0], torso[:, 1])
     schedule = contact_schedule(motion.skeleton, motion.fps) if motion.skeleton is not None else None
+    feet: tuple[FootPhase, ...] = ()
+    if schedule is not None:
+        world = reference_world_qpos(motion, model, schedule.lifted, pelvis)
+        lifts = {k: [p.peak for p in v] for k, v in schedule.lifts.items()}
+        feet = _foot_phases(world, _kin(model), schedule.lifted, motion.fps, lifts)
     return ReferenceFeatures(
         moving_joints=moving,
         ranges={j: float(r) for j, r in zip(LEG_JOINTS, rng) if j in moving},
@@ -287,6 +417,7 @@ def reference_features(motion: Motion, model: mujoco.MjModel | None = None) -> R
         flight=tuple((p.start, p.end) for p in schedule.flight) if schedule else (),
         walks=bool(schedule and schedule.walks),
         contacts=schedule.as_dict() if schedule else None,
+        feet=feet,
     )
 
 
@@ -303,6 +434,11 @@ class ReplayFeatures:
         leg_peaks: per moving-leg joint: (peak deviation in the captured peak's direction, rad; its time, s).
         lean_peak: peak torso lean, rad; lean_ratio: / the captured one (1.0 when the capture leans < 10 deg).
         airborne: per captured flight phase, the share of its frames in which neither sole bears load.
+        foot_height: per phase of :attr:`ReferenceFeatures.feet`, the replay's sole's peak height above the floor
+            (lowest corner, world frame, from the replay's qpos) over the phase, m; a lifted phase's window is widened by
+            :data:`LIFT_WINDOW` on each side.
+        foot_slide: per phase of :attr:`ReferenceFeatures.feet`, the replay's sole centre's largest horizontal distance
+            from where it stood at the phase's first frame (planted phases; 0 for lifted ones), m.
     """
 
     range_ratio: dict[str, float]
@@ -314,12 +450,34 @@ class ReplayFeatures:
     lean_peak: float
     lean_ratio: float
     airborne: tuple[float, ...] = ()
+    foot_height: tuple[float, ...] = ()
+    foot_slide: tuple[float, ...] = ()
 
     def as_dict(self) -> dict[str, Any]:
         d = asdict(self)
         d["leg_peaks"] = {k: list(v) for k, v in self.leg_peaks.items()}
         d["airborne"] = list(self.airborne)
+        d["foot_height"] = list(self.foot_height)
+        d["foot_slide"] = list(self.foot_slide)
         return d
+
+
+def _replay_feet(
+    phases: tuple[FootPhase, ...], soles: np.ndarray, low: np.ndarray, dt: float
+) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """(peak sole height, slide) of a replay over each reference phase (see :class:`ReplayFeatures`)."""
+    F = low.shape[0]
+    widen = int(round(LIFT_WINDOW / dt))
+    heights, slides = [], []
+    for p in phases:
+        k = 0 if p.foot == "left" else 1
+        a, b = int(round(p.start / dt)), int(round(p.end / dt)) + 1
+        if p.lifted:
+            a, b = max(a - widen, 0), b + widen
+        a, b = min(a, F - 1), max(min(b, F), min(a, F - 1) + 1)
+        heights.append(float(low[a:b, k].max()))
+        slides.append(0.0 if p.lifted else float(np.linalg.norm(soles[a:b, k, :2] - soles[a, k, :2], axis=1).max()))
+    return tuple(heights), tuple(slides)
 
 
 LEAN_MIN = math.radians(10.0)
@@ -400,6 +558,7 @@ def motion_metrics(
         lean_ratio = lean_peak / ref.lean_peak if ref.lean_peak >= LEAN_MIN else 1.0
         unloaded = ~contact.any(axis=1)
         airborne = tuple(float(unloaded[int(round(a / dt)) : int(round(e / dt)) + 1].mean()) for a, e in ref.flight)
+        heights, slides = _replay_feet(ref.feet, soles, low, dt)
         feats = ReplayFeatures(
             range_ratio=ratios,
             min_range_ratio=min(ratios.values(), default=1.0),
@@ -410,6 +569,8 @@ def motion_metrics(
             lean_peak=lean_peak,
             lean_ratio=float(lean_ratio),
             airborne=airborne,
+            foot_height=heights,
+            foot_slide=slides,
         )
         fallen = bool(replay.fallen[b])
         out.append(

@@ -7,7 +7,13 @@ import pytest
 
 from nao_workbench.mapping.retarget import MappingOptions, map_capture
 from nao_workbench.optim.success import SuccessCriteria, assess
-from nao_workbench.sim.contacts import contact_schedule, feasibility, feasibility_notes
+from nao_workbench.sim.contacts import (
+    JOINT_LIMIT_NOTE,
+    contact_schedule,
+    feasibility,
+    feasibility_notes,
+    joint_limit_excursions,
+)
 from nao_workbench.sim.rollout import ReplayEngine
 
 JUMPS = (  # shared/mocap/README.md: flight phases of CMU 01_01 (both feet more than 8 cm up), s
@@ -83,3 +89,21 @@ def test_a_jump_is_never_a_plain_success_and_optimize_says_so_first(mocap_dir):
 def test_short_motions_have_a_schedule(frames):
     c = contact_schedule(np.zeros((frames, 15, 3)), 50.0)
     assert c.lifted.shape == (frames, 2) and not c.flight and c.travel == 0.0
+
+
+def test_joint_limits_the_robot_lacks_are_said_with_their_frames_and_a_feasible_segment(mocap_dir):
+    """Issue 21 part 5: the arabesque asks 27 deg of hip extension beyond LHipPitch's range while the leg is up behind;
+    the note names the joint, the excursion and the frames (capture clock), and the segment after them. The leg lift's
+    clamps (elbows only) and the side twist's hips (10 deg, under the 15 deg bound) say nothing."""
+    arabesque = _map(mocap_dir, *CATALOGUE["balance"])
+    ((joint, excursion, spans),) = joint_limit_excursions(arabesque)
+    assert joint == "LHipPitch" and np.degrees(excursion) == pytest.approx(26.6, abs=0.5)
+    assert spans[0][0] == pytest.approx(0.14, abs=0.03) and spans[-1][1] == pytest.approx(0.58, abs=0.03)
+    lines = feasibility_notes(arabesque)
+    assert "LHipPitch beyond the robot's range by up to 27 deg (4.14-4.58 s)" in lines[0], lines
+    assert lines[1] == "note: feasible segment: --start 4.58 --end 5.30"
+    assert not any("never a plain success" in line for line in lines)  # a limit is said; the test judges the motion
+    assert feasibility_notes(_map(mocap_dir, *CATALOGUE["leg"])) == []
+    side = _map(mocap_dir, "cmu/CMU_13_29.bvh", 4.4, 6.4)
+    assert 0 < side.meta["mapping"]["clamp"]["LHipPitch"]["max_excursion_deg"] < np.degrees(JOINT_LIMIT_NOTE)
+    assert joint_limit_excursions(side) == [] and feasibility_notes(side) == []

@@ -1,4 +1,4 @@
-"""The success test's margin (criterion 5): fixed perturbed worlds, and a motion that stands once but not reliably fails."""
+"""The success test's margin (criterion 4): fixed perturbed worlds, and a motion that stands once but not reliably fails."""
 
 from __future__ import annotations
 

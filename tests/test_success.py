@@ -5,21 +5,27 @@ from __future__ import annotations
 
 import json
 import sqlite3
+import tomllib
 
 import numpy as np
 import pytest
+from conftest import REPO
 
 from nao_workbench.mapping.retarget import MappingOptions, map_capture
 from nao_workbench.optim.basis import BasisSpec, TraceModel
-from nao_workbench.optim.success import SuccessCriteria, assess
+from nao_workbench.optim.problem import led_angles
+from nao_workbench.optim.success import DEGRADATIONS, SuccessCriteria, assess, capture_pelvis, degraded_targets
 from nao_workbench.sim.fitness import FALLEN_TORSO_ERROR, fitness
 from nao_workbench.sim.joints import LEG_JOINTS, joint_indices
 from nao_workbench.sim.metrics import reference_features
+from nao_workbench.sim.model import AGENT_CYCLE
+from nao_workbench.sim.robots import ROBOTS
 from nao_workbench.sim.rollout import ReplayEngine
-from nao_workbench.sim.welded import welded_torso_model
+from nao_workbench.sim.welded import capture_welded_engine, welded_torso_model
 
 KICK = ("bandai-namco/dataset-1_kick_normal_001.bvh", 1.2, 3.4)  # stand, right side kick, stand
 ARABESQUE = ("cmu/05_14.bvh", 3.9, 5.3)  # stand on the right leg, left leg high behind, down
+LEAD = int(round(ROBOTS["simspark"].command_lead / AGENT_CYCLE))  # the led capture: ours commands 80 ms ahead
 
 
 @pytest.fixture(scope="module")
@@ -44,11 +50,21 @@ def _half(motion):
 @pytest.mark.slow
 @pytest.mark.parametrize("seg", [KICK, ARABESQUE], ids=["bandai-kick", "cmu-arabesque"])
 def test_baselines_and_half_motion_fail_and_capture_on_welded_nao_passes(mocap_dir, engines, seg):
-    real, welded = engines
+    """On the real Nao (with the margin) and on the Nao welded to the captured pelvis's path (the one-replay verdict:
+    the perturbed worlds cannot move the weld's anchor). The welded replays are led by the profile's command lead, as
+    ``ours`` commands them; the upright weld of before removes the lean, which the success test now judges."""
+    real, _ = engines
     motion = _motion(mocap_dir, seg)
+    welded = capture_welded_engine(motion, pelvis=capture_pelvis(motion))
     fit = TraceModel.fit(BasisSpec("sigmoid", 8), motion.angles, LEG_JOINTS).traces()
     on_real = assess(motion, {"captured": motion.angles, "half": _half(motion)}, engine=real, fit=fit).verdicts
-    on_welded = assess(motion, {"captured": motion.angles, "half": _half(motion)}, engine=welded, fit=fit).verdicts
+    on_welded = assess(
+        motion,
+        {"captured": led_angles(motion.angles, LEAD), "half": led_angles(_half(motion), LEAD)},
+        engine=welded,
+        fit=fit,
+        criteria=SuccessCriteria(margin_replays=0),
+    ).verdicts
     # the trivial baselines never succeed, on either robot
     for v in (on_real, on_welded):
         assert not v["stand_still"].success and not v["hold_frame0"].success
@@ -62,6 +78,45 @@ def test_baselines_and_half_motion_fail_and_capture_on_welded_nao_passes(mocap_d
     assert not half.fallen_extended and not half.success
     assert half.kept_ratio < SuccessCriteria().max_kept_ratio  # the ratio alone would have passed it
     assert any("captured range" in r or "lift" in r for r in half.reasons)
+
+
+def _catalogue() -> dict[str, tuple[str, float, float]]:
+    """The catalogue's motions (``examples/paper-tables.toml``): name -> (path under ../shared/mocap, start, end)."""
+    spec = tomllib.loads((REPO / "examples" / "paper-tables.toml").read_text())
+    return {m["name"]: (m["path"].split("shared/mocap/")[1], m["start"], m["end"]) for m in spec["motions"]}
+
+
+@pytest.mark.parametrize("name", list(_catalogue()))
+def test_the_welded_capture_passes_and_every_degraded_version_fails(mocap_dir, name):
+    """Issue 21 part 3's acceptance on every catalogue motion: the led capture replayed on the Nao welded to the
+    captured pelvis's path passes the whole test (criteria 1-4 and the new ones: every leg joint's range, each lift,
+    planted feet, the lean, torso error, MPJPE), and half amplitude, one leg's motion removed, the lift removed, the
+    lean removed (the torso held upright), frozen at frame 0 and time-reversed each fail on a criterion that judges
+    the motion (not only a fall). About 3 s a motion (7 replays)."""
+    motion = _motion(mocap_dir, _catalogue()[name])
+    pelvis = capture_pelvis(motion)
+    engines = {u: capture_welded_engine(motion, pelvis=pelvis, upright=u) for u in (False, True)}
+    led = led_angles(motion.angles, LEAD)
+    nominal = SuccessCriteria(margin_replays=0)
+    captured = assess(motion, {"captured": led}, engine=engines[False], criteria=nominal).verdicts["captured"]
+    assert captured.success, captured.reasons
+    assert {c.key.split(":")[0] for c in captured.checks} >= {
+        "range",
+        "planted",
+        "slide",
+        "lean",
+        "mpjpe",
+        "torso_error",
+    }
+    degraded = degraded_targets(motion, led)
+    assert set(degraded) >= set(DEGRADATIONS) - {"no_lift"}
+    assert ("no_lift" in degraded) == any(p.lifted for p in reference_features(motion).feet)
+    for version, (targets, upright) in degraded.items():
+        v = assess(motion, {version: targets}, engine=engines[upright], criteria=nominal).verdicts[version]
+        failed = [c for c in v.checks if not c.kept]
+        assert not v.success and any(c.kind == "motion" for c in failed), (name, version, v.reasons)
+    no_lean = assess(motion, {"x": led}, engine=engines[True], criteria=nominal).verdicts["x"]
+    assert "lean" in [c.key for c in no_lean.checks if not c.kept]  # every catalogue motion leans 10 deg or more
 
 
 def test_extra_hold_catches_a_late_fall(engines):

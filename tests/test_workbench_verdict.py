@@ -6,6 +6,8 @@ from __future__ import annotations
 import numpy as np
 
 from nao_workbench.mapping.demo import demo_motion
+from nao_workbench.optim.methods import apply_method
+from nao_workbench.optim.run import RunConfig
 from nao_workbench.optim.store import RunRecord
 from nao_workbench.workbench.app import notification_text
 from nao_workbench.workbench.panels.results import overlay_plot
@@ -56,6 +58,12 @@ def test_a_fallen_run_says_it_falls_and_its_ratio_is_moot():
     assert export_warnings(_rec()) == []
 
 
+def test_a_closed_loop_result_says_it_plays_with_its_feedback():
+    closed = _rec(config=apply_method(RunConfig(), "ours-feedback"))
+    assert "closed loop: plays with its balance feedback" in verdict_summary(closed)
+    assert "closed loop" not in verdict_summary(_rec(config=RunConfig()))
+
+
 def test_notification_text_has_no_markdown_and_is_short():
     assert (
         notification_text("exported `a.csv.zip`: run is **unlabelled**, *check* 2*3")
@@ -96,17 +104,52 @@ def _assessment(reference: dict, features: dict, **criteria) -> dict:
     return {"reference": reference, "criteria": criteria, "verdicts": {"result": {"features": features}}}
 
 
-def test_the_kept_list_judges_the_moving_leg_as_the_success_test_does():
-    ref = {"moving_leg": "right", "swing_peak": 0.13, "lean_peak": 0.6, "flight": [], "walks": False}
-    feats = {"range_ratio": {"RHipPitch": 0.96, "RKneePitch": 0.58, "LHipPitch": 0.1}, "swing_ratio": 0.88}
+def test_the_kept_list_judges_every_leg_joint_the_feet_and_the_lean_as_the_success_test_does():
+    """Issue 21 part 3: every captured leg joint moving > 20 deg is judged on either leg (the moving leg's three only,
+    before), the ankles are not (the mapping's, not the capture's), the torso-frame swing lift gave way to the
+    world-frame lift of each lifted phase, and the lean is judged whether or not a leg moves."""
+    feet = [
+        {"foot": "left", "lifted": False, "start": 0.0, "end": 1.84, "height": 0.014, "slide": 0.0},
+        {"foot": "right", "lifted": True, "start": 0.64, "end": 1.66, "height": 0.105, "slide": 0.0},
+    ]
+    ref = {"moving_leg": "right", "swing_peak": 0.13, "lean_peak": 0.6, "flight": [], "walks": False, "feet": feet}
+    ranges = {"RHipPitch": 0.96, "RKneePitch": 0.58, "LHipPitch": 0.1, "RAnklePitch": 0.2}
+    feats = {
+        "range_ratio": ranges,
+        "swing_ratio": 0.88,
+        "lean_ratio": 0.7,
+        "foot_height": [0.05, 0.09],
+        "foot_slide": [0.012, 0.0],
+    }
     kept, lost = kept_items(_assessment(ref, feats))
-    assert kept == ["RHipPitch range 96 %", "swing lift 88 %"]  # the other leg and the lean are not judged
-    assert lost == ["RKneePitch range 58 % (< 65 %)"]
-    text = kept_text(_assessment(ref, feats))
-    assert text == "kept: RHipPitch range 96 %, swing lift 88 %; not kept: RKneePitch range 58 % (< 65 %)"
-    low = _assessment({**ref, "swing_peak": 0.05}, feats, min_range_ratio=0.5)  # a lift under 8 cm is not judged
-    assert kept_items(low) == (["RHipPitch range 96 %", "RKneePitch range 58 %"], [])
-    assert kept_text(_assessment(ref, feats), fallen=True).endswith("(< 65 %); moot: it falls")
+    assert kept == [
+        "RHipPitch range 96 %",  # RAnklePitch is not judged
+        "left foot slide 0.00-1.84 s 12 mm",
+        "right foot lift 0.64-1.66 s 86 %",  # 9 cm of the 10.5 cm the captured pose lifts it in the world
+        "lean 70 %",  # judged beside a moving leg
+    ]
+    assert lost == [
+        "RKneePitch range 58 % (< 65 %)",
+        "LHipPitch range 10 % (< 65 %)",  # the other leg is judged too
+        "left foot planted 0.00-1.84 s 36 mm (> 20 mm)",  # it rose 36 mm above what the capture asks
+    ]
+    assert kept_text(_assessment(ref, {**feats, "foot_slide": [0.09, 0.0]})).endswith(
+        "left foot slide 0.00-1.84 s 90 mm (> 60 mm)"
+    )
+    low = [{**feet[0]}, {**feet[1], "height": 0.04}]  # a lift under 5 cm (robot scale) is not judged
+    loose = _assessment({**ref, "feet": low}, {**feats, "foot_height": [0.02, 0.0]}, min_range_ratio=0.05)
+    assert kept_items(loose) == (
+        [
+            "RHipPitch range 96 %",
+            "RKneePitch range 58 %",
+            "LHipPitch range 10 %",
+            "left foot planted 0.00-1.84 s 6 mm",
+            "left foot slide 0.00-1.84 s 12 mm",
+            "lean 70 %",
+        ],
+        [],
+    )
+    assert kept_text(_assessment(ref, feats), fallen=True).endswith("(> 20 mm); moot: it falls")
 
 
 def test_the_kept_list_says_the_lean_the_flights_and_a_walk():
@@ -138,11 +181,11 @@ def test_the_kept_list_of_a_real_assessment_matches_its_reasons():
     for name in ("result", "half"):
         kept, lost = kept_items(a, name)
         reasons = a["verdicts"][name]["reasons"]
-        motion_reasons = [r for r in reasons if "range" in r or "lifts" in r or "leans" in r or "flight" in r]
-        assert len(lost) == len(motion_reasons), (name, lost, reasons)
-        for item in lost:
-            word = item.split(" ")[0]
-            assert any(r.startswith(word if word != "swing" else "swing foot") for r in motion_reasons), (item, reasons)
+        # the kept list and the reasons come from the same stored checks (the rules live once, optim.success.checks)
+        motion_reasons = [c["reason"] for c in a["verdicts"][name]["checks"] if c["kind"] == "motion" and not c["kept"]]
+        assert len(lost) == len(motion_reasons) and set(motion_reasons) <= set(reasons), (name, lost, reasons)
+        for item, reason in zip(lost, motion_reasons, strict=True):
+            assert item.split(" ")[0] in reason or item.split(" ")[0].lower() in reason, (item, reason)
         assert kept or lost
     assert kept_items(a, "half")[1], "the half kick keeps its whole range"
     rec = _rec(

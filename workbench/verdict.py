@@ -5,7 +5,8 @@ are said beside its yes/no, the kept ratio reads as what it is (the run's joint 
 still's: lower is closer to the capture), a fallen run is said to fall wherever its numbers are shown,
 and an export of a run that falls or fails in simulation says so, whatever its label. :func:`kept_items`
 lists, from the stored assessment alone, what of the captured motion a replay kept and what it did not, in the
-success test's own terms (the moving leg's ranges, the swing lift, the lean, each flight, a walk).
+success test's own terms (:func:`optim.success.checks`: every leg joint's range, each lift and planted foot, the lean,
+torso error and MPJPE, each flight, a walk).
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ import math
 from typing import Any
 
 from nao_workbench.optim.store import RunRecord
-from nao_workbench.optim.success import LEAN_MOTION, SWING_CRITERION_MIN, SuccessCriteria
+from nao_workbench.optim.success import SuccessCriteria, checks
 
 __all__ = [
     "success_reasons",
@@ -82,7 +83,7 @@ def _kept(rec: RunRecord) -> str:
 
 
 def verdict_summary(rec: RunRecord) -> str:
-    """One plain-text line: the success test with its reasons, the fall, the error ratio."""
+    """One plain-text line: the success test with its reasons, the fall, the error ratio, a closed loop."""
     if rec.success is None:
         test = "success test not run"
     elif rec.success:
@@ -95,6 +96,8 @@ def verdict_summary(rec: RunRecord) -> str:
         parts.append(
             f"passes in {100 * rec.margin_share:.0f}% of {rec.margin_replays} perturbed replays (≥ 96% needed)"
         )
+    if getattr(rec.config, "feedback", "off") != "off":  # a closed-loop result: the angles alone are not the motion
+        parts.append("closed loop: plays with its balance feedback (exports carry the law)")
     return " · ".join(parts)
 
 
@@ -114,58 +117,67 @@ def _flights(spans: list[tuple[float, float]], why: str) -> str:
     return f"{len(spans)} flights, {spans[0][0]:.2f}-{spans[0][1]:.2f} s to {spans[-1][0]:.2f}-{spans[-1][1]:.2f} s ({why})"
 
 
+def _item(c: dict[str, Any]) -> str:
+    """One check of the success test in words, its figure and (when not kept) its bound."""
+    key, label, value, bound = str(c.get("key", "")), str(c.get("label", "")), c.get("value"), c.get("bound")
+    v = float(value) if isinstance(value, (int, float)) else math.nan
+    b = float(bound) if isinstance(bound, (int, float)) else math.nan
+    kept = bool(c.get("kept"))
+    family = key.split(":")[0]
+    if family in ("planted", "slide"):
+        return f"{label} {1000 * max(v, 0.0):.0f} mm" + ("" if kept else f" (> {1000 * b:.0f} mm)")
+    if family == "torso_error":
+        return f"{label} {v:.3f} rad²" + ("" if kept else f" (> {b:g} rad²)")
+    if family == "mpjpe":
+        return f"{label} {v:.0f} mm" + ("" if kept else f" (> {b:g} mm)")
+    return f"{label} {_pct(v)}" + ("" if kept else f" (< {_pct(b)})")
+
+
 def kept_items(assessment: dict[str, Any] | None, name: str = "result") -> tuple[list[str], list[str]]:
     """(what replay ``name`` kept of the captured motion, what it did not), in words, from a stored assessment
     (:meth:`optim.success.Assessment.as_dict`, e.g. ``RunRecord.assessment``).
 
-    The items are what the success test judges (:func:`optim.success.judge`), each against its threshold:
-    the moving leg's hip pitch, hip roll and knee ranges that move in the capture (``"RHipPitch range 97 %"``),
-    the swing lift (when the capture lifts 8 cm or more), the lean (a motion without a moving leg that leans
-    15 deg or more), every captured flight (kept when at least half of it has neither sole loaded) and a walk
-    (never kept from a standing start). Times are s from the first motion frame (the timeline's). Both lists
-    are empty without an assessment or without the verdict ``name``.
+    The items are the success test's own (:func:`optim.success.checks`, the rules written once; the stored ``checks``
+    of the verdict, or the same rules applied to its stored figures for an assessment stored before them), the motion
+    items only: every captured leg joint's range (``"RHipPitch range 97 %"``), each judged lift of a foot, each planted
+    phase (its rise and slide, mm), the lean, torso error and MPJPE, every captured flight (kept when at least half of it
+    has neither sole loaded; more than :data:`MAX_FLIGHTS_LISTED` are said as a count) and a walk (never kept from a
+    standing start). Times are s from the first motion frame (the timeline's). Both lists are empty without an
+    assessment or without the verdict ``name``.
     """
     a = assessment or {}
     ref = a.get("reference") or {}
     v = (a.get("verdicts") or {}).get(name) or {}
-    f = v.get("features") if isinstance(v, dict) else None
-    if not isinstance(ref, dict) or not isinstance(f, dict):
+    if not isinstance(ref, dict) or not isinstance(v, dict) or not isinstance(v.get("features"), dict):
         return [], []
-    crit = {**SuccessCriteria().as_dict(), **(a.get("criteria") or {})}
+    stored = v.get("checks")
+    items = (
+        [c for c in stored if isinstance(c, dict)]
+        if isinstance(stored, list) and stored
+        else [c.as_dict() for c in checks(v, ref, {**SuccessCriteria().as_dict(), **(a.get("criteria") or {})})]
+    )
     kept: list[str] = []
     lost: list[str] = []
-
-    def judged(text: str, ratio: float, bound: float) -> None:
-        (kept if ratio >= bound else lost).append(
-            f"{text} {_pct(ratio)}" + ("" if ratio >= bound else f" (< {_pct(bound)})")
-        )
-
-    leg = ref.get("moving_leg")
-    if leg in ("left", "right"):
-        prefix = "L" if leg == "left" else "R"
-        ratios = f.get("range_ratio") or {}
-        for j in ("HipPitch", "HipRoll", "KneePitch"):
-            r = ratios.get(prefix + j)
-            if isinstance(r, (int, float)):
-                judged(f"{prefix + j} range", float(r), float(crit["min_range_ratio"]))
-        if _number(ref, "swing_peak", 0.0) >= SWING_CRITERION_MIN:
-            judged("swing lift", _number(f, "swing_ratio", 0.0), float(crit["min_swing_ratio"]))
-    elif _number(ref, "lean_peak", 0.0) >= LEAN_MOTION:
-        judged("lean", _number(f, "lean_ratio", 0.0), float(crit["min_lean_ratio"]))
-    flights = [(float(p[0]), float(p[1])) for p in ref.get("flight") or []]
-    airborne = list(f.get("airborne") or [])
-    up = [isinstance(x, (int, float)) and x >= 0.5 for x in airborne] + [False] * (len(flights) - len(airborne))
-    done = [s for s, ok in zip(flights, up) if ok]
-    missed = [s for s, ok in zip(flights, up) if not ok]
-    if done:
-        kept.append(_flights(done, "feet off the floor"))
-    if missed:
-        lost.append(_flights(missed, "feet stayed on the floor"))
-    if ref.get("walks"):
-        c = ref.get("contacts") or {}
-        lost.append(
-            f"the walk ({_number(c, 'travel', 0.0):.2f} m in {c.get('steps', 0)} steps; a replay stays in place)"
-        )
+    flights: dict[bool, list[tuple[float, float]]] = {True: [], False: []}
+    walk = ""
+    for c in items:
+        if c.get("kind") != "motion":
+            continue
+        key = str(c.get("key", ""))
+        if key.startswith("flight:"):
+            span = str(c.get("label", "")).removeprefix("flight ").removesuffix(" s").split("-")
+            flights[bool(c.get("kept"))].append((float(span[0]), float(span[1])))
+        elif key == "walk":
+            ctc = ref.get("contacts") or {}
+            walk = f"the walk ({_number(ctc, 'travel', 0.0):.2f} m in {ctc.get('steps', 0)} steps; a replay stays in place)"
+        else:
+            (kept if c.get("kept") else lost).append(_item(c))
+    if flights[True]:
+        kept.append(_flights(flights[True], "feet off the floor"))
+    if flights[False]:
+        lost.append(_flights(flights[False], "feet stayed on the floor"))
+    if walk:
+        lost.append(walk)
     return kept, lost
 
 

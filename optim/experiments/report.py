@@ -86,7 +86,7 @@ test, ``label_agreement`` = share of labelled runs whose label agrees with ``suc
 profile the runs were stabilised on; ``stands_on_both`` / ``success_on_both`` = share of the
 ``cross_checked`` runs (:mod:`optim.experiments.cross_robot`) that stand / pass the success test on
 their own robot *and* on the other one); ``margin`` = mean share of the success test's perturbed replays
-that pass (its criterion 5, real-robot sizes; runs judged before the margin test have none)."""
+that pass (its criterion 4, real-robot sizes; runs judged before the margin test have none)."""
 
 PAPER_TABLES: dict[tuple[str, int], dict[tuple[str, str], tuple[int, float, float, float, float, float, float]]] = {
     ("polynomial", 5): {
