@@ -319,7 +319,7 @@ class StabilisationProblem:
     def motion_for(self, vector: np.ndarray, *, name: str | None = None, meta: dict | None = None) -> Motion:
         """The Motion commanded by one parameter vector (keeps the capture's torso and skeleton); with
         feedback, its ``meta["feedback"]`` holds the gains it plays with (:meth:`sim.feedback.BalanceFeedback.to_dict`;
-        the reference is its nominal replay, :func:`optim.success.feedback_reference`)."""
+        the reference is its nominal replay, :func:`optim.run.with_feedback_reference`)."""
         fb = self.feedback_of(vector)
         extra = {} if fb is None else {"feedback": fb.to_dict()}
         return self.motion.with_angles(
