@@ -42,7 +42,7 @@ from nao_workbench.sim.motion import CONTROL_FPS, Motion
 from nao_workbench.sim.robots import DEFAULT_ROBOT, robot_names
 from nao_workbench.sim.robots import robot as robot_profile
 
-__all__ = ["MappingOptions", "format_clamp_report", "map_capture", "map_positions", "map_skeleton"]
+__all__ = ["MappingOptions", "format_clamp_report", "load_segment", "map_capture", "map_positions", "map_skeleton"]
 
 """Per NAOqi joint: ``max_rad`` (largest excursion beyond the range, rad) and ``share`` (of frames clamped, 0..1)."""
 
@@ -258,14 +258,41 @@ def map_capture(
         smooth_hz: low-pass cut-off before mapping, Hz (None: none).
         joint_map: OpenNI joint -> BVH bone (or pair), for BVH captures (:func:`mapping.bvh.read_bvh`).
     """
+    skeleton, calibration = load_segment(
+        path,
+        start=start,
+        end=end,
+        units=units,
+        smooth_hz=smooth_hz,
+        joint_map=joint_map,
+        calibrate_torso=options.calibrate_torso,
+    )
+    return _map(skeleton, options, {"start": start, "end": end}, calibration)
+
+
+def load_segment(
+    path: str | os.PathLike[str],
+    *,
+    start: float | None = None,
+    end: float | None = None,
+    units: Units = None,
+    smooth_hz: float | None = None,
+    joint_map: Mapping[str, JointSource] | None = None,
+    calibrate_torso: bool = True,
+) -> tuple[Skeleton, TorsoCalibration | None | str]:
+    """A capture's segment as a 50 Hz skeleton and the torso calibration to map it with (any robot's mapping).
+
+    The neutral stance of the calibration is searched in the whole recording, not only the segment;
+    ``"self"`` (find it in the segment) without a segment, None without ``calibrate_torso``. Arguments as
+    for :func:`map_capture`.
+    """
     skeleton = load_capture(
         path, units=units, start=start, end=end, smooth_hz=smooth_hz, fps=CONTROL_FPS, joint_map=joint_map
     )
-    calibration: TorsoCalibration | None | str = "self"
-    if options.calibrate_torso and (start is not None or end is not None):
-        # the neutral interval is searched in the whole recording, not only the segment
+    calibration: TorsoCalibration | None | str = "self" if calibrate_torso else None
+    if calibrate_torso and (start is not None or end is not None):
         whole = load_capture(path, units=units, smooth_hz=smooth_hz, fps=CONTROL_FPS, joint_map=joint_map)
         calibration = torso_calibration(
             whole.positions, whole.fps, start_time=float(whole.times[0]), origin=whole.source
         )
-    return _map(skeleton, options, {"start": start, "end": end}, calibration)
+    return skeleton, calibration

@@ -35,13 +35,16 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from typing import Literal, get_args
+from typing import TYPE_CHECKING, Literal, get_args
 
 import mujoco
 import numpy as np
 from mujoco import batch as mjbatch
 
 from nao_workbench.sim.errors import ModelError
+
+if TYPE_CHECKING:
+    from nao_workbench.sim.perturb import PerturbationConfig
 
 __all__ = [
     "BoosterName",
@@ -57,8 +60,11 @@ __all__ = [
     "Beam",
     "DEFAULT_BEAM",
     "beam_qpos",
+    "is_fallen",
     "server_angle",
     "PDTrace",
+    "PDPerturbations",
+    "sample_pd_perturbations",
     "PDReplayEngine",
     "replay_pd",
     "stand_trajectory",
@@ -87,6 +93,11 @@ class BoosterRobot:
         kp: proportional gain per actuator, N m/rad (the agent's choice; see ``gains_source``).
         kd: derivative gain per actuator, N m s/rad.
         gains_source: where the stand pose and the gains come from, and why.
+        stand_height: height of the ``torso_pos`` sensor standing in the stand pose, m (measured).
+        fall_min_height: lowest ``torso_pos`` height before a replay counts as fallen, m.
+        fall_max_tilt: largest torso tilt from the vertical before it counts as fallen, rad.
+        settle_time: how long a replay holds a motion's frame 0 after the ramp to it before the motion, s.
+        command_lead: how far the commands run ahead of the capture to make up for the PD loop's lag, s.
     """
 
     name: str
@@ -96,6 +107,11 @@ class BoosterRobot:
     kp: tuple[float, ...]
     kd: tuple[float, ...]
     gains_source: str
+    stand_height: float = 0.0
+    fall_min_height: float = 0.0
+    fall_max_tilt: float = math.radians(60.0)
+    settle_time: float = 1.0
+    command_lead: float = 0.0
 
     @property
     def scene_path(self) -> Path:
@@ -128,6 +144,21 @@ _K1_STAND = (0.0, 0.0) + (0.0, -1.3, 0.0, 0.0) + (0.0, 1.3, 0.0, 0.0) + (0.0, 0.
 _K1_KP = (4.0, 4.0) + (40.0, 50.0, 20.0, 20.0) * 2 + (350.0, 350.0, 180.0, 350.0, 250.0, 250.0) * 2
 _K1_KD = (1.0, 1.0) + (0.5, 1.5, 0.2, 0.2) * 2 + (7.5, 7.5, 3.0, 5.5, 5.0, 5.0) * 2
 
+# Fall criteria, measured as for the Nao H25 (sim/robots.py): the torso 60 deg from the vertical, or its
+# height below 0.52 of the stand's (SimSpark's 0.20 of 0.385 m). The T1 stands at 0.664 m (bound 0.345 m), the
+# K1 at 0.550 m (bound 0.286 m). Squats commanded slowly from the stand (knee = 2 x hip = 2 x ankle pitch) stay
+# above: T1 0.370 m at knee 2.1 rad (of its 2.34), K1 0.328 m; a fallen robot lies at 0.12-0.14 m (T1) and
+# 0.09-0.10 m (K1). Measured with the stand gains below (docs/league-server.md, "Stabilising a capture").
+# Settle and lead, measured as for the Nao (bench/settle.py, bench/command_lead.py) on the catalogue's leg lift
+# and kick (docs/league-server.md): after the 1 s ramp from the stand pose to frame 0, the torso tilt comes
+# within 1 deg of rest in 0.94-2.22 s (T1 1.68-2.22 s, K1 0.94-2.04 s); the settle is 0.72-0.74 of the slowest,
+# as SimSpark's 0.5 s and the H25's 1.2 s are. The captured motions track best commanded 1 frame (20 ms) ahead
+# (leg joint error before the fall, leads 0-6 frames: T1 leg 0.0011 / 0.0010 / 0.0016, K1 kick 0.0029 / 0.0013 /
+# 0.0049 rad^2; T1 kick 0.0091 / 0.0092: even): the PD loop lags about kd / kp + half a cycle.
+_FALL_HEIGHT_SHARE = 0.52
+_T1_STAND_HEIGHT = 0.664
+_K1_STAND_HEIGHT = 0.550
+
 _PREPARE = "Booster's deployment RobotCfg {cfg}.prepare_state (stand pose and PD gains)"
 
 BOOSTERS: dict[str, BoosterRobot] = {
@@ -139,6 +170,10 @@ BOOSTERS: dict[str, BoosterRobot] = {
         kp=_T1_KP,
         kd=_T1_KD,
         gains_source=_PREPARE.format(cfg="T1_23DOF_CFG") + ", ankle kd 5 -> 3 for the explicit 5 ms step",
+        stand_height=_T1_STAND_HEIGHT,
+        fall_min_height=round(_FALL_HEIGHT_SHARE * _T1_STAND_HEIGHT, 3),
+        settle_time=1.6,
+        command_lead=0.02,
     ),
     "booster-k1": BoosterRobot(
         name="booster-k1",
@@ -149,6 +184,10 @@ BOOSTERS: dict[str, BoosterRobot] = {
         kd=_K1_KD,
         gains_source=_PREPARE.format(cfg="K1_CFG")
         + ", head 40/1.5 -> 4/1 (its walking gains) for the explicit 5 ms step",
+        stand_height=_K1_STAND_HEIGHT,
+        fall_min_height=round(_FALL_HEIGHT_SHARE * _K1_STAND_HEIGHT, 3),
+        settle_time=1.5,
+        command_lead=0.02,
     ),
 }
 """The Booster profiles by name."""
@@ -307,9 +346,22 @@ def beam_qpos(m: mujoco.MjModel, beam: Beam = DEFAULT_BEAM) -> np.ndarray:
     return q
 
 
+def is_fallen(robot: str | BoosterRobot, torso_pos: np.ndarray, torso_quat: np.ndarray) -> np.ndarray:
+    """(...) whether the torso is past the robot's fall criteria: tilted more than ``fall_max_tilt`` from the
+    vertical or its ``torso_pos`` below ``fall_min_height``; ``torso_pos`` (..., 3) m, ``torso_quat`` (..., 4) wxyz."""
+    prof = booster(robot)
+    quat = np.asarray(torso_quat, dtype=float)
+    up_z = 1.0 - 2.0 * (quat[..., 1] ** 2 + quat[..., 2] ** 2)
+    return (up_z < math.cos(prof.fall_max_tilt)) | (np.asarray(torso_pos, dtype=float)[..., 2] < prof.fall_min_height)
+
+
 def server_angle(q: np.ndarray) -> np.ndarray:
     """Angles (rad) as the server sees them: sent in degrees, parsed back with ``math.radians``."""
     return np.radians(np.degrees(np.asarray(q, dtype=float)))
+
+
+_TRACE_FIELDS = ("torso_pos", "torso_quat", "joint_angles", "joint_speeds", "fallen", "fall_cycle", "diverged")
+"""The per-simulation fields of :class:`PDTrace` (all but ``time``)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -322,6 +374,10 @@ class PDTrace:
         torso_quat: (B, T, 4) the ``torso_quat`` sensor, wxyz.
         joint_angles: (B, T, n) rad, actuator order.
         joint_speeds: (B, T, n) rad/s.
+        fallen: (B,) the torso crossed the robot's fall criteria (``fall_min_height``, ``fall_max_tilt``) in
+            some cycle, or the simulation diverged; None for the server's perceptions.
+        fall_cycle: (B,) first fallen cycle, -1 if none; None for the server's perceptions.
+        diverged: (B,) the state went non-finite or ran away (frozen at the last good state, flagged fallen).
     """
 
     time: np.ndarray
@@ -329,6 +385,9 @@ class PDTrace:
     torso_quat: np.ndarray
     joint_angles: np.ndarray
     joint_speeds: np.ndarray
+    fallen: np.ndarray | None = None
+    fall_cycle: np.ndarray | None = None
+    diverged: np.ndarray | None = None
 
     @property
     def torso_height(self) -> np.ndarray:
@@ -345,13 +404,132 @@ class PDTrace:
     def concat(parts: Sequence[PDTrace]) -> PDTrace:
         if len(parts) == 1:
             return parts[0]
-        return PDTrace(
-            parts[0].time,
-            *(
-                np.concatenate([getattr(p, f) for p in parts])
-                for f in ("torso_pos", "torso_quat", "joint_angles", "joint_speeds")
-            ),
+
+        def cat(f: str) -> np.ndarray | None:
+            arrays = [getattr(p, f) for p in parts]
+            return None if any(a is None for a in arrays) else np.concatenate(arrays)
+
+        # None only for the optional fields (every part has the sensors), which mypy cannot see per key
+        return PDTrace(parts[0].time, **{f: cat(f) for f in _TRACE_FIELDS})  # type: ignore[arg-type]
+
+    def rows(self, idx: np.ndarray | slice) -> PDTrace:
+        """The simulations ``idx`` (B' of them)."""
+
+        def sub(f: str) -> np.ndarray | None:
+            a = getattr(self, f)
+            return None if a is None else a[idx]
+
+        return PDTrace(self.time, **{f: sub(f) for f in _TRACE_FIELDS})  # type: ignore[arg-type]
+
+
+@dataclass(frozen=True, eq=False)
+class PDPerturbations:
+    """B sets of perturbed conditions for :meth:`PDReplayEngine.replay`, one per simulation.
+
+    The sizes are :class:`sim.perturb.PerturbationConfig`'s (the real-robot sizes, stated there with their
+    sources); here they act on the server's actuation: the offsets and noise on every commanded angle, the
+    delay as commands that act ``extra_delay`` cycles late (the first held), the push on the torso body.
+
+    Attributes:
+        friction: (B,) factor on every geom's sliding friction.
+        mass: (B, nbody) factor on each body's mass and inertia (1 for the world).
+        joint_offset: (B, n) constant offset added to every commanded angle, rad.
+        extra_delay: (B,) cycles by which every command acts late.
+        push_force: (B, 3) horizontal force on the torso body, N, world frame.
+        push_start: (B,) first cycle of the push (cycles of the replay, from 0).
+        push_cycles: how many 20 ms cycles the push lasts.
+        noise: (B, T, n) noise added to every commanded angle of every cycle, rad, or None.
+    """
+
+    friction: np.ndarray
+    mass: np.ndarray
+    joint_offset: np.ndarray
+    extra_delay: np.ndarray
+    push_force: np.ndarray
+    push_start: np.ndarray
+    push_cycles: int = 1
+    noise: np.ndarray | None = None
+
+    @property
+    def size(self) -> int:
+        """B, the number of sets."""
+        return int(self.friction.shape[0])
+
+    @classmethod
+    def none(cls, size: int, nbody: int, n: int) -> PDPerturbations:
+        """``size`` nominal sets (nothing perturbed)."""
+        return cls(
+            np.ones(size),
+            np.ones((size, nbody)),
+            np.zeros((size, n)),
+            np.zeros(size, dtype=int),
+            np.zeros((size, 3)),
+            np.zeros(size, dtype=int),
         )
+
+    def take(self, idx: np.ndarray) -> PDPerturbations:
+        """The sets at ``idx`` (``np.tile(np.arange(K), P)`` repeats K sets for P candidates)."""
+        idx = np.asarray(idx, dtype=int)
+        return PDPerturbations(
+            self.friction[idx],
+            self.mass[idx],
+            self.joint_offset[idx],
+            self.extra_delay[idx],
+            self.push_force[idx],
+            self.push_start[idx],
+            self.push_cycles,
+            None if self.noise is None else self.noise[idx],
+        )
+
+    @staticmethod
+    def concat(parts: Sequence[PDPerturbations]) -> PDPerturbations:
+        """The sets of ``parts`` one after the other (one push length: the largest; sets without noise get zeros)."""
+        shapes = [p.noise.shape[1:] for p in parts if p.noise is not None]
+        noise = None
+        if shapes:
+            noise = np.concatenate([np.zeros((p.size, *shapes[0])) if p.noise is None else p.noise for p in parts])
+        arrays = {f: np.concatenate([getattr(p, f) for p in parts]) for f in _PERTURBED_FIELDS}
+        return PDPerturbations(
+            **arrays,
+            push_cycles=max(p.push_cycles for p in parts),
+            noise=noise,
+        )
+
+
+_PERTURBED_FIELDS = ("friction", "mass", "joint_offset", "extra_delay", "push_force", "push_start")
+
+
+def sample_pd_perturbations(
+    config: PerturbationConfig,
+    robot: str | BoosterRobot,
+    size: int,
+    cycles: int,
+    rng: np.random.Generator,
+    *,
+    push_window: tuple[int, int] | None = None,
+) -> PDPerturbations:
+    """Draw ``size`` perturbed sets for a replay of ``cycles`` cycles on ``robot`` (body 0, the world, never scaled).
+
+    Args:
+        config: the sizes (:class:`sim.perturb.PerturbationConfig`; its defaults are the real-robot sizes).
+        push_window: (first, last) cycle within which the push starts (uniform); default the whole replay.
+    """
+    m = load_booster_model(robot)
+    n = booster(robot).num_actuated
+    lo, hi = config.friction
+    friction = rng.uniform(lo, hi, size)
+    mass = 1.0 + rng.uniform(-config.mass, config.mass, (size, m.nbody))
+    mass[:, 0] = 1.0
+    offset = rng.uniform(-config.joint_offset, config.joint_offset, (size, n))
+    delay = rng.integers(0, config.extra_delay + 1, size)
+    angle = rng.uniform(0, 2 * np.pi, size)
+    mag = rng.uniform(0, config.push_force, size)
+    force = np.stack([mag * np.cos(angle), mag * np.sin(angle), np.zeros(size)], axis=1)
+    first, last = push_window if push_window is not None else (0, cycles - 1)
+    start = rng.integers(first, max(first + 1, last + 1), size)
+    push_cycles = max(1, int(round(config.push_duration / AGENT_CYCLE)))
+    noise = rng.normal(0.0, config.joint_noise, (size, cycles, n)) if config.joint_noise > 0 else None
+    return PDPerturbations(friction, mass, offset, delay, force, start, push_cycles, noise)
 
 
 def _per_cycle(value: np.ndarray | Sequence[float] | float | None, name: str, B: int, T: int, n: int) -> np.ndarray:
@@ -389,7 +567,9 @@ class PDReplayEngine:
             raise ModelError(f"{self.robot.scene_path}: timestep {self.model.opt.timestep} s, the server's is 0.005 s")
         self.workers = nthread or os.cpu_count() or 1
         self._batches: dict[tuple[int, int], mjbatch.Batch] = {}
+        self._perturbed: set[tuple[int, int]] = set()  # batches whose friction and masses were expanded
         self._pool: ThreadPoolExecutor | None = None
+        self._torso = self.model.body("torso").id
 
     @property
     def num_actuated(self) -> int:
@@ -401,11 +581,24 @@ class PDReplayEngine:
             self._pool.shutdown(wait=True)
             self._pool = None
 
-    def _batch(self, shard: int, size: int) -> mjbatch.Batch:
-        b = self._batches.get((shard, size))
+    def _batch(self, shard: int, size: int, sets: PDPerturbations | None = None) -> mjbatch.Batch:
+        """Shard ``shard``'s batch, its friction and masses those of ``sets`` (None: the model's own)."""
+        key = (shard, size)
+        b = self._batches.get(key)
         if b is None:
             b = mjbatch.Batch(self.model, nsim=size, nthread=1, persistent=True)
-            self._batches[(shard, size)] = b
+            self._batches[key] = b
+        if sets is not None or key in self._perturbed:
+            self._perturbed.add(key)
+            m = self.model
+            friction = np.ones(size) if sets is None else sets.friction
+            mass = np.ones((size, m.nbody)) if sets is None else sets.mass
+            fr = b.expand("geom_friction")
+            fr[:] = m.geom_friction[None]
+            fr[:, :, 0] *= friction[:, None]
+            b.expand("body_mass")[:] = m.body_mass[None] * mass
+            b.expand("body_inertia")[:] = m.body_inertia[None] * mass[:, :, None]
+            b.set_const()
         return b
 
     def replay(
@@ -417,6 +610,8 @@ class PDReplayEngine:
         dq: np.ndarray | Sequence[float] | float | None = None,
         tau: np.ndarray | Sequence[float] | float | None = None,
         beam: Beam = DEFAULT_BEAM,
+        perturbations: PDPerturbations | None = None,
+        stop_fallen: bool = False,
     ) -> PDTrace:
         """Replay (B, T, n) or (T, n) joint-angle commands (rad, actuator order) from the beamed state.
 
@@ -427,9 +622,11 @@ class PDReplayEngine:
             dq: target joint speeds, rad/s, shaped as kp; default 0.
             tau: feed-forward torques, N m, shaped as kp; default 0.
             beam: where the beam puts the robot (the start state).
+            perturbations: B perturbed sets (:class:`PDPerturbations`), one per simulation; None: nominal.
+            stop_fallen: stop each simulation's physics at its fall (its records repeat the state there).
 
         Returns:
-            The per-cycle sensors; a (T, n) target gives B = 1.
+            The per-cycle sensors and the fall flags; a (T, n) target gives B = 1.
         """
         t = np.asarray(targets, dtype=float)
         n = self.num_actuated
@@ -443,18 +640,32 @@ class PDReplayEngine:
             raise ValueError("targets: values must be finite")
         B, T, _ = t.shape
         cmd = {
-            "q": server_angle(t),
+            "q": t,
             "kp": _per_cycle(self.robot.kp if kp is None else kp, "kp", B, T, n),
             "kd": _per_cycle(self.robot.kd if kd is None else kd, "kd", B, T, n),
-            "dq": server_angle(_per_cycle(dq, "dq", B, T, n)),
+            "dq": _per_cycle(dq, "dq", B, T, n),
             "tau": _per_cycle(tau, "tau", B, T, n),
         }
+        sets = perturbations
+        if sets is not None:
+            self._check_sets(sets, B, T)
+            q = np.broadcast_to(t, (B, T, n)) + sets.joint_offset[:, None, :]
+            cmd["q"] = q if sets.noise is None else q + sets.noise
+            if np.any(sets.extra_delay > 0):  # command k acts from cycle k + d on; the first command is held before
+                late = np.maximum(np.arange(T)[None, :] - sets.extra_delay[:, None], 0)
+                rows = np.arange(B)[:, None]
+                cmd = {k: np.ascontiguousarray(v[rows, late]) for k, v in cmd.items()}
+        cmd["q"] = server_angle(cmd["q"])
+        cmd["dq"] = server_angle(cmd["dq"])
         q0 = beam_qpos(self.model, beam)
         shards = [ids for ids in np.array_split(np.arange(B), min(self.workers, B)) if len(ids)]
 
         def run(shard: int) -> PDTrace:
             ids = shards[shard]
-            return self._episode(self._batch(shard, len(ids)), {k: v[ids] for k, v in cmd.items()}, q0)
+            part = None if sets is None else sets.take(ids)
+            return self._episode(
+                self._batch(shard, len(ids), part), {k: v[ids] for k, v in cmd.items()}, q0, part, stop_fallen
+            )
 
         if len(shards) == 1:
             return run(0)
@@ -462,16 +673,51 @@ class PDReplayEngine:
             self._pool = ThreadPoolExecutor(max_workers=self.workers, thread_name_prefix="pd-replay")
         return PDTrace.concat(list(self._pool.map(run, range(len(shards)))))
 
-    def _episode(self, b: mjbatch.Batch, cmd: dict[str, np.ndarray], q0: np.ndarray) -> PDTrace:
-        """The agent loop over one batch: one command per cycle, 4 physics steps each."""
+    def _check_sets(self, sets: PDPerturbations, B: int, T: int) -> None:
+        n, nbody = self.num_actuated, self.model.nbody
+        shapes = {
+            "friction": (B,),
+            "mass": (B, nbody),
+            "joint_offset": (B, n),
+            "extra_delay": (B,),
+            "push_force": (B, 3),
+            "push_start": (B,),
+        }
+        if sets.noise is not None:
+            shapes["noise"] = (B, T, n)
+        for name, shape in shapes.items():
+            a = np.asarray(getattr(sets, name))
+            if a.shape != shape:
+                raise ValueError(f"perturbations.{name}: shape {a.shape}, expected {shape} for {B} simulations")
+            if not np.all(np.isfinite(a)):
+                raise ValueError(f"perturbations.{name}: values must be finite")
+        if np.any(sets.extra_delay < 0) or sets.push_cycles < 1:
+            raise ValueError("perturbations: extra_delay must be >= 0 cycles and push_cycles >= 1")
+
+    def _episode(
+        self,
+        b: mjbatch.Batch,
+        cmd: dict[str, np.ndarray],
+        q0: np.ndarray,
+        sets: PDPerturbations | None = None,
+        stop_fallen: bool = False,
+    ) -> PDTrace:
+        """The agent loop over one batch: one command per cycle, 4 physics steps each; falls flagged
+        (and the fallen stopped with ``stop_fallen``), a diverged simulation frozen at its last good state."""
         L = self.layout
         B, T, n = cmd["q"].shape
         b.reset(stage=mujoco.mjtStage.mjSTAGE_NONE)
-        qpos, qvel, ctrl = b.bind("qpos"), b.bind("qvel"), b.bind("ctrl")
+        qpos, qvel, ctrl, xfrc = b.bind("qpos"), b.bind("qvel"), b.bind("ctrl"), b.bind("xfrc_applied")
         qpos[:] = q0
         qvel[:] = 0.0
         ctrl[:] = 0.0
+        xfrc[:] = 0.0
         b.forward()
+        alive = np.ones(B, dtype=bool)
+        fallen = np.zeros(B, dtype=bool)
+        diverged = np.zeros(B, dtype=bool)
+        fall_cycle = np.full(B, -1, dtype=int)
+        last_good = qpos.copy()
         gain, bias = b.expand("actuator_gainprm"), b.expand("actuator_biasprm")
         sensordata = b.bind("sensordata")
         out_pos, out_quat = np.empty((B, T, 3)), np.empty((B, T, 4))
@@ -487,13 +733,33 @@ class PDReplayEngine:
             ctrl[:, L.tau_ids] = cmd["tau"][:, k]
             ctrl[:, L.pos_ids] = cmd["q"][:, k]
             ctrl[:, L.vel_ids] = cmd["dq"][:, k]
-            b.step(nstep=PHYSICS_STEPS)
+            if sets is not None:
+                on = (k >= sets.push_start) & (k < sets.push_start + sets.push_cycles)
+                xfrc[:, self._torso, :3] = np.where(on[:, None], sets.push_force, 0.0)
+            if alive.all():
+                b.step(nstep=PHYSICS_STEPS)
+            elif alive.any():
+                b.step(ids=np.flatnonzero(alive), nstep=PHYSICS_STEPS)
+            bad = alive & ~((np.abs(qvel).max(axis=1) < 1e3) & np.isfinite(qpos.sum(axis=1)))
+            if bad.any():  # non-finite or runaway: freeze the last good state
+                diverged |= bad
+                alive &= ~bad
+                qpos[bad] = last_good[bad]
+                qvel[bad] = 0.0
+                b.forward(ids=np.flatnonzero(bad))
+            np.copyto(last_good, qpos, where=alive[:, None])
             out_pos[:, k] = sensordata[:, L.torso_pos_adr : L.torso_pos_adr + 3]
             out_quat[:, k] = sensordata[:, L.torso_quat_adr : L.torso_quat_adr + 4]
             out_q[:, k] = sensordata[:, L.jointpos_adr]
             out_dq[:, k] = sensordata[:, L.jointvel_adr]
+            down = ~fallen & (is_fallen(self.robot, out_pos[:, k], out_quat[:, k]) | diverged)
+            if down.any():
+                fallen |= down
+                fall_cycle[down] = k
+                if stop_fallen:
+                    alive &= ~down
         time = AGENT_CYCLE * np.arange(1, T + 1)
-        return PDTrace(time, out_pos, out_quat, out_q, out_dq)
+        return PDTrace(time, out_pos, out_quat, out_q, out_dq, fallen, fall_cycle, diverged)
 
 
 def replay_pd(

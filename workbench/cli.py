@@ -32,6 +32,7 @@ COMMANDS: tuple[str, ...] = (
     "report",
     "robustness",
     "identify",
+    "league",
     "serve",
 )
 """Subcommand modules under :mod:`workbench.commands`, in help order."""

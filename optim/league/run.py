@@ -1,0 +1,250 @@
+"""Stabilise a Booster motion: the search loop, its verdict beside the baselines, and the run folder.
+
+:func:`run_league` builds the :class:`optim.league.problem.LeagueProblem`, searches it with a project
+optimiser behind the ask/tell interface (:func:`optim.optimizers.registry.make_optimizer`; CMA-ES,
+population 50, sigma0 0.06, started at the fit's parameters, i.e. at the capture), a budget in
+evaluations, then judges the best candidate and the baselines (:func:`optim.league.verdict.judge_commands`).
+With ``out`` every generation's best is written to the run folder (:mod:`optim.league.result`).
+
+**Time to the first success**: the evaluations and wall time until a candidate's nominal replay first passed
+criteria 1-3 of the success test (stands through hold + 2 s, kept ratio, moving-leg ranges); the margin
+test (criterion 4) is judged on the final result only.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from nao_workbench.mapping.booster import BoosterMotion
+from nao_workbench.optim.league.episode import episode_commands
+from nao_workbench.optim.league.problem import LeagueProblem, LeagueProblemCfg, score_replays
+from nao_workbench.optim.league.result import problem_cfg_dict, write_result
+from nao_workbench.optim.league.verdict import (
+    DEFAULT_CRITERIA,
+    LEAGUE_BASELINES,
+    LeagueVerdict,
+    baseline_commands,
+    judge_commands,
+)
+from nao_workbench.optim.optimizers.base import OPTIMIZER_NAMES
+from nao_workbench.optim.optimizers.registry import make_optimizer
+from nao_workbench.optim.success import SuccessCriteria
+from nao_workbench.sim.errors import WorkbenchError
+from nao_workbench.sim.pd_replay import PDReplayEngine
+
+__all__ = ["LeagueRunCfg", "Generation", "LeagueResult", "run_league"]
+
+
+@dataclass(frozen=True)
+class LeagueRunCfg:
+    """One league run.
+
+    Attributes:
+        problem: what is searched and how candidates are judged.
+        algorithm: ``"cmaes"``, ``"xnes"`` or ``"pso"``.
+        evals: budget, candidate evaluations (each replayed in ``problem.worlds`` worlds).
+        popsize: candidates per generation.
+        sigma0: initial step size, rad (the basis parameters' unit).
+        seed: the optimiser's seed and the run's perturbed worlds'.
+    """
+
+    problem: LeagueProblemCfg = field(default_factory=LeagueProblemCfg)
+    algorithm: str = "cmaes"
+    evals: int = 3000
+    popsize: int = 50
+    sigma0: float = 0.06
+    seed: int = 1
+
+    def __post_init__(self) -> None:
+        if self.algorithm not in OPTIMIZER_NAMES:
+            raise WorkbenchError(
+                f"LeagueRunCfg.algorithm {self.algorithm!r} is unknown; valid: {', '.join(OPTIMIZER_NAMES)}"
+            )
+        for name, low in (("evals", 1), ("popsize", 2), ("seed", 0)):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < low:
+                raise WorkbenchError(f"LeagueRunCfg.{name} must be an integer >= {low}, got {v!r}")
+        s = self.sigma0
+        if isinstance(s, bool) or not isinstance(s, (int, float)) or not (math.isfinite(s) and s > 0):
+            raise WorkbenchError(f"LeagueRunCfg.sigma0 must be a number > 0 rad, got {s!r}")
+
+
+@dataclass(frozen=True)
+class Generation:
+    """One generation's record: ``evals`` so far, its best and mean cost (rad^2), the share of its candidates
+    whose nominal replay stood, wall time since the start (s)."""
+
+    evals: int
+    best: float
+    mean: float
+    stood: float
+    wall_s: float
+
+
+@dataclass(frozen=True, eq=False)
+class LeagueResult:
+    """A finished (or interrupted) run.
+
+    Attributes:
+        robot: the robot.
+        commands: (T, n) the best candidate's motion commands, rad.
+        cost: its cost (mean over the run's worlds + the fall-rate charge), rad^2.
+        verdict: the best candidate judged (None if interrupted before judging).
+        baselines: each baseline judged.
+        evals: evaluations spent.
+        wall_s: wall time, s.
+        first_success: ``{"evals", "wall_s"}`` of the first candidate passing criteria 1-3 nominally, or None.
+        history: per generation.
+        folder: the run folder, or None.
+        meta: what ``result.json`` holds.
+    """
+
+    robot: str
+    commands: np.ndarray
+    cost: float
+    verdict: LeagueVerdict | None
+    baselines: dict[str, LeagueVerdict]
+    evals: int
+    wall_s: float
+    first_success: dict[str, float] | None
+    history: tuple[Generation, ...]
+    folder: Path | None
+    meta: dict[str, Any]
+
+
+def run_league(
+    motion: BoosterMotion,
+    cfg: LeagueRunCfg = LeagueRunCfg(),
+    *,
+    out: str | Path | None = None,
+    engine: PDReplayEngine | None = None,
+    criteria: SuccessCriteria = DEFAULT_CRITERIA,
+    progress: Callable[[Generation], None] | None = None,
+    source: dict[str, Any] | None = None,
+) -> LeagueResult:
+    """Stabilise ``motion`` (the module docstring); ``out``: the run folder (created; files replaced atomically).
+
+    ``source``: JSON facts about where the motion came from (file, segment), stored with the run. A Ctrl-C
+    stops the search (the generation in flight is dropped) and the best so far is judged and written.
+    """
+    t0 = time.monotonic()
+    folder = Path(out) if out is not None else None
+    if folder is not None and folder.exists() and not folder.is_dir():
+        raise WorkbenchError(f"{folder}: exists and is not a folder")
+    problem = LeagueProblem(motion, cfg.problem, seed=cfg.seed, engine=engine)
+    base = baseline_commands(problem)
+    x0 = problem.x0()
+    still = problem.replay(base["stand_still"][None], stop=True)
+    still_joint = float(score_replays(still, motion, problem.window, problem.features).joint[0])
+    meta: dict[str, Any] = {
+        "status": "running",
+        "robot": motion.robot,
+        "source": motion.source,
+        "segment": source or {},
+        "cfg": {
+            "problem": problem_cfg_dict(cfg.problem),
+            "algorithm": cfg.algorithm,
+            "evals": cfg.evals,
+            "popsize": cfg.popsize,
+            "sigma0": cfg.sigma0,
+            "seed": cfg.seed,
+        },
+        "criteria": criteria.as_dict(),
+        "actuators": list(motion.actuators),
+        "searched": list(problem.searched_actuators),
+        "moving_leg": problem.features.moving_leg,
+        "moving_joints": list(problem.features.moving_joints),
+        "lead_frames": problem.lead_frames,
+        "window": {
+            "motion_start": problem.window.motion_start,
+            "frames": problem.window.frames,
+            "scored_end": problem.window.scored_end,
+            "cycles": problem.window.cycles,
+        },
+        "stand_still_joint_error": still_joint,
+    }
+    best_x, best_cost = x0, math.inf
+    history: list[Generation] = []
+    first: dict[str, float] | None = None
+    evals = 0
+
+    def arrays() -> dict[str, np.ndarray]:
+        commands = problem.commands(best_x[None])[0]
+        return {
+            "commands": commands,
+            "episode": episode_commands(cfg.problem.episode, problem.robot, commands),
+            "captured": motion.angles,
+            "torso": motion.torso,
+            "fit": base["fit"],
+            "x": best_x,
+            "x0": x0,
+        }
+
+    def save(status: str, **extra: Any) -> None:
+        meta.update(
+            status=status,
+            evals=evals,
+            wall_s=round(time.monotonic() - t0, 3),
+            best_cost=None if not math.isfinite(best_cost) else best_cost,
+            first_success=first,
+            history=[vars(g) for g in history],
+            **extra,
+        )
+        if folder is not None:
+            write_result(folder, meta, arrays())
+
+    save("running")
+    opt = make_optimizer(cfg.algorithm, x0, cfg.sigma0, popsize=cfg.popsize, seed=cfg.seed)
+    status = "done"
+    try:
+        while evals < cfg.evals and not opt.stop():
+            X = opt.ask()
+            cost, nominal = problem.evaluate(X)
+            opt.tell(X, cost)
+            evals += X.shape[0]
+            i = int(np.argmin(cost))
+            if cost[i] < best_cost:
+                best_x, best_cost = np.array(X[i]), float(cost[i])
+            passed = (
+                ~nominal.fallen
+                & (nominal.joint / max(still_joint, 1e-12) <= criteria.max_kept_ratio)
+                & np.all(nominal.kept_range >= criteria.min_range_ratio, axis=1)
+            )
+            wall = time.monotonic() - t0
+            if first is None and passed.any():
+                first = {"evals": evals, "wall_s": round(wall, 3)}
+            g = Generation(
+                evals, float(cost.min()), float(np.mean(cost)), float(np.mean(~nominal.fallen)), round(wall, 3)
+            )
+            history.append(g)
+            save("running")
+            if progress is not None:
+                progress(g)
+    except KeyboardInterrupt:
+        status = "interrupted"
+    save("judging" if status == "done" else status)
+    best = problem.commands(best_x[None])[0]
+    verdicts = judge_commands(problem, {"result": best, **base}, criteria)
+    verdict = verdicts.pop("result")
+    baselines = {k: verdicts[k] for k in LEAGUE_BASELINES}
+    save(status, verdict=verdict.as_dict(), baselines={k: v.as_dict() for k, v in baselines.items()})
+    return LeagueResult(
+        robot=motion.robot,
+        commands=best,
+        cost=best_cost,
+        verdict=verdict,
+        baselines=baselines,
+        evals=evals,
+        wall_s=float(meta["wall_s"]),
+        first_success=first,
+        history=tuple(history),
+        folder=folder,
+        meta=dict(meta),
+    )
