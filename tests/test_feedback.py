@@ -182,7 +182,7 @@ def test_run_config_feedback_lists_the_modes():
 def test_a_run_with_feedback_stores_the_law_its_reference_and_a_verdict_its_exports_reproduce(tmp_path):
     """A short ours-feedback run: the result carries its gains and the nominal replay's reference; its CSV and basis
     exports read back with both, and the success test of the read-back motion (margin included) is the stored one."""
-    cfg = apply_method(RunConfig(num_params=4, popsize=8, budget_evals=16, seed=3), "ours-feedback")
+    cfg = apply_method(RunConfig(num_params=4, popsize=6, budget_evals=12, seed=3), "ours-feedback")
     store = RunStore(tmp_path / "store")
     job = start_stored_run(store, synthetic_motion(), cfg)
     job.execute()

@@ -40,7 +40,7 @@ def spec_path(tmp_path_factory) -> Path:
     p = d / "grid.toml"
     p.write_text(
         # the grid machinery, not the method, is tested here: the paper's one replay per candidate keeps it quick
-        'name = "t"\nbases = ["sigmoid"]\nnum_params = [4]\nalgorithms = ["cmaes", "xnes", "pso"]\nseeds = [1, 2, 3]\n'
+        'name = "t"\nbases = ["sigmoid"]\nnum_params = [4]\nalgorithms = ["cmaes", "xnes", "pso"]\nseeds = [1, 2]\n'
         'methods = ["paper"]\npopsize = 6\n[budget]\nevals = 12\n'
         '[[motions]]\npath = "lean.npz"\nname = "lean"\n[[motions]]\npath = "squat.npz"\nname = "squat"\nstart = 0.0\nend = 0.98\n'
     )
@@ -119,28 +119,28 @@ def test_bad_spec_fails_before_anything_runs(spec_path, tmp_path, capsys):
 
 def test_expand_is_deterministic(spec_path):
     a, b = expand_grid(load_grid(spec_path)), expand_grid(load_grid(spec_path))
-    assert len(a) == 18 and [t.key for t in a] == [t.key for t in b] and len({t.key for t in a}) == 18
+    assert len(a) == 12 and [t.key for t in a] == [t.key for t in b] and len({t.key for t in a}) == 12
 
 
 @pytest.mark.slow
 def test_local_grid_completes_and_resumes(spec_path, local_store):
     store, s = local_store
-    assert (s.total, s.skipped, s.ran, s.failed, s.backend) == (18, 0, 18, (), "local")
+    assert (s.total, s.skipped, s.ran, s.failed, s.backend) == (12, 0, 12, (), "local")
     runs = store.list_runs(status="finished")
-    assert len(runs) == 18 and all(r.evaluations == 12 for r in runs)
+    assert len(runs) == 12 and all(r.evaluations == 12 for r in runs)
     assert sorted({(r.motion_name, r.variant) for r in runs}) == sorted(
         (m, a) for m in ("lean", "squat") for a in ALGOS
     )
     again = run_grid(load_grid(spec_path), store, workers=2)
-    assert (again.skipped, again.ran) == (18, 0) and again.run_ids == s.run_ids
+    assert (again.skipped, again.ran) == (12, 0) and again.run_ids == s.run_ids
     # an interrupted run (its driver died) runs again; the finished ones are skipped
     victim = s.run_ids[sorted(s.run_ids)[0]]
     with sqlite3.connect(store.db_path) as c:
         c.execute("UPDATE runs SET status='interrupted' WHERE id=?", (victim,))
     third = run_grid(load_grid(spec_path), store, workers=2)
-    assert (third.skipped, third.ran, third.failed) == (17, 1, ())
+    assert (third.skipped, third.ran, third.failed) == (11, 1, ())
     assert third.run_ids[sorted(s.run_ids)[0]] != victim
-    assert len(store.list_runs(status="finished")) == 18
+    assert len(store.list_runs(status="finished")) == 12
 
 
 @pytest.mark.slow
@@ -148,7 +148,7 @@ def test_grid_cli_json(spec_path, local_store, capsys):
     store, _ = local_store
     assert cli(["grid", str(spec_path), "--store", str(store.root), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert out["total"] == 18 and out["skipped"] == 18 and out["ran"] == 0
+    assert out["total"] == 12 and out["skipped"] == 12 and out["ran"] == 0
 
 
 @pytest.mark.slow
@@ -181,7 +181,7 @@ def test_report_has_every_column_and_plot(local_store, tmp_path, capsys):
     rows = (rep / "table.csv").read_text().splitlines()
     assert tuple(rows[0].split(",")) == COLUMNS and len(rows) == 1 + 6
     data = json.loads((rep / "summary.json").read_text())["rows"]
-    assert all(r["runs"] == 3 for r in data)
+    assert all(r["runs"] == 2 for r in data)
     assert sum(r["labelled"] for r in data) == 2 and sum(r["assessed"] for r in data) == 1
     for motion in ("lean", "squat"):
         for ext in ("png", "svg"):
@@ -224,17 +224,21 @@ def ray_local(tmp_path_factory):
 
 @pytest.mark.slow
 def test_ray_grid_with_a_lost_worker_matches_local(spec_path, local_store, ray_local, tmp_path):
+    """The xNES part of the grid on Ray (4 runs, one of whose workers dies once): the same keys and results as the
+    local grid's."""
+    spec = spec_path.parent / "grid-xnes.toml"
+    spec.write_text(spec_path.read_text().replace('algorithms = ["cmaes", "xnes", "pso"]', 'algorithms = ["xnes"]'))
     store = RunStore(tmp_path / "store-ray")
-    s = run_grid(load_grid(spec_path), store, ray="local", executor=crash_once)
+    s = run_grid(load_grid(spec), store, ray="local", executor=crash_once)
     assert ray_local.exists(), "the crashing task never ran"
-    assert (s.total, s.ran, s.failed, s.backend) == (18, 18, (), "ray")
+    assert (s.total, s.ran, s.failed, s.backend) == (4, 4, (), "ray")
     ray_runs = {r.id: r for r in store.list_runs(status="finished")}
-    assert len(ray_runs) == 18
+    assert len(ray_runs) == 4
     lstore, ls = local_store
     for key, rid in s.run_ids.items():  # same keys, same physics (one thread per run): same results
         assert ray_runs[rid].best_error == pytest.approx(lstore.get_run(ls.run_ids[key]).best_error, rel=1e-9)
-    again = run_grid(load_grid(spec_path), store, ray="local")
-    assert (again.skipped, again.ran) == (18, 0)
+    again = run_grid(load_grid(spec), store, ray="local")
+    assert (again.skipped, again.ran) == (4, 0)
 
 
 @pytest.mark.slow

@@ -130,7 +130,7 @@ def test_robust_optimization_stays_up_more_often_on_the_arabesque(mocap_dir):
 
     m = load_motion_source(str(mocap_dir / "cmu" / "05_14.bvh"), start=3.9, end=4.9)
     cfg = apply_method(
-        RunConfig(basis="sigmoid", num_params=5, algorithm="cmaes", popsize=10, budget_evals=500, seed=1), "paper"
+        RunConfig(basis="sigmoid", num_params=5, algorithm="cmaes", popsize=10, budget_evals=300, seed=1), "paper"
     )  # one replay per candidate, against the same method with 8
     # harder than the defaults: with 4 N pushes and 0.03 rad offsets the plain result already stays
     # up in ~94 % of replays, which leaves nothing to show

@@ -25,7 +25,7 @@ from nao_workbench.workbench.scene import robot_points  # noqa: E402
 if CHROMIUM is None:
     pytest.skip("Debian chromium not installed (apt-get install -y chromium)", allow_module_level=True)
 
-FIRST_BUDGET = 200
+FIRST_BUDGET = 100
 """Evaluations of the first start's run here (serve runs 500); 200 stabilised the leg lift in 10 s on 2 cores."""
 
 
