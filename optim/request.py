@@ -213,8 +213,8 @@ def _units(text: str) -> str | float:
         return text
 
 
-def add_source_arguments(p: argparse.ArgumentParser, *, positional: str = "source", help: str) -> None:
-    """The source, its segment, units, joint map, smoothing, mapping options, method and robot."""
+def add_capture_arguments(p: argparse.ArgumentParser, *, positional: str = "source", help: str) -> None:
+    """The source and how it is read: its segment, units, joint map and smoothing (every robot's mapping)."""
     p.add_argument(positional, metavar=positional.upper(), help=help)
     p.add_argument("--start", type=float, default=None, metavar="S", help="segment start, s in the source's clock")
     p.add_argument("--end", type=float, default=None, metavar="S", help="segment end, s in the source's clock")
@@ -240,6 +240,11 @@ def add_source_arguments(p: argparse.ArgumentParser, *, positional: str = "sourc
         metavar="HZ",
         help="low-pass cut-off before mapping, Hz (Kinect: 6)",
     )
+
+
+def add_source_arguments(p: argparse.ArgumentParser, *, positional: str = "source", help: str) -> None:
+    """The source, its segment, units, joint map, smoothing, mapping options, method and robot."""
+    add_capture_arguments(p, positional=positional, help=help)
     p.add_argument(
         "--ankles",
         choices=ANKLES,

@@ -28,17 +28,11 @@ from nao_workbench.optim.league.result import problem_cfg_from_dict, read_result
 from nao_workbench.optim.league.run import Generation, LeagueRunCfg, run_league
 from nao_workbench.optim.league.verify import verify_result
 from nao_workbench.optim.optimizers.base import OPTIMIZER_NAMES
+from nao_workbench.optim.request import add_capture_arguments
 from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.sim.pd_replay import BOOSTER_NAMES
 
 __all__ = ["add_parser", "run"]
-
-
-def _units(text: str) -> str | float:
-    try:
-        return float(text)
-    except ValueError:
-        return text
 
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
@@ -51,15 +45,8 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     )
     sub = p.add_subparsers(dest="league_command", metavar="SUBCOMMAND", required=True)
     o = sub.add_parser("optimize", help="stabilise a capture on a Booster robot; writes a run folder")
-    o.add_argument("capture", metavar="CAPTURE", help="a capture file (BVH, CAD-60 text, CSV/NPZ positions)")
+    add_capture_arguments(o, positional="capture", help="a capture file (BVH, CAD-60 text, CSV/NPZ positions)")
     o.add_argument("--robot", required=True, choices=BOOSTER_NAMES, help="the league robot")
-    o.add_argument("--start", type=float, default=None, metavar="S", help="segment start, s in the capture's clock")
-    o.add_argument("--end", type=float, default=None, metavar="S", help="segment end, s in the capture's clock")
-    o.add_argument(
-        "--units", type=_units, default=None, metavar="U", help="length unit of the capture (default: detected)"
-    )
-    o.add_argument("--joint-map", default=None, metavar="FILE", help="TOML OpenNI joint = bone for an unknown BVH rig")
-    o.add_argument("--smooth", dest="smooth_hz", type=float, default=None, metavar="HZ", help="low-pass cut-off, Hz")
     o.add_argument("--evals", type=int, default=3000, metavar="N", help="budget in evaluations (default 3000)")
     o.add_argument("--seed", type=int, default=1, metavar="K", help="seed of the search and its worlds (default 1)")
     o.add_argument("--worlds", type=int, default=8, metavar="K", help="replays per candidate: nominal + K-1 perturbed")
