@@ -16,6 +16,7 @@ from nao_workbench.optim.basis import BASIS_KINDS, MAX_BASIS_PARAMS
 from nao_workbench.optim.optimizers import OPTIMIZER_NAMES
 from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.sim.files.limits import MAX_SEED
+from nao_workbench.sim.pd_replay import BOOSTER_NAMES
 from nao_workbench.sim.robots import DEFAULT_ROBOT, robot, robot_choices, robot_names
 
 __all__ = ["MAX_BUDGET", "MAX_SEED", "RUN_SETTINGS", "RunConfigError", "Setting", "robot_setting", "setting"]
@@ -121,6 +122,11 @@ def robot_setting(value: Any) -> str:
     )
     if not isinstance(value, str) or not value:
         raise unknown
+    if value.split(":", 1)[0] in BOOSTER_NAMES:  # the league's robots have their own pipeline (22 Nao joints here)
+        raise ValueError(
+            f"{value!r} is one of the league's Booster robots: stabilise on it with 'nao-workbench league optimize"
+            f" CAPTURE --robot {value}' (runs here take: {', '.join(robot_names())})"
+        )
     try:
         return robot(value).name
     except ValueError as e:

@@ -12,7 +12,7 @@ from nao_workbench.optim.experiments.grid import parse_grid
 from nao_workbench.optim.methods import DEFAULT_METHOD, get_method, method_of
 from nao_workbench.optim.request import RunRequest, parse_command_line, request_of_run
 from nao_workbench.optim.run import RunConfig
-from nao_workbench.optim.settings import RUN_SETTINGS, RunConfigError
+from nao_workbench.optim.settings import RUN_SETTINGS, RunConfigError, robot_setting
 from nao_workbench.optim.store import RunStore
 from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.sim.motion import Motion
@@ -166,3 +166,8 @@ def test_a_stored_run_repeats_as_its_request(tmp_path):
     ours = dataclasses.replace(asked, method="ours", ankles="zero")  # ankles other than the method's are said
     rid2 = store.create_run(motion, ours.config(), segment={"start": 0.5, "end": 1.5})
     assert request_of_run(store.get_run(rid2), motion.meta) == ours
+
+
+def test_a_booster_robot_on_a_nao_command_names_the_league_command():
+    with pytest.raises(ValueError, match="nao-workbench league optimize CAPTURE --robot booster-k1"):
+        robot_setting("booster-k1")
