@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["rpy_from_quat", "rpy_from_matrix"]
+__all__ = ["rpy_from_quat", "rpy_from_matrix", "tilt_from_quat"]
 
 
 def rpy_from_matrix(R: np.ndarray) -> np.ndarray:
@@ -38,3 +38,14 @@ def _quat_to_matrix(q: np.ndarray) -> np.ndarray:
 def rpy_from_quat(q: np.ndarray) -> np.ndarray:
     """(..., 4) MuJoCo quaternions (w, x, y, z) -> (..., 3) (roll, pitch, yaw), rad."""
     return rpy_from_matrix(_quat_to_matrix(q))
+
+
+def tilt_from_quat(q: np.ndarray) -> np.ndarray:
+    """(..., 4) MuJoCo quaternions -> (..., 2) (roll, pitch), rad: :func:`rpy_from_quat` without the yaw and the
+    rest of the matrix (the same arithmetic on the third row, cheap enough for every 20 ms cycle of a batch)."""
+    q = np.asarray(q, dtype=float)
+    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
+    w, x, y, z = np.moveaxis(q, -1, 0)
+    pitch = np.arcsin(np.clip(-(2 * (x * z - w * y)), -1.0, 1.0))
+    roll = np.arctan2(2 * (y * z + w * x), 1 - 2 * (x * x + y * y))
+    return np.stack([roll, pitch], axis=-1)

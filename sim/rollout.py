@@ -57,7 +57,7 @@ from nao_workbench.sim.model import (
     robot_of_model,
     standing_qpos,
 )
-from nao_workbench.sim.orientation import rpy_from_quat
+from nao_workbench.sim.orientation import rpy_from_quat, tilt_from_quat
 from nao_workbench.sim.robots import ROBOTS, SIMSPARK_MAX_SPEED, ControllerKind, RobotProfile
 from nao_workbench.sim.robots import robot as robot_profile
 
@@ -661,7 +661,7 @@ class ReplayEngine:
                 qvel[bad] = 0.0
             np.copyto(last_good, qpos, where=alive[:, None])
             if k >= S:  # what an agent's IMU reads after this cycle (the reference of the balance feedback)
-                tilt_now = rpy_from_quat(qpos[:, 3:7])[:, :2]
+                tilt_now = tilt_from_quat(qpos[:, 3:7])
             if feedback is not None and k >= S:  # its deviations from the reference
                 tilt_error[:] = tilt_now
                 rate = qvel[:, 3:6]

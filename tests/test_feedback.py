@@ -27,6 +27,7 @@ from nao_workbench.sim.errors import MotionError
 from nao_workbench.sim.feedback import GAIN_NAMES, STARTING_FEEDBACK, BalanceFeedback, feedback_corrections
 from nao_workbench.sim.joints import joint_index
 from nao_workbench.sim.motion import Motion
+from nao_workbench.sim.orientation import rpy_from_quat, tilt_from_quat
 from nao_workbench.sim.perturb import Perturbations, PerturbedReplayEngine
 from nao_workbench.sim.rollout import FeedbackRows
 
@@ -233,3 +234,9 @@ def test_exports_carry_the_law_and_warn_that_the_angles_are_open_loop(tmp_path, 
     assert sidecar["run"]["feedback"]["ankle_pitch"] == 0.05
     with pytest.raises(ExportError, match="ExportInfo.feedback"):
         ExportInfo(feedback={"ankle_pitch": 9.0})
+
+
+def test_the_loops_tilt_is_the_orientation_modules_roll_and_pitch():
+    """The agent loop reads the tilt with the cheap third-row formula; it is rpy_from_quat's roll and pitch bit for bit."""
+    q = np.random.default_rng(0).normal(size=(500, 4))
+    np.testing.assert_array_equal(tilt_from_quat(q), rpy_from_quat(q)[:, :2])
