@@ -22,7 +22,7 @@ from nao_workbench.optim.methods import DEFAULT_METHOD, get_method
 from nao_workbench.optim.optimizers import OptimizerName, make_optimizer, options_class
 from nao_workbench.optim.problem import StabilisationProblem
 from nao_workbench.optim.settings import MAX_BUDGET, RUN_SETTINGS, RunConfigError
-from nao_workbench.optim.success import SuccessCriteria, assess, perturbed_engine
+from nao_workbench.optim.success import BASELINES, SuccessCriteria, assess, perturbed_engine
 from nao_workbench.sim.feedback import FEEDBACK_MODES, STARTING_FEEDBACK, BalanceFeedback
 from nao_workbench.sim.joints import JOINT_NAMES, LEG_JOINTS
 from nao_workbench.sim.metrics import reference_features
@@ -550,6 +550,7 @@ class OptimizationRun:
             engine=base_engine,
             fit=prob.model.traces(),
             joints=joints,
+            margin_when_passing=BASELINES,  # a baseline that fails in the nominal world needs no margin
             feedback=feedback,
         ).as_dict()
         if feedback is not None and base_engine is not None:  # for agents: what the law holds the robot to

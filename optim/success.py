@@ -39,7 +39,8 @@ all read):
    every result and baseline (the real-robot sizes of :class:`sim.perturb.PerturbationConfig`:
    friction, link masses, calibration offsets, motor delay, a push, encoder noise; drawn from
    ``margin_seed``, never the seeds a run optimises in), at least ``min_margin_share`` (96 %, 48 of
-   50) of the replays pass 1-3 too: evidence that the motion stands 9 times in 10. One exact replay
+   50) of the replays pass 1-3 too: evidence that the motion stands 9 times in 10 (a run's baselines are
+   replayed there only when they pass 1-3 unperturbed: :func:`assess`'s ``margin_when_passing``). One exact replay
    that stands is not a motion a robot can rely on: the kick that passed 1-3 stood in 5 % of
    perturbed replays (``docs/results/robust.md``).
 
@@ -537,6 +538,7 @@ def assess(
     joints: tuple[str, ...] = LEG_JOINTS,
     criteria: SuccessCriteria | None = None,
     margin_for: tuple[str, ...] | None = None,
+    margin_when_passing: tuple[str, ...] = (),
     feedback: BalanceFeedback | None = None,
 ) -> Assessment:
     """Replay the named (T, 22) target traces and the baselines in one batch and judge each.
@@ -545,7 +547,9 @@ def assess(
     the metrics cover motion + hold, the fall check all of it. The kept ratio divides by the
     stand-still replay's joint error (at least 1e-6 rad^2). The margin test (criterion 4) replays
     every named trace (``margin_for``: only these; a trace left out is judged without it, its
-    ``margin_share`` None) in the ``criteria.margin_replays`` perturbed worlds. ``feedback``: the balance
+    ``margin_share`` None) in the ``criteria.margin_replays`` perturbed worlds; those of ``margin_when_passing``
+    only when they pass criteria 1-3 in the nominal world (one that fails there fails either way: a run's
+    baselines, 3 x 50 replays saved when they fail as they should). ``feedback``: the balance
     loop (:mod:`sim.feedback`) every trace plays with in the perturbed worlds, around its own nominal replay
     (inert there: the nominal replay is the open-loop one), the baselines too (a law that keeps the
     stand-still or the capture up is no result of the search).
@@ -567,7 +571,15 @@ def assess(
     ref = reference_features(motion, eng.model, capture_pelvis(motion))
     metrics = motion_metrics(scored, motion, joints=joints, reference=ref, model=eng.model)
     stand_joint = max(metrics[names.index("stand_still")].joint_error, 1e-6)
-    tested = [i for i, n in enumerate(names) if margin_for is None or n in margin_for]
+    nominal = [
+        _checks(metrics[i], bool(full.fallen[i]), metrics[i].joint_error / stand_joint, ref, crit)
+        for i in range(len(names))
+    ]
+    tested = [
+        i
+        for i, n in enumerate(names)
+        if (margin_for is None or n in margin_for) and (n not in margin_when_passing or all(c.kept for c in nominal[i]))
+    ]
     margin = None
     if crit.margin_replays and tested:
         references = None
@@ -581,7 +593,7 @@ def assess(
         m = metrics[i]
         fe = bool(full.fallen[i])
         kept = m.joint_error / stand_joint
-        items = _checks(m, fe, kept, ref, crit)
+        items = nominal[i]
         share = standing = None
         if margin is not None and i in margin:
             share, standing = margin[i]

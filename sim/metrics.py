@@ -134,21 +134,40 @@ class _Kinematics:
     def _run(self, qpos: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         m, d = self.m, self.d
         n = qpos.shape[0]
-        pts = np.empty((n, len(self.points), 3))
-        soles = np.empty((n, 2, 3))
-        low = np.empty((n, 2))
+        kinds = {kind for kind, _ in self.points}
+        xpos = np.empty((n, m.nbody, 3)) if "body" in kinds else None
+        xanchor = np.empty((n, m.njnt, 3)) if "joint" in kinds else None
+        site = np.empty((n, m.nsite, 3)) if "site" in kinds else None
+        gpos = np.empty((n, m.ngeom, 3))
+        gmat = np.empty((n, m.ngeom, 9))
+        # the loop only runs the kinematics and copies (through views made once); the geometry is one numpy pass below
+        d_qpos, d_xpos, d_xanchor, d_site, d_gpos, d_gmat = (
+            d.qpos,
+            d.xpos,
+            d.xanchor,
+            d.site_xpos,
+            d.geom_xpos,
+            d.geom_xmat,
+        )
         for i in range(n):
-            d.qpos[:] = qpos[i]
+            d_qpos[:] = qpos[i]
             mujoco.mj_kinematics(m, d)
-            for j, (kind, ident) in enumerate(self.points):
-                pts[i, j] = (
-                    d.xpos[ident] if kind == "body" else d.xanchor[ident] if kind == "joint" else d.site_xpos[ident]
-                )
-            for s, g in enumerate(self.soles):
-                soles[i, s] = d.geom_xpos[g]
-                world = d.geom_xpos[g] + (self.corners * m.geom_size[g]) @ d.geom_xmat[g].reshape(3, 3).T
-                low[i, s] = world[:, 2].min()
-        return pts, soles, low
+            if xpos is not None:
+                xpos[i] = d_xpos
+            if xanchor is not None:
+                xanchor[i] = d_xanchor
+            if site is not None:
+                site[i] = d_site
+            gpos[i] = d_gpos
+            gmat[i] = d_gmat
+        gpos, gmat = gpos[:, self.soles], gmat[:, self.soles]
+        source = {"body": xpos, "joint": xanchor, "site": site}
+        pts = np.empty((n, len(self.points), 3))
+        for j, (kind, ident) in enumerate(self.points):
+            pts[:, j] = source[kind][:, ident]  # type: ignore[index]
+        half = self.corners[None] * m.geom_size[self.soles][:, None]  # (2, 8, 3) sole corners in the geom frame
+        world_z = gpos[:, :, None, 2] + np.einsum("skc,nsc->nsk", half, gmat.reshape(n, 2, 3, 3)[:, :, 2])
+        return pts, gpos, world_z.min(axis=2)
 
 
 _KINEMATICS: dict[int, _Kinematics] = {}

@@ -7,7 +7,7 @@ import pytest
 from export_samples import synthetic_motion
 
 from nao_workbench.optim.run import OptimizationRun, RunConfig, robust_perturbations
-from nao_workbench.optim.success import SuccessCriteria, assess, margin_perturbations, verdict_rows
+from nao_workbench.optim.success import BASELINES, SuccessCriteria, assess, margin_perturbations, verdict_rows
 from nao_workbench.sim.joints import joint_indices
 from nao_workbench.sim.model import load_model
 from nao_workbench.sim.motion import Motion
@@ -76,6 +76,13 @@ def test_a_motion_on_the_edge_of_a_fall_stands_once_and_fails_the_margin():
         v["edge"].margin_share
     )
     assert rows["stand_still"]["standing_share"] == 1.0 and rows["stand_still"]["margin_share"] == 0.0
+    # a run's baselines get the margin only when they pass unperturbed: stand-still keeps none of the motion
+    lean = assess(edge, {"edge": edge.angles}, engine=engine, margin_when_passing=BASELINES).verdicts
+    assert lean["edge"].margin_share == pytest.approx(v["edge"].margin_share)  # the result's share is the same
+    for name in ("stand_still", "hold_frame0"):  # no fit given
+        measured = lean[name].margin_share is not None
+        assert measured == all(c.kept for c in lean[name].checks if c.key != "margin"), name
+    assert lean["stand_still"].margin_share is None and not lean["stand_still"].success
 
 
 @pytest.mark.slow
@@ -88,5 +95,6 @@ def test_a_robust_run_judges_every_candidate_in_its_worlds():
     assert robust.problem.episode_time == pytest.approx(4 * plain.problem.episode_time)
     res = robust.run()
     assert res.evaluations == 8 and res.assessment["verdicts"]["result"]["margin_replays"] == 50
+    assert res.assessment["verdicts"]["stand_still"]["margin_replays"] == 0  # fails unperturbed: not replayed there
     with pytest.raises(Exception, match="robust_replays must be an integer within 0..64"):
         RunConfig(budget_evals=8, robust_replays=65)

@@ -102,6 +102,8 @@ def success_lines(assessment: dict | None) -> list[str]:
             f"margin: the share of {rows[0]['margin_replays']} perturbed replays (real-robot sizes) that stand and"
             " keep the motion; success needs 96% (48 of 50: evidence of 9 in 10)"
         )
+        if any(x["margin_share"] is None for x in rows[1:]):
+            out.append("margin -: a baseline that already fails unperturbed is not replayed in the perturbed worlds")
     if rows[0]["reasons"]:
         out.append("not a success: " + "; ".join(rows[0]["reasons"]))
     for name, x in (assessment or {}).get("servo_variants", {}).items():  # a run on every servo variant
