@@ -1,7 +1,8 @@
 """Servo variants: does a motion stabilised on the H25 stand on each servo model, and does a run on all of them at once?
 
 On the catalogue's whole motions (``examples/paper-tables.toml``, the motions of ``examples/paper-motions.toml``,
-all feasible on ``nao-h25``: ``sim.contacts.feasibility_notes`` says nothing of them), mapped to ``nao-h25``:
+whose joint ranges ``nao-h25`` has; the kick spins 364 deg on its feet, which :func:`sim.contacts.feasibility_notes`
+says since 2026-12-20), mapped to ``nao-h25``:
 
 * ``plain``: the CLI defaults on ``--robot nao-h25`` (method ``ours``: 8 worlds per candidate; sigmoid N = 8,
   CMA-ES, population 50, sigma0 0.06, each motion's catalogue budget), i.e. stabilised on the ``derived``

@@ -18,7 +18,10 @@ not from the robot's angles:
   and how often a foot is set down more than :data:`STEP_MIN` from where it stood before. Two steps
   or more and a travel beyond :data:`MAX_TRAVEL` are a walk (the Bandai walk: 11 steps, 7.8 m; the
   CMU arabesque ends with one step, 0.7 m; the kick of the catalogue 1 step, 0.3 m): a replay from a
-  standing start stays where it is.
+  standing start stays where it is;
+* *turn*: the range of the hips' heading (the left-to-right hip line about the vertical, unwrapped), rad, and the span
+  over which it changes. Beyond :data:`MAX_TURN` the capture spins on its feet (the Bandai kick turns 364 deg in 1 s on
+  its left foot), which a Nao cannot: its torso turns over a planted foot only by its HipYawPitch.
 
 :func:`contact_schedule` returns a :class:`ContactSchedule`; :func:`feasibility` turns it into what
 the robot cannot do, in words, with the longest segment that it can; :func:`joint_limit_excursions` adds the joint limits
@@ -37,7 +40,8 @@ from scipy.ndimage import median_filter
 from nao_workbench.sim.motion import Motion
 
 __all__ = [
-    "LIFT_ON", "LIFT_OFF", "MIN_PHASE", "FLIGHT_MIN_DECEL", "MAX_TRAVEL", "STEP_MIN", "JOINT_LIMIT_NOTE", "LIMIT_JOINTS",
+    "LIFT_ON", "LIFT_OFF", "MIN_PHASE", "FLIGHT_MIN_DECEL", "MAX_TRAVEL", "STEP_MIN", "MAX_TURN", "TURN_SPAN",
+    "JOINT_LIMIT_NOTE", "LIMIT_JOINTS",
     "Phase", "ContactSchedule", "contact_schedule", "joint_limit_excursions", "feasibility", "feasibility_notes",
 ]  # fmt: skip
 
@@ -53,6 +57,16 @@ MAX_TRAVEL = 0.5
 """m: net travel of the hip centre beyond which a capture with two or more steps is a walk."""
 STEP_MIN = 0.15
 """m: a foot set down this far from where it stood before has stepped."""
+MAX_TURN = math.pi
+"""rad: a capture whose hips' heading ranges over more than this (180 deg) spins on its feet. Measured on the segments
+of ``bench/verdict_thresholds.py`` (catalogue and outside it): 5-57 deg for kicks, lifts, squats and the Macarena, 102 and
+108 deg for the windmill and the side lean (the trunk twists over both planted feet), against 364 and 372 deg for the
+two Bandai kicks and 419 deg for the NiTE Kinect knee lifts (whose tracked hips turn more than once). A Nao's torso turns
+over a planted foot only by its HipYawPitch: about 57 deg one way and 33 the other (its -65.6..42.4 deg on a 45 deg
+axis, the pitch and roll it adds taken up by the other leg joints)."""
+TURN_SPAN = math.radians(30.0)
+"""rad: the turn's span runs from the first frame whose heading is this far from the first one to the last frame this
+far from the last one."""
 
 _L_FOOT, _R_FOOT, _L_HIP, _R_HIP = 11, 14, 9, 12  # indexes in SKELETON_JOINTS
 
@@ -90,6 +104,11 @@ class ContactSchedule:
     flight: tuple[Phase, ...]
     travel: float
     steps: int
+    turn: float = 0.0
+    """Range of the hips' heading over the capture, rad (:data:`MAX_TURN`)."""
+    turn_span: tuple[float, float] | None = None
+    """(start, end) s of the turn: where the heading leaves its first value by :data:`TURN_SPAN` to where it last
+    differs that much from its final one (None: it never does)."""
 
     @property
     def walks(self) -> bool:
@@ -106,7 +125,14 @@ class ContactSchedule:
             "flight": [p.as_dict() for p in self.flight],
             "travel": self.travel,
             "steps": self.steps,
+            "turn": self.turn,
+            "turn_span": None if self.turn_span is None else list(self.turn_span),
         }
+
+    @property
+    def spins(self) -> bool:
+        """The capture turns on its feet by more than :data:`MAX_TURN`."""
+        return self.turn > MAX_TURN
 
 
 def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
@@ -163,7 +189,28 @@ def contact_schedule(skeleton: np.ndarray, fps: float) -> ContactSchedule:
     for k, joint in enumerate((_L_FOOT, _R_FOOT)):  # a foot set down again away from where it stood
         spots = [s[a:b, joint, :2].mean(axis=0) for a, b in _runs(~lifted[:, k])]
         steps += sum(float(np.linalg.norm(q - p)) > STEP_MIN for p, q in zip(spots, spots[1:]))
-    return ContactSchedule(float(fps), floor, lifted, lifts, tuple(flight), travel, steps)
+    turn, turn_span = _turn(s, fps)
+    return ContactSchedule(float(fps), floor, lifted, lifts, tuple(flight), travel, steps, turn, turn_span)
+
+
+def _turn(s: np.ndarray, fps: float) -> tuple[float, tuple[float, float] | None]:
+    """(range of the hips' heading, rad; its span, s) of a (T, 15, 3) skeleton. Frames whose hip line is within 2 cm of
+    vertical in the floor plane carry no heading: the last one is held."""
+    line = s[:, _R_HIP, :2] - s[:, _L_HIP, :2]
+    ok = np.linalg.norm(line, axis=1) > 0.02
+    if ok.sum() < 2:
+        return 0.0, None
+    raw = np.arctan2(line[:, 1], line[:, 0])
+    idx = np.maximum.accumulate(np.where(ok, np.arange(len(raw)), 0))
+    first = int(np.argmax(ok))
+    idx[:first] = first
+    h = np.unwrap(raw[idx])
+    turn = float(h.max() - h.min())
+    away = np.flatnonzero(np.abs(h - h[0]) > TURN_SPAN)
+    back = np.flatnonzero(np.abs(h - h[-1]) > TURN_SPAN)
+    if not away.size or not back.size:
+        return turn, None
+    return turn, (float(away[0]) / fps, float(max(back[-1], away[0])) / fps)
 
 
 JOINT_LIMIT_NOTE = 0.2618  # 15 deg
@@ -216,7 +263,8 @@ def feasibility(
     offset: float = 0.0,
     limits: list[tuple[str, float, list[tuple[float, float]]]] | None = None,
 ) -> tuple[list[str], tuple[float, float] | None]:
-    """(what a replay from a standing start cannot do, in words; the longest segment without it, or None when
+    """(what a replay from a standing start cannot do (flight, a spin, joint limits, a walk), in words; the longest
+    segment without it, or None when
     the whole motion is feasible or no such segment of at least 0.5 s exists). Times are s from the motion
     start plus ``offset`` (the segment's start in the capture's clock). ``limits``: the captured leg angles beyond the
     robot's ranges (:func:`joint_limit_excursions`), each said with its frames; the segment avoids them too."""
@@ -234,6 +282,14 @@ def feasibility(
             " stops at its limit there, the pose is not the captured one"
         )
         blocked += spans
+    if schedule.spins:
+        span = schedule.turn_span or (0.0, duration)
+        problems.append(
+            f"turns {math.degrees(schedule.turn):.0f} deg about the vertical ({span[0] + offset:.2f}-{span[1] + offset:.2f} s,"
+            " the hips' heading): a Nao turns its torso over a planted foot by its HipYawPitch only (about 57 deg one way,"
+            " 33 the other); the replay pivots on a foot (the planted foot slides) or does not turn"
+        )
+        blocked.append(span)
     if schedule.walks:
         problems.append(
             f"travels {schedule.travel:.2f} m in {schedule.steps} steps (a walk or a jump forward): a replay"
@@ -254,7 +310,7 @@ def feasibility(
 
 
 def feasibility_notes(motion: Motion) -> list[str]:
-    """Notes on what the robot cannot do of ``motion`` (:func:`feasibility`: flight, a walk, joint limits it lacks), with
+    """Notes on what the robot cannot do of ``motion`` (:func:`feasibility`: flight, a walk, a spin, joint limits it lacks), with
     the longest feasible segment, in the capture's clock; [] when all of it is feasible (flight and walks need a source
     skeleton, the joint limits the mapping's clamp report)."""
     limits = joint_limit_excursions(motion)

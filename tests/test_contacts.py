@@ -55,7 +55,7 @@ def test_a_walk_walks_and_the_catalogue_neither_walks_nor_flies(mocap_dir):
         m = _map(mocap_dir, *seg)
         c = contact_schedule(m.skeleton, m.fps)
         assert not c.flight and not c.walks, (name, c.flight, c.travel, c.steps)
-        assert feasibility(c, m.duration) == ([], None)
+        assert feasibility(c, m.duration) == ([], None) or name == "kick"  # the kick spins (the test below)
     kick = contact_schedule(*(lambda m: (m.skeleton, m.fps))(_map(mocap_dir, *CATALOGUE["kick"])))
     assert not kick.lifts["left"] and len(kick.lifts["right"]) == 1 and kick.lifts["right"][0].peak > 0.6
 
@@ -82,7 +82,35 @@ def test_a_jump_is_never_a_plain_success_and_optimize_says_so_first(mocap_dir):
     assert any("flight 1.8" in line and "cannot jump" in line for line in lines), lines
     assert any("never a plain success" in line for line in lines)
     kick = _map(mocap_dir, *CATALOGUE["kick"])
-    assert feasibility_notes(kick) == []
+    assert not any("never a plain success" in line for line in feasibility_notes(kick))  # no flight, no walk
+
+
+def test_a_capture_that_spins_on_its_feet_is_said_before_the_search(mocap_dir):
+    """The catalogue kick (Bandai 1.2-3.4 s) turns a full circle on its left foot in about 1 s: its hips' heading ranges
+    over 364 deg. The note says the turn, when, and the Nao's HipYawPitch reach; the side lean (its trunk twists 108 deg
+    over both feet) and a skeleton standing still say nothing; one turning 360 deg in place is a spin."""
+    kick = _map(mocap_dir, *CATALOGUE["kick"])
+    c = contact_schedule(kick.skeleton, kick.fps)
+    assert (
+        c.spins and np.degrees(c.turn) == pytest.approx(364, abs=10) and c.as_dict()["turn_span"] == list(c.turn_span)
+    )
+    lines = feasibility_notes(kick)
+    assert any(
+        line.startswith("note: the robot cannot reproduce this: turns 36") and "HipYawPitch" in line for line in lines
+    )
+    assert "(1.6" in lines[0] and lines[-1].startswith("note: feasible segment: --start 2.5"), lines
+    side = _map(mocap_dir, "cmu/CMU_13_29.bvh", 4.4, 6.4)
+    assert not contact_schedule(side.skeleton, side.fps).spins
+    still = np.zeros((100, 15, 3))
+    still[:, 9, 1], still[:, 12, 1] = 0.1, -0.1  # hips 20 cm apart
+    assert not contact_schedule(still, 50.0).spins and contact_schedule(still, 50.0).turn == 0.0
+    a = np.linspace(0.0, 2 * np.pi, 100)
+    turning = still.copy()
+    turning[:, 9, :2] = np.column_stack([-0.1 * np.sin(a), 0.1 * np.cos(a)])
+    turning[:, 12, :2] = -turning[:, 9, :2]
+    c = contact_schedule(turning, 50.0)
+    assert c.spins and np.degrees(c.turn) == pytest.approx(360, abs=1)
+    assert any("turns 360 deg" in p for p in feasibility(c, 2.0)[0])
 
 
 @pytest.mark.parametrize("frames", [2, 3, 6])
