@@ -15,6 +15,7 @@ from nao_workbench.workbench.viser_private import (
     run_javascript_everywhere,
     set_slider_marks,
     upload_handlers,
+    widget_uuid,
 )
 
 
@@ -52,6 +53,17 @@ def test_a_script_for_every_tab_is_queued_and_kept_for_new_tabs(server):
     assert len(kept) > before and any(
         isinstance(m, _messages.RunJavascriptMessage) and m.source == "window.__x = 1;" for m in kept
     )
+
+
+def test_a_widget_uuid_is_the_id_its_creation_message_carries(server):
+    """The id the row-click script finds the Run dropdown by (the page gives its input that id)."""
+    a, b = server.gui.add_dropdown("a", options=("x", "y")), server.gui.add_dropdown("b", options=("x", "y"))
+    ids = widget_uuid(a), widget_uuid(b)
+    assert all(isinstance(i, str) and i for i in ids) and ids[0] != ids[1]
+    kept = list(server._websock_server._broadcast_buffer.message_from_id.values())
+    assert any(isinstance(m, _messages.GuiDropdownMessage) and m.uuid == ids[0] for m in kept)
+    a.remove()
+    b.remove()
 
 
 def test_the_upload_handlers_can_be_wrapped(server):

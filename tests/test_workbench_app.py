@@ -77,9 +77,13 @@ def test_starts_with_a_demo_and_plays(app):
     assert app.state.motion is not None and app.player.num_frames > 100
     app.timeline.time.value = 0.0
     p0 = app.scene.torso_position()
-    app.timeline.play.value = True
+    button = app.timeline.play_pause
+    assert button.label == "Play" and not app.player.playing
+    button.value = True  # one button: a click plays, and it then says Pause
+    assert app.player.playing and button.label == "Pause"
     time.sleep(0.6)
-    app.timeline.pause.value = True
+    button.value = True
+    assert not app.player.playing and button.label == "Play"
     assert app.player.frame_index > 5
     assert not np.allclose(p0, app.scene.torso_position())
 
@@ -87,15 +91,18 @@ def test_starts_with_a_demo_and_plays(app):
 def test_scrub_speed_and_toggles(app):
     app.timeline.time.value = 0.8  # s: frame 40 at 50 Hz
     assert app.player.frame_index == 40
-    app.timeline.speed.value = "0.25x"
+    app.view.speed.value = "0.25x"  # speed, loop and the drawing toggles are the View tab's
     assert app.player.speed == 0.25
-    app.timeline.speed.value = "1x"
-    app.timeline.beside.value = True
+    app.view.speed.value = "1x"
+    app.view.loop.value = False
+    assert not app.player.loop
+    app.view.loop.value = True
+    app.view.beside.value = True
     assert app.scene.skeleton_beside
-    app.timeline.beside.value = False
-    app.timeline.ghost.value = False
+    app.view.beside.value = False
+    app.view.ghost.value = False
     assert not app.scene.ghost_root.visible
-    app.timeline.ghost.value = True
+    app.view.ghost.value = True
 
 
 def test_bad_input_shows_a_message_and_keeps_running(app):
@@ -132,6 +139,25 @@ def test_the_ankles_follow_the_method_as_on_the_command_line(app):
     assert method_of(app.state.settings.config()) == "paper"
     app.optimize.method.value = "ours"
     assert app.state.spec.mapping.sole_parallel is True and app.motion.sole.value is True, app.last_error
+
+
+def test_segment_end_says_where_the_whole_clip_ends(app):
+    """Issue 23, 12: "Segment end (s)" shows the clip's end for the whole clip (it was empty), follows the next
+    clip while it means the whole clip, keeps a typed end, and the clip's end typed is the whole clip."""
+    m = app.motion
+    m.end.value = ""
+    for demo, end in (("demo:leg_lift", "5.00"), ("demo:kick", "4.00")):
+        m.source.value = demo
+        assert m.end.value == end, (demo, m.end.value)
+        assert m.spec().end is None  # the whole clip: loaded without an end
+    m.end.value = "2"
+    assert m.spec().end == 2.0 and tuple(m.segment.value) == (0.0, 2.0)
+    m.source.value = "demo:leg_lift"
+    assert m.end.value == "2"  # a typed end stays
+    m.end.value = "5.00"
+    assert m.spec().end is None and m.segment.value[1] == m.clip
+    m.source.value = "demo:kick"  # the clip's end typed is the whole clip: the next clip's end follows
+    assert m.end.value == "4.00" and m.spec().end is None
 
 
 @pytest.mark.slow

@@ -37,11 +37,15 @@ def env(tmp_path_factory):
 
 def test_page_loads(env):
     page = env["page"]
-    page.get_by_role("button", name="Play").wait_for()
+    page.get_by_role("button", name="Play", exact=True).wait_for()
     page.get_by_text("loaded").first.wait_for()
     assert page.get_by_role("tab", name="Optimize").count() == 1
-    # warm-up interaction (the first click after load is slow on software WebGL)
-    page.get_by_role("button", name="Pause").click()
+    # warm-up interaction (the first click after load is slow on software WebGL): play, then pause
+    page.get_by_role("button", name="Play", exact=True).click()
+    page.get_by_role("button", name="Pause", exact=True).click()
+    page.get_by_role("button", name="Play", exact=True).wait_for()
+    wait_until(lambda: not env["app"].player.playing, what="the warm-up's pause")
+    env["app"].player.seek(0)  # back at the start, as loaded
 
 
 def test_pick_demo_and_play_moves_the_robot(env):
@@ -58,10 +62,10 @@ def test_pick_demo_and_play_moves_the_robot(env):
     )
     page.get_by_text("demo:kick").first.wait_for()
     f0, p0 = app.player.frame_index, app.scene.torso_position()
-    page.get_by_role("button", name="Play").click()
+    page.get_by_role("button", name="Play", exact=True).click()
     wait_until(lambda: app.player.frame_index > f0 + 10, what="the player to advance")
     assert not np.allclose(app.scene.torso_position(), p0)
-    page.get_by_role("button", name="Pause").click()
+    page.get_by_role("button", name="Pause", exact=True).click()  # the same button, now saying Pause
     wait_until(lambda: not app.player.playing, what="pause")
 
 
@@ -139,7 +143,7 @@ def test_short_cmaes_run_streams_scrub_stays_responsive_and_stop(env):
     _scrub_latency(page, app, 7)  # warm-up interaction
     other = env["ctx"].new_page()  # a second tab, closed mid-run
     other.goto(env["url"])
-    other.get_by_role("button", name="Play").wait_for()
+    other.get_by_role("button", name="Play", exact=True).wait_for()
     page.get_by_role("button", name="Start").click()
     try:
         wait_until(lambda: o.running, what="the run to start")

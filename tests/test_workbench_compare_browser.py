@@ -14,7 +14,7 @@ pytestmark = pytest.mark.browser
 
 playwright_sync = pytest.importorskip("playwright.sync_api")
 
-from browser_support import CHROMIUM, browser_session, choose, fill, screenshot, tab, wait_until  # noqa: E402
+from browser_support import CHROMIUM, SLOW, browser_session, choose, fill, screenshot, tab, wait_until  # noqa: E402
 from conftest import MOCAP  # noqa: E402
 
 from nao_workbench.optim.jobs import start_stored_run  # noqa: E402
@@ -78,6 +78,50 @@ def test_first_load_shows_a_stabilised_demo_beside_its_captured_replay(env):
     assert orange.sum() > 50
 
 
+TAB_BAR_JS = """() => {
+  const bar = document.querySelector('[role=tablist]');
+  let box = bar.parentElement;  // the control panel's scrolling part: what lies below its bottom is hidden
+  while (box && !/(auto|scroll)/.test(getComputedStyle(box).overflowY)) box = box.parentElement;
+  const b = bar.getBoundingClientRect(), p = box ? box.getBoundingClientRect() : {top: 0, bottom: innerHeight};
+  const tabs = [...bar.querySelectorAll('[role=tab]')].map(t => {
+    const r = t.getBoundingClientRect(), hit = document.elementFromPoint(r.x + r.width / 2, r.y + r.height / 2);
+    return [t.innerText.trim(), !!hit && t.contains(hit)];
+  });
+  return {top: b.top, bottom: b.bottom, panelTop: p.top, panelBottom: p.bottom, scrolled: box ? box.scrollTop : 0,
+          height: innerHeight, tabs};
+}"""
+"""Where the Motion/Optimize/Results/View tab bar lies, against the window and the control panel's scrolled part,
+and whether a click at each tab's centre reaches that tab (nothing covers it)."""
+
+
+def test_the_tab_bar_shows_on_the_first_load_at_1600_by_1000(env):
+    """Issue 23, 12: a new tab at 1600 x 1000 on the first start's page (its text the longest of the first load:
+    the stabilised run, its verdict and reasons, beside the captured replay) shows the tab bar without scrolling:
+    inside the window and the control panel, every tab clickable where it is; screenshot ``first-load-1600x1000``."""
+    app, server = env["app"], env["server"]
+    assert app.first_load is not None and app.first_load.done.is_set(), "the first start shown (the test before)"
+    ctx = env["browser"].new_context(viewport={"width": 1600, "height": 1000})
+    ctx.set_default_timeout(SLOW)
+    try:
+        page = ctx.new_page()
+        page.goto(env["url"])
+        page.get_by_role("button", name="Play", exact=True).wait_for()
+        page.get_by_text("optimised at this first start").first.wait_for()
+        page.get_by_role("tab", name="View").wait_for()
+        bar = page.evaluate(TAB_BAR_JS)
+        assert bar["scrolled"] == 0, bar
+        assert bar["top"] >= 0 and bar["bottom"] <= min(bar["height"], bar["panelBottom"]), (
+            f"the tab bar spans y {bar['top']:.0f}-{bar['bottom']:.0f} px; the panel shows up to "
+            f"{bar['panelBottom']:.0f} px, the window {bar['height']} px"
+        )
+        assert [name for name, _ in bar["tabs"]] == ["Motion", "Optimize", "Results", "View"], bar["tabs"]
+        assert all(reached for _, reached in bar["tabs"]), f"a tab is covered: {bar['tabs']}"
+        screenshot(page, "first-load-1600x1000")
+    finally:
+        ctx.close()
+        wait_until(lambda: len(server.get_clients()) == 1, what="the second tab to leave the server")
+
+
 def test_camera_presets_move_the_camera(env):
     page, app, server = env["page"], env["app"], env["server"]
     tab(page, "View")
@@ -134,9 +178,9 @@ def test_run_a_vs_run_b_move_on_one_timeline(env):
     page.get_by_text(label_b).first.wait_for()  # the text above the panels names what stands beside
     app.player.seek(0)
     pa, pb = app.scene.torso_position(), app.scene.compare_torso_position()
-    page.get_by_role("button", name="Play").click()
+    page.get_by_role("button", name="Play", exact=True).click()
     wait_until(lambda: app.player.frame_index > 40, what="the player to advance")
-    page.get_by_role("button", name="Pause").click()
+    page.get_by_role("button", name="Pause", exact=True).click()  # the same button, now saying Pause
     wait_until(lambda: not app.player.playing, what="pause")
     f = app.scene.frame_index
     assert app.scene.compare_frame_index == f  # one cursor for both robots

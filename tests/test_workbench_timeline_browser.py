@@ -29,7 +29,10 @@ from browser_support import ARTIFACTS as ARTIFACTS_DIR  # noqa: E402
 from browser_support import CHROMIUM, STATE_S, browser_session, choose, field, fill, screenshot, tab, wait_until  # noqa: E402
 from conftest import MOCAP  # noqa: E402
 
+from nao_workbench.workbench.panels.motion import end_text  # noqa: E402
 from nao_workbench.workbench.panels.results import label_doubts  # noqa: E402
+from nao_workbench.workbench.panels.timeline import PLOT_FOLDER  # noqa: E402
+from nao_workbench.workbench.viser_private import widget_uuid  # noqa: E402
 
 if CHROMIUM is None:
     pytest.skip("Debian chromium not installed (apt-get install -y chromium)", allow_module_level=True)
@@ -93,8 +96,42 @@ def test_keys_play_pause_and_step_the_timeline(env):
     page.keyboard.press("Space")
     wait_until(lambda: not p.playing, what="Space to pause")
     p.seek(int(round(app.timeline.phases.fall * 50)) + 5)  # just after the first fall frame, for the screenshot
-    page.get_by_text("Per-frame error").first.wait_for()
+    folder = page.get_by_text(PLOT_FOLDER, exact=True)  # the error plot's folder, closed on the first load
+    folder.click()
+    page.locator(".uplot-container").filter(has_text="error per frame").first.wait_for()
     screenshot(page, "timeline")
+    folder.click()  # closed again: the tabs stay where the later tests find them
+
+
+PLAY_ICON = "svg.icon-tabler-player-play"
+PAUSE_ICON = "svg.icon-tabler-player-pause"
+
+
+def test_one_play_pause_button_says_what_a_click_does(env):
+    """Issue 23, 12: one button, not Play and Pause both always shown: "Play" with the play icon while paused,
+    "Pause" with the pause icon while playing; a click does what it says, and Space turns the same button."""
+    page, app = env["page"], env["app"]
+    p = app.player
+    p.pause()
+    button = page.locator(f"[id='{widget_uuid(app.timeline.play_pause)}']")  # the one button, whatever it says
+
+    def says(label: str, icon: str) -> bool:
+        return button.inner_text().strip() == label and button.locator(icon).count() == 1
+
+    wait_until(lambda: says("Play", PLAY_ICON), what="the button to say Play while paused")
+    assert page.get_by_role("button", name="Pause", exact=True).count() == 0, "a Pause button beside Play"
+    button.click()
+    wait_until(lambda: p.playing, what="a click on Play to play")
+    wait_until(lambda: says("Pause", PAUSE_ICON), what="the button to say Pause while playing")
+    assert page.get_by_role("button", name="Play", exact=True).count() == 0, "a Play button beside Pause"
+    button.click()
+    wait_until(lambda: not p.playing, what="a click on Pause to pause")
+    wait_until(lambda: says("Play", PLAY_ICON), what="the button to say Play again")
+    page.locator("body").click(position={"x": 5, "y": 5})
+    page.keyboard.press("Space")
+    wait_until(lambda: p.playing and says("Pause", PAUSE_ICON), what="Space to play, and the button to follow")
+    page.keyboard.press("Space")
+    wait_until(lambda: not p.playing and says("Play", PLAY_ICON), what="Space to pause, and the button to follow")
 
 
 FRAMES_JS = "() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(() => setTimeout(r, 150))))"
@@ -164,6 +201,34 @@ def test_a_later_action_clears_a_stale_error(env):
     wait_until(lambda: not _shows(page, "no run selected"), what="the stale error to leave the message line")
     choose(page, "Show", "captured")
     wait_until(lambda: app.state.shown == "captured", what="the captured replay")
+
+
+def test_segment_end_shows_the_clip_end(env):
+    """Issue 23, 12: "Segment end (s)" says where the segment ends: the clip's end for the whole clip (it was
+    empty), for the first demo, another demo and a capture; a typed end moves the handles, the clip's end typed
+    back is the whole clip (no end in what loads), and a whole clip's end follows the next clip."""
+    page, app = env["page"], env["app"]
+    m = app.motion
+    tab(page, "Motion")
+    end = field(page, "Segment end (s)")
+    first = m.clip
+    assert first is not None and first > 1
+    wait_until(lambda: end.input_value() == end_text(first), what=f"the first demo's end {end_text(first)}")
+    choose(page, "Capture", "demo:kick")
+    wait_until(lambda: end.input_value() == "4.00", what="the kick demo's end, 4.00")
+    fill(page, "Segment end (s)", "2", m.end)
+    wait_until(lambda: tuple(m.segment.value) == (0.0, 2.0), what="the typed end to move the end handle")
+    page.get_by_text("segment 0.00–2.00 s").first.wait_for()
+    choose(page, "Capture", KICK)
+    wait_until(lambda: m.clip is not None and m.clip > 3, what="the capture's length")
+    assert end.input_value() == "2", "a typed end stays when the capture changes"
+    fill(page, "Segment end (s)", end_text(m.clip), m.end)
+    wait_until(lambda: m.segment.value[1] == m.clip, what="the clip's end typed: the end handle at the end")
+    assert m.spec().end is None, "the clip's end is the whole clip"
+    page.get_by_text(f"segment 0.00–{m.clip:.2f} s").first.wait_for()
+    choose(page, "Capture", "demo:kick")
+    wait_until(lambda: end.input_value() == "4.00", what="the whole clip's end to follow the next clip")
+    assert m.spec().end is None
 
 
 def test_segment_handles_set_the_loaded_segment(env):
@@ -496,3 +561,38 @@ def test_overlaid_learning_curves_are_drawn_as_they_are(env):
     ys, xs = np.nonzero(np.abs(img - colour).sum(axis=2) < 60)
     assert len(ys) > 10, "the one-generation run is not drawn"
     assert np.ptp(ys) < 30 and np.ptp(xs) < 30, f"the one-generation run spans {np.ptp(xs)} x {np.ptp(ys)} px: a line"
+
+
+def test_clicking_a_run_row_selects_that_run(env):
+    """Issue 23, 11: a click on a row of the run browser selects its run, as a pick in the Run dropdown does
+    (the server hears the dropdown's own update; the verdict and the Run dropdown follow); the selected row is
+    highlighted, every row shows a pointer, the keys still work after the click; screenshot
+    ``run-table-selected-row``."""
+    page, app = env["page"], env["app"]
+    r = app.results
+    tab(page, "Results")
+    wait_until(lambda: len(r.rows) >= 2, what="two runs in the run browser (the tests before)")
+    for rid in [row.id for row in r.rows if row.id != app.state.selected_run][:1] + [app.state.selected_run]:
+        row = page.locator(f"table.nao-runs tr[data-run='{rid}']")
+        row.click()
+        wait_until(lambda rid=rid: app.state.selected_run == rid and r.run.value == rid, what=f"run {rid} selected")
+        wait_until(
+            lambda rid=rid: page.get_by_role("combobox", name="Run").input_value() == rid,
+            what="the Run dropdown in the page to show it",
+        )
+        wait_until(lambda rid=rid: _shows(page, f"run {rid} ("), what="its verdict line")
+        looks = page.evaluate(
+            """() => [...document.querySelectorAll('table.nao-runs tr[data-run]')].map(tr => [
+              tr.getAttribute('data-run'), getComputedStyle(tr).backgroundColor, getComputedStyle(tr).cursor])"""
+        )
+        chosen = [bg for run, bg, _cursor in looks if run == rid]
+        others = {bg for run, bg, _cursor in looks if run != rid}
+        assert chosen and chosen[0] not in others | {"rgba(0, 0, 0, 0)"}, (
+            f"the selected row is not highlighted: {looks}"
+        )
+        assert {cursor for _run, _bg, cursor in looks} == {"pointer"}, looks
+        assert page.evaluate("() => document.activeElement?.getAttribute('role')") != "combobox", (
+            "the click left the focus in the Run dropdown (the keys would type into it)"
+        )
+    page.locator("table.nao-runs").scroll_into_view_if_needed()
+    screenshot(page, "run-table-selected-row")

@@ -201,7 +201,7 @@ def build_app(
     )
     state.subscribe("message", lambda: _show_messages(state, messages))
     about = AboutText(server, state, player, scene)
-    timeline = TimelinePanel(server, state, player, scene, display)
+    timeline = TimelinePanel(server, state, player, display)
     video = VideoView(server, state, player)
     tabs = gui.add_tab_group()
     with tabs.add_tab("Motion", viser.Icon.WALK):

@@ -1,8 +1,9 @@
 """The few private viser calls the web app needs, in one place, checked against the pinned viser.
 
 viser (pinned ``>=1.1.1,<1.2`` in ``pyproject.toml``) has no public way to change a slider's marks
-after it is made, to run a script in every tab, or to look at an upload before it is buffered. The
-web app does these three things only through this module; :func:`private_api_problems` lists what
+after it is made, to run a script in every tab, to name the page element of a widget (a script that
+drives a widget finds it by that id), or to look at an upload before it is buffered. The web app does
+these four things only through this module; :func:`private_api_problems` lists what
 is missing from the installed viser, and ``tests/test_viser_private.py`` fails when viser changes
 any of them (a new viser then needs this module checked, not the panels).
 """
@@ -14,7 +15,7 @@ from dataclasses import dataclass, fields
 from typing import Any
 
 import viser
-from viser import _messages
+from viser import _gui_handles, _messages
 
 __all__ = [
     "TESTED_VISER",
@@ -23,6 +24,7 @@ __all__ = [
     "run_javascript_everywhere",
     "set_slider_marks",
     "upload_handlers",
+    "widget_uuid",
 ]
 
 TESTED_VISER = "1.1.1"
@@ -39,6 +41,12 @@ def run_javascript_everywhere(server: viser.ViserServer, source: str) -> None:
     """Run ``source`` in every tab of ``server``, now and in tabs opened later (the message is kept in the
     scene state viser replays to a new tab)."""
     server._websock_server.queue_message(_messages.RunJavascriptMessage(source=source))
+
+
+def widget_uuid(handle: Any) -> str:
+    """The id viser gives a GUI widget: its messages carry it, and the page gives the widget's input (a
+    dropdown's text box, a button) that ``id``."""
+    return str(handle._impl.uuid)
 
 
 @dataclass(frozen=True)
@@ -79,10 +87,11 @@ def private_api_problems(server: viser.ViserServer | None = None) -> list[str]:
         (_messages.RunJavascriptMessage, {"source"}),
         (_messages.FileTransferStartUpload, {"transfer_uuid", "filename", "size_bytes"}),
         (_messages.FileTransferPart, {"transfer_uuid", "content"}),
+        (_gui_handles._GuiHandleState, {"uuid"}),
     ):
         have = {f.name for f in fields(cls)} if hasattr(cls, "__dataclass_fields__") else set()
         if not names <= have:
-            problems.append(f"viser._messages.{cls.__name__} lacks {sorted(names - have)}")
+            problems.append(f"{cls.__module__}.{cls.__name__} lacks {sorted(names - have)}")
     if server is not None:
         if not hasattr(getattr(server, "_websock_server", None), "queue_message"):
             problems.append("ViserServer._websock_server.queue_message is gone")

@@ -1,5 +1,9 @@
 """Motion panel: pick a demo or a capture (server folder or upload), the segment (two handles on the
-capture's own timeline, or typed seconds), the mapping options; load it."""
+capture's own timeline, or typed seconds), the mapping options; load it.
+
+"Segment end (s)" always says where the segment ends: the clip's end (e.g. "4.00") when the whole clip is
+chosen, never an empty field (it read as "no end"). An end equal to the clip's end, as shown (to 0.01 s),
+is the whole clip (a load without an end, as ``--end`` left out); empty and 0 still mean the same."""
 
 from __future__ import annotations
 
@@ -24,7 +28,7 @@ from nao_workbench.workbench.state import WorkbenchState
 from nao_workbench.workbench.viser_private import set_slider_marks
 from nao_workbench.workbench.workspace import list_capture_files, store_upload
 
-__all__ = ["MotionPanel", "clip_duration", "parse_seconds", "START_LABEL", "END_LABEL"]
+__all__ = ["MotionPanel", "clip_duration", "end_text", "parse_seconds", "START_LABEL", "END_LABEL"]
 
 START_LABEL = "Segment start (s)"
 END_LABEL = "Segment end (s)"
@@ -32,6 +36,13 @@ SEGMENT_STEP = 0.02
 """s: the segment handles' step (one 50 Hz frame)."""
 _CLIP_SLACK = 1e-3
 """s: an end this close past the clip's last frame is the clip's end (rounding of a typed or dragged value)."""
+_END_SHOWN = 0.005
+"""s: an end this close to the clip's end is the clip's end as the field shows it (two decimals): the whole clip."""
+
+
+def end_text(clip: float) -> str:
+    """What "Segment end (s)" shows for the whole clip of ``clip`` s: its end, to 0.01 s."""
+    return f"{clip:.2f}"
 
 
 def clip_duration(source: str, joint_map: Mapping[str, JointSource] | None = None) -> float | None:
@@ -139,8 +150,12 @@ class MotionPanel:
             START_LABEL, initial_value="0", hint="s in the capture's clock; empty or 0 = from its start"
         )
         self.end = gui.add_text(
-            END_LABEL, initial_value="", hint="s in the capture's clock; empty or 0 = to the end of the capture"
+            END_LABEL,
+            initial_value="",
+            hint="s in the capture's clock; the clip's end (shown when the whole clip is chosen), empty or 0 = to "
+            "the end of the capture",
         )
+        self._whole_end: str | None = None  # the end text last written for the whole clip
         self.segment_info = gui.add_markdown("")
         self.smooth = gui.add_number(
             "Low-pass (Hz)",
@@ -181,11 +196,16 @@ class MotionPanel:
         """(start, end) typed in the fields, s (None: from the start / to the end); a WorkbenchError names a
         field holding no time, a negative one, an end before the start or a time beyond the clip."""
         start = parse_seconds(self.start.value, START_LABEL)
-        end = parse_seconds(self.end.value, END_LABEL)
+        # the end written for a whole clip is the whole clip, also while a new capture's length is being read (a
+        # Load motion clicked meanwhile runs beside the probe: it must not take the last clip's end as a segment)
+        whole = self._whole_end is not None and str(self.end.value).strip() == self._whole_end
+        end = None if whole else parse_seconds(self.end.value, END_LABEL)
         start = start or None  # 0 = from the start
         end = end or None  # 0 = to the end
         clip = self.clip
         if clip is not None:
+            if end is not None and abs(end - clip) <= _END_SHOWN:
+                end = None  # the clip's end, as the field shows it: the whole clip
             if start is not None and start >= clip:
                 raise WorkbenchError(f"{START_LABEL}: {start:g} s is beyond the clip, which ends at {clip:.2f} s")
             if end is not None and end > clip + _CLIP_SLACK:
@@ -219,13 +239,17 @@ class MotionPanel:
             self._describe_segment()
         clip = self.clip
         if clip is not None:
+            if end is None and str(self.end.value).strip():
+                self._whole_end = str(
+                    self.end.value
+                ).strip()  # the clip's end typed: the whole clip, the next one's too
             handles = (start or 0.0, min(end, clip) if end is not None else clip)
             if tuple(self.segment.value) != handles:
                 self.segment.value = handles
 
     def _on_handles(self) -> None:
-        """Dragged handles write the fields (the clip's end as an empty end: to the end); fields that already
-        say the same times are left as typed."""
+        """Dragged handles write the fields (the clip's end as its end: to the end); fields that already say the
+        same times are left as typed."""
         clip = self.clip
         if clip is None:
             return
@@ -239,13 +263,29 @@ class MotionPanel:
             self._from_handles = True
             try:
                 self.start.value = "0" if a <= 0 else f"{a:.2f}"
-                self.end.value = "" if b >= clip - SEGMENT_STEP / 2 else f"{b:.2f}"
+                self.end.value = self._end_of_whole(clip) if b >= clip - SEGMENT_STEP / 2 else f"{b:.2f}"
             finally:
                 self._from_handles = False
         self._describe_segment()
 
+    def _end_of_whole(self, clip: float | None) -> str:
+        """The end text of the whole clip (its end; empty while the length is unknown), remembered as such."""
+        self._whole_end = end_text(clip) if clip is not None else ""
+        return self._whole_end
+
+    def _means_whole_clip(self) -> bool:
+        """The end field says "to the end": empty, 0, or the end last written for a whole clip (another clip's)."""
+        text = str(self.end.value).strip()
+        if text == self._whole_end:
+            return True
+        try:
+            return not parse_seconds(text, END_LABEL)
+        except WorkbenchError:
+            return False  # typed nonsense stays, and its message
+
     def _probe_clip(self) -> None:
-        """Read the selected capture's length once and put the handles on its timeline."""
+        """Read the selected capture's length once, put the handles on its timeline, and show its end in
+        "Segment end (s)" when the whole clip is chosen."""
         src = self._paths.get(str(self.source.value))
         if src is None:
             return
@@ -255,6 +295,12 @@ class MotionPanel:
             except WorkbenchError:
                 self._clips[src] = None  # Load motion says what is wrong with the file
         clip = self._clips[src]
+        if self._means_whole_clip():
+            self._from_handles = True  # the handles are set below
+            try:
+                self.end.value = self._end_of_whole(clip)
+            finally:
+                self._from_handles = False
         self.segment.disabled = clip is None
         if clip is not None:
             clip = max(clip, 2 * SEGMENT_STEP)
@@ -356,7 +402,7 @@ class MotionPanel:
         self._probe_clip()
         clip = self.clip
         if clip is not None and end is not None and float(end) >= clip - SEGMENT_STEP / 2:
-            self.end.value = ""  # to the end
+            self.end.value = self._end_of_whole(clip)  # to the end
 
     def describe(self) -> None:
         m = self.state.motion

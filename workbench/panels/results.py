@@ -1,4 +1,5 @@
-"""Results panel: a run browser (sortable, filterable table; learning curves of several runs overlaid),
+"""Results panel: a run browser (sortable, filterable table whose rows select their run on a click, through
+the Run dropdown: :mod:`workbench.row_pick`; learning curves of several runs overlaid),
 replay, fast labelling (hotkeys, next unlabelled, a confirmation where the automatic verdicts disagree),
 the paper-style summary of comparable runs, exports (every file of a format in one download) and the
 command line that reproduces a run."""
@@ -23,6 +24,7 @@ from nao_workbench.optim.request import request_of_run
 from nao_workbench.optim.store import RunRecord, RunStore
 from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.workbench.display import Display
+from nao_workbench.workbench.row_pick import ROW_ATTRIBUTE, pick_by_row_click
 from nao_workbench.workbench.run_table import (  # noqa: F401  (re-exported: the panel's rows)
     ALGORITHM_LABELS,
     COLUMNS,
@@ -54,7 +56,16 @@ __all__ = [
     "OVERLAY_COLOURS",
     "OverlayPlot",
     "overlay_plot",
+    "TABLE_CSS",
 ]
+
+TABLE_CSS = (
+    f"table.nao-runs tbody tr[{ROW_ATTRIBUTE}] {{ cursor: pointer; }}"
+    f" table.nao-runs tbody tr[{ROW_ATTRIBUTE}]:hover {{ background: #f1f3f5; }}"
+    " table.nao-runs tbody tr.nao-selected, table.nao-runs tbody tr.nao-selected:hover { background: #d0ebff; }"
+    " table.nao-runs tbody tr.nao-selected td:first-child { box-shadow: inset 3px 0 0 #1c7ed6; }"
+)
+"""The run browser's rows: a pointer over a row (a click selects its run), the selected row in blue, edged."""
 
 
 class ResultsPanel:
@@ -160,6 +171,7 @@ class ResultsPanel:
             h.on_update(guarded("Run browser", lambda _ev: self.refresh()))
         self.command.on_update(lambda _ev: self._show_command())  # a read-only field: an edit is put back
         self.run.on_update(lambda _ev: state.select_run(None if self.run.value == NO_RUNS else str(self.run.value)))
+        pick_by_row_click(server, self.run)  # a row click picks its run in the Run dropdown, in the page
         state.subscribe("selected_run", self._on_selected)
         state.subscribe("runs", self.refresh_quietly)
 
@@ -239,16 +251,20 @@ class ResultsPanel:
                 ),
                 two(esc(p["label"]), note),
             )
-            bg = "background:#e7f5ff;" if r.id == selected else ""
+            picked = " class='nao-selected'" if r.id == selected else ""
             tds = "".join(f"<td style='padding:1px 2px;white-space:nowrap;vertical-align:top'>{x}</td>" for x in cells)
-            body.append(f"<tr style='{bg}border-bottom:1px solid #e9ecef'>{tds}</tr>")
+            body.append(
+                f"<tr {ROW_ATTRIBUTE}='{html.escape(r.id)}'{picked} style='border-bottom:1px solid #e9ecef'>{tds}</tr>"
+            )
         shown = f"{len(rows)} of {total} runs" if len(rows) < total else f"{total} runs"
         return (
+            f"<style>{TABLE_CSS}</style>"
             f"<div style='overflow-x:auto;max-height:340px;overflow-y:auto'>"
             f"<table class='nao-runs' style='font-size:12px;line-height:1.3;border-collapse:collapse;font-variant-numeric:tabular-nums'>"
             f"<thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table></div>"
             f"<div style='font-size:11px;color:#868e96'>{shown}; sorted by {html.escape(str(self.sort.value))}"
-            f"{' (descending)' if self.descending.value else ''}; hover a cell for its full text</div>"
+            f"{' (descending)' if self.descending.value else ''}; click a row to select its run, hover a cell for "
+            "its full text</div>"
         )
 
     def refresh(self) -> None:

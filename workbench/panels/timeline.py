@@ -1,6 +1,11 @@
-"""Timeline panel: play/pause/step (buttons and keys), a time slider in seconds with the replay's phases
-and first fall marked, under it the capture's lifted feet, flight and lean (what the success test judges),
-speed, loop, which replay is shown, view toggles, per-frame errors under a cursor."""
+"""Timeline panel: which replay is shown, one Play/Pause button (its label says what a click does) and keys
+to step, a time slider in seconds with the replay's phases and first fall marked, under it the capture's
+lifted feet, flight and lean (what the success test judges), and the per-frame errors under a cursor (in a
+folder, closed at first).
+
+The panel stands above the tabs, so it is kept short: at 1600 x 1000 the tab bar must show on the first
+load without scrolling. Speed, loop and what the scene draws (skeleton, ghost) are the View tab's
+(:class:`workbench.panels.view.ViewPanel`); the error plot opens on a click."""
 
 from __future__ import annotations
 
@@ -13,12 +18,22 @@ import viser
 from nao_workbench.sim.motion import Motion
 from nao_workbench.workbench.capture_phases import CapturePhases, capture_phases, strip_html
 from nao_workbench.workbench.display import Display
-from nao_workbench.workbench.player import SPEEDS, Player
-from nao_workbench.workbench.scene import Scene, Track
+from nao_workbench.workbench.player import Player
+from nao_workbench.workbench.scene import Track
 from nao_workbench.workbench.state import SHOW_NAMES, WorkbenchState
 from nao_workbench.workbench.viser_private import set_slider_marks
 
-__all__ = ["TimelinePanel", "SHOW_OPTIONS", "KEYS", "Phases", "plot_data", "plot_top"]
+__all__ = [
+    "TimelinePanel",
+    "SHOW_OPTIONS",
+    "KEYS",
+    "PLAY_LABEL",
+    "PAUSE_LABEL",
+    "PLOT_FOLDER",
+    "Phases",
+    "plot_data",
+    "plot_top",
+]
 
 SHOW_OPTIONS = SHOW_NAMES
 """What the player shows: the captured motion replayed, the least-squares model, an optimised result."""
@@ -26,15 +41,18 @@ SHOW_OPTIONS = SHOW_NAMES
 KEYS = "**Space** play / pause · **←/→** one frame · **Shift+←/→** ten frames"
 """The timeline's keys (viser command-palette hotkeys; ignored while a text field has the focus)."""
 
+PLAY_LABEL = "Play"
+"""The Play/Pause button's label while paused (a click plays)."""
+PAUSE_LABEL = "Pause"
+"""The Play/Pause button's label while playing (a click pauses)."""
+PLOT_FOLDER = "Per-frame error"
+"""The folder of the per-frame error plot (closed on the first load)."""
+
 BIG_STEP = 10
 """Frames moved by Shift+arrow."""
 
 PLOT_PERIOD_S = 0.15
 """Least time between two redraws of the error plot's cursor while playing, s (a paused cursor redraws at once)."""
-
-
-def _speed_label(s: float) -> str:
-    return f"{s:g}x"
 
 
 class Phases:
@@ -117,10 +135,9 @@ class TimelinePanel:
     """Writes the player's cursor and track into its widgets; a widget holding what the player already
     shows is no request (that is how the panel's own write-backs end, without guards)."""
 
-    def __init__(
-        self, server: viser.ViserServer, state: WorkbenchState, player: Player, scene: Scene, display: Display
-    ) -> None:
+    def __init__(self, server: viser.ViserServer, state: WorkbenchState, player: Player, display: Display) -> None:
         self.state, self.player, self.display = state, player, display
+        self._server = server
         self.settle = float(display.workspace.engine.config.settle_time)
         self.phases: Phases | None = None
         self._capture: tuple[Motion, CapturePhases] | None = None  # the current motion's, computed once
@@ -134,8 +151,9 @@ class TimelinePanel:
                 hint="captured: the mapped angles replayed in physics; initial fit: the "
                 "least-squares basis model; result: the selected optimised run",
             )
-            self.play = gui.add_button("Play", icon=viser.Icon.PLAYER_PLAY, color="green")
-            self.pause = gui.add_button("Pause", icon=viser.Icon.PLAYER_PAUSE)
+            self.play_pause = gui.add_button(
+                PLAY_LABEL, icon=viser.Icon.PLAYER_PLAY, color="green", hint="play or pause the replay (Space)"
+            )
             self.time = gui.add_slider(
                 "Time (s)",
                 min=0.0,
@@ -147,28 +165,24 @@ class TimelinePanel:
             )
             self.capture = gui.add_html("")
             self.phase_info = gui.add_markdown("")
-            self.speed = gui.add_dropdown("Speed", options=tuple(_speed_label(s) for s in SPEEDS), initial_value="1x")
-            self.loop = gui.add_checkbox("Loop", initial_value=True)
-            self.skeleton = gui.add_checkbox("Show skeleton", initial_value=True)
-            self.beside = gui.add_checkbox("Skeleton beside robot", initial_value=False)
-            self.ghost = gui.add_checkbox("Show target ghost", initial_value=True)
             self.status = gui.add_markdown("*no motion loaded*")
-            self.plot = gui.add_uplot(
-                data=(np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2)),
-                series=(
-                    {"label": "time (s)"},
-                    {"label": "torso err", "stroke": "#d9480f", "width": 2},
-                    {"label": "joint err", "stroke": "#1c7ed6", "width": 2},
-                    {"label": "now", "stroke": "#212529", "width": 1.5},
-                    {"label": "hold", "stroke": "#868e96", "width": 1, "dash": (4.0, 4.0)},
-                    {"label": "fall", "stroke": "#e03131", "width": 2},
-                ),
-                scales={"x": {"time": False}},
-                axes=({"label": "time (s)"}, {"label": "error (rad²)", "size": 60}),
-                title="Per-frame error",
-                height=190,
-                padding=(14, 28, 0, 0),
-            )
+            with gui.add_folder(PLOT_FOLDER, expand_by_default=False):  # closed: the tabs stay above the fold
+                self.plot = gui.add_uplot(
+                    data=(np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2)),
+                    series=(
+                        {"label": "time (s)"},
+                        {"label": "torso err", "stroke": "#d9480f", "width": 2},
+                        {"label": "joint err", "stroke": "#1c7ed6", "width": 2},
+                        {"label": "now", "stroke": "#212529", "width": 1.5},
+                        {"label": "hold", "stroke": "#868e96", "width": 1, "dash": (4.0, 4.0)},
+                        {"label": "fall", "stroke": "#e03131", "width": 2},
+                    ),
+                    scales={"x": {"time": False}},
+                    axes=({"label": "time (s)"}, {"label": "error (rad²)", "size": 60}),
+                    title="torso and joint error per frame",
+                    height=190,
+                    padding=(14, 28, 0, 0),
+                )
         self.keys = (
             gui.add_command("Play / pause", hotkey="space", description="the timeline's play and pause"),
             gui.add_command("Previous frame", hotkey="arrowleft", description="pause and step one frame back"),
@@ -187,20 +201,14 @@ class TimelinePanel:
             ),
         ):
             cmd.on_trigger(lambda _ev, fn=fn: fn())
-        self.play.on_click(lambda _: player.play())
-        self.pause.on_click(lambda _: player.pause())
+        self.play_pause.on_click(lambda _: player.toggle())
         self.time.on_update(self._on_scrub)
-        self.speed.on_update(lambda _: player.set_speed(float(self.speed.value.rstrip("x"))))
-        self.loop.on_update(lambda _: setattr(player, "loop", bool(self.loop.value)))
-        self.skeleton.on_update(lambda _: scene.set_skeleton_visible(self.skeleton.value))
-        self.beside.on_update(lambda _: scene.set_skeleton_beside(self.beside.value))
-        self.ghost.on_update(lambda _: scene.set_ghost_visible(self.ghost.value))
         self.show.on_update(lambda ev: self._on_show(ev, display))
-        scene.set_ghost_visible(self.ghost.value)
         player.on_frame(self._on_frame)
         player.on_track(self._on_track)
-        player.on_playing(lambda _playing: self._draw_plot())
+        player.on_playing(self._on_playing)
         state.subscribe("shown", self._on_shown)
+        self._on_playing(player.playing)
 
     # ------------------------------------------------------------------ widgets -> player
     def _frame_of(self, t: float) -> int:
@@ -222,6 +230,14 @@ class TimelinePanel:
             self.show.value = self.state.shown  # refused: the dropdown says what is shown
 
     # ------------------------------------------------------------------ player / state -> widgets
+    def _on_playing(self, playing: bool) -> None:
+        """The Play/Pause button says what a click does: Pause while playing, Play while paused."""
+        with self._server.atomic():  # label, icon and colour in one update: never "Pause" with the play icon
+            self.play_pause.label = PAUSE_LABEL if playing else PLAY_LABEL
+            self.play_pause.icon = viser.Icon.PLAYER_PAUSE if playing else viser.Icon.PLAYER_PLAY
+            self.play_pause.color = None if playing else "green"
+        self._draw_plot()
+
     def _on_frame(self, i: int) -> None:
         tr = self.player.track
         if tr is not None:

@@ -1,5 +1,9 @@
 """View panel: camera presets (front, side, top, reset) and follow-torso, the second robot beside the
-shown one ("Compare with"), and the text above the panels that says what the scene shows (:class:`AboutText`)."""
+shown one ("Compare with"), playback speed and loop, what the scene draws (skeleton, beside the robot or
+on it, target ghost), and the text above the panels that says what the scene shows (:class:`AboutText`).
+
+Speed, loop and the drawing toggles were the timeline's; they live here so that the timeline above the
+tabs stays short (the tab bar shows on the first load at 1600 x 1000)."""
 
 from __future__ import annotations
 
@@ -10,7 +14,7 @@ import numpy as np
 import viser
 
 from nao_workbench.workbench.display import COMPARE_NONE, Display
-from nao_workbench.workbench.player import Player
+from nao_workbench.workbench.player import SPEEDS, Player
 from nao_workbench.workbench.scene import (
     CAMERA_FOV,
     CAMERA_PRESETS,
@@ -21,10 +25,15 @@ from nao_workbench.workbench.scene import (
 )
 from nao_workbench.workbench.state import WorkbenchState
 
-__all__ = ["ViewPanel", "AboutText", "frame_view", "preset_pose", "free_share", "FOLLOW_STEP"]
+__all__ = ["ViewPanel", "AboutText", "frame_view", "preset_pose", "free_share", "speed_label", "FOLLOW_STEP"]
 
 FOLLOW_STEP = 0.005
 """m: the follow-torso camera moves once the torso has moved this far (not on every frame)."""
+
+
+def speed_label(speed: float) -> str:
+    """The Speed dropdown's text of a playback speed (1.5 -> "1.5x")."""
+    return f"{speed:g}x"
 
 
 PANEL_PX = 24 * 16 + 24
@@ -100,10 +109,24 @@ class ViewPanel:
             hint="a second robot beside the shown one, on the same timeline: the captured replay, the "
             "initial fit, or a stored run of this motion (run A vs run B: show run A with Results: Replay run)",
         )
+        with gui.add_folder("Playback and drawing", expand_by_default=True):
+            self.speed = gui.add_dropdown(
+                "Speed", options=tuple(speed_label(s) for s in SPEEDS), initial_value=speed_label(player.speed)
+            )
+            self.loop = gui.add_checkbox("Loop", initial_value=player.loop, hint="start again at the end")
+            self.skeleton = gui.add_checkbox("Show skeleton", initial_value=True)
+            self.beside = gui.add_checkbox("Skeleton beside robot", initial_value=False)
+            self.ghost = gui.add_checkbox("Show target ghost", initial_value=True)
         self.preset = "reset"  # the last preset chosen: a new comparison is framed from it
         self.camera.on_click(state.callback("Camera", lambda _ev: self._frame(str(self.camera.value))))
         self.follow.on_update(lambda _ev: self._start_follow())
         self.compare.on_update(self._on_compare)
+        self.speed.on_update(lambda _: player.set_speed(float(str(self.speed.value).rstrip("x"))))
+        self.loop.on_update(lambda _: setattr(player, "loop", bool(self.loop.value)))
+        self.skeleton.on_update(lambda _: scene.set_skeleton_visible(self.skeleton.value))
+        self.beside.on_update(lambda _: scene.set_skeleton_beside(self.beside.value))
+        self.ghost.on_update(lambda _: scene.set_ghost_visible(self.ghost.value))
+        scene.set_ghost_visible(self.ghost.value)
         player.on_frame(self._on_frame)
         state.subscribe("motion", self._refresh_choices)
         state.subscribe("runs", self._refresh_choices)
