@@ -12,14 +12,23 @@
 3. **Scrub latency in the real browser** (headless Chromium, software WebGL): from the Frame value
    committed in the page to the first drawn frame whose 3-D view differs (the canvas read back each
    animation frame), same two conditions; the server's share of each scrub is printed beside it.
+4. **First curve point** (headless Chromium, 1600 x 1000): from the click on Start in the page to the
+   first drawn animation frame in which the live learning curve holds a point, with the web app's own
+   settings (the first demo, CMA-ES, population 50, N 8, the optimiser at nice 10); quiet, then with one
+   extra CPU-bound process beside it (from a second before Start to the first point), then that with the
+   optimiser at nice 0. The server's share (the click's arrival to the first generation's report) is
+   printed beside it; since the curve's first point is the search's start (0 evaluations, the error of the
+   traces it starts from, reported before the first generation is replayed), it comes well before that. This is the wait a person has between Start and the first sign of progress.
 
-Run: ``python bench/gui.py`` (``--no-browser`` skips 3). Machine load from other processes is printed.
+Run: ``python bench/gui.py`` (``--no-browser`` skips 3 and 4). The date and the machine load from other
+processes are printed.
 """
 
 from __future__ import annotations
 
 import argparse
 import asyncio
+import datetime
 import os
 import shutil
 import subprocess
@@ -40,11 +49,22 @@ import zstandard  # noqa: E402
 
 from bench._common import _busy_jiffies  # noqa: E402
 from nao_workbench.mapping.demo import demo_motion  # noqa: E402
+from nao_workbench.optim.run import GenerationReport  # noqa: E402
 from nao_workbench.workbench.scene import DRAW_MODES, Scene  # noqa: E402
+from nao_workbench.workbench.viser_private import widget_uuid  # noqa: E402
 from nao_workbench.workbench.workspace import Workspace  # noqa: E402
 
 FRAME_GOAL_MS = 5.0
 SCRUB_GOAL_MS = 50.0
+CHROMIUM_ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+]
 
 
 def _other_load(b0: float, p0: float, wall: float) -> float:
@@ -321,7 +341,7 @@ def scrub_latency(scrubs: int, browser_scrubs_n: int, with_browser: bool) -> boo
     tmp = Path(tempfile.mkdtemp(prefix="bench-gui-"))
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     app = build_app(server, store=tmp / "store", captures_dir=None, shadows=False)
-    probe = ScrubProbe(app.timeline.time._impl.uuid)
+    probe = ScrubProbe(widget_uuid(app.timeline.time))
     probe.install()  # before any client connects
     url = f"ws://127.0.0.1:{server.get_port()}"
     nf = app.player.num_frames
@@ -338,18 +358,7 @@ def scrub_latency(scrubs: int, browser_scrubs_n: int, with_browser: bool) -> boo
                 with_browser = False
             else:
                 pw = sync_playwright().start()
-                browser = pw.chromium.launch(
-                    executable_path=chromium,
-                    args=[
-                        "--headless",
-                        "--no-sandbox",
-                        "--disable-gpu",
-                        "--disable-background-networking",
-                        "--disable-component-update",
-                        "--disable-sync",
-                        "--no-first-run",
-                    ],
-                )
+                browser = pw.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS)
                 ctx = browser.new_context(viewport={"width": 1100, "height": 720})
                 ctx.set_default_timeout(120_000)
                 page = ctx.new_page()
@@ -382,7 +391,7 @@ def scrub_latency(scrubs: int, browser_scrubs_n: int, with_browser: bool) -> boo
             frames = _scrub_frames(scrubs, nf, rng)
             client = threading.Thread(
                 target=lambda frames=frames: asyncio.run(  # its own loop (Playwright holds this thread's)
-                    _ws_scrubs(url, app.timeline.time._impl.uuid, frames, probe, gap=0.05)
+                    _ws_scrubs(url, widget_uuid(app.timeline.time), frames, probe, gap=0.05)
                 )
             )
             client.start()
@@ -428,20 +437,154 @@ def scrub_latency(scrubs: int, browser_scrubs_n: int, with_browser: bool) -> boo
         shutil.rmtree(tmp, ignore_errors=True)
 
 
+# ---------------------------------------------------------------------------------------------- 4
+_CURVE_PROBE = """
+(() => {
+  window.__startClick = null;
+  window.__curveAt = null;
+  document.addEventListener('click', (e) => {
+    const b = e.target instanceof Element ? e.target.closest('button') : null;
+    if (b && b.innerText.trim() === 'Start') window.__startClick = performance.now();
+  }, true);
+  function sample() {
+    const tp = window.__viserTestpoints?.uplots?.[window.__curveUuid];
+    const x = tp?.chart?.data?.[0];
+    if (window.__startClick !== null && window.__curveAt === null && x && x.length > 0) {
+      window.__curveAt = performance.now();
+    }
+    requestAnimationFrame(sample);
+  }
+  requestAnimationFrame(sample);
+})();
+"""
+"""Stamps (page clock, ms) the click on Start and the first drawn animation frame whose live learning curve
+(the uPlot of ``window.__curveUuid``, which the page mounts once the server makes it visible) holds a point."""
+
+CURVE_CONDITIONS = ("quiet", "1 CPU hog", "1 CPU hog, optimiser at nice 0")
+"""The web app's own optimiser nice (10) quiet and beside one CPU-bound process; then at nice 0 beside it, to
+show what the nice costs the first point."""
+
+
+def first_curve_point(repeats: int) -> None:
+    """Start clicked in the page -> the live learning curve's first point drawn there, s (see the module doc)."""
+    from playwright.sync_api import sync_playwright
+
+    from nao_workbench.workbench.app import build_app
+    from nao_workbench.workbench.panels import optimize as optimize_panel
+
+    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
+    if chromium is None:
+        print("no chromium: first-curve-point case skipped")
+        return
+    tmp = Path(tempfile.mkdtemp(prefix="bench-gui-curve-"))
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    app = build_app(server, store=tmp / "store", captures_dir=None, shadows=False)
+    o = app.optimize
+    stamps: dict[str, float] = {}
+    start_run, on_generation = o.start_run, o._on_generation
+
+    def timed_start() -> None:
+        stamps["click"] = time.perf_counter()
+        start_run()
+
+    def timed_generation(g: GenerationReport) -> None:
+        on_generation(g)
+        stamps.setdefault("generation", time.perf_counter())
+
+    o.start_run = timed_start  # type: ignore[method-assign]  # the Start button calls it by name
+    o._on_generation = timed_generation  # type: ignore[method-assign]  # bound when a run starts
+    pw = sync_playwright().start()
+    browser = pw.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS)
+    hog = None
+    shipped_nice = optimize_panel.OPTIMIZER_NICE
+    try:
+        page = browser.new_context(viewport={"width": 1600, "height": 1000}).new_page()
+        page.set_default_timeout(120_000)
+        page.add_init_script(_CURVE_PROBE)
+        page.goto(f"http://127.0.0.1:{server.get_port()}/")
+        page.evaluate("(u) => { window.__curveUuid = u; }", widget_uuid(o.curve))
+        page.get_by_role("tab", name="Optimize").click()
+        start = page.get_by_role("button", name="Start", exact=True)
+        start.wait_for()
+        page.wait_for_timeout(3000)  # the first scene state drawn
+        o.budget.value = 1_000_000  # the run ends by Stop once its first point is drawn
+        print(
+            f"first curve point: Start clicked in the page -> the live learning curve's first point drawn "
+            f"({app.state.motion.name if app.state.motion else '?'}, {app.state.settings.config().variant()}, "
+            f"pop {o.popsize.value}, N {o.num_params.value})"
+        )
+        results = {}
+        for condition in CURVE_CONDITIONS:
+            optimize_panel.OPTIMIZER_NICE = 0 if "nice 0" in condition else shipped_nice
+            page_s, server_s, loads = [], [], []
+            for _ in range(repeats):
+                o.curve.visible = False  # the last run's curve leaves the page before the next Start
+                page.wait_for_function("(u) => !window.__viserTestpoints?.uplots?.[u]", arg=widget_uuid(o.curve))
+                page.evaluate("() => { window.__startClick = null; window.__curveAt = null; }")
+                stamps.clear()
+                if condition != "quiet":
+                    hog = subprocess.Popen([sys.executable, "-c", "while True: pass"])
+                    time.sleep(1.0)
+                b0, p0 = _busy_jiffies()
+                w0 = time.perf_counter()
+                start.click()
+                page.wait_for_function("() => window.__curveAt !== null", timeout=600_000, polling=50)
+                loads.append(_other_load(b0, p0, time.perf_counter() - w0))
+                page_s.append(page.evaluate("() => (window.__curveAt - window.__startClick) / 1000"))
+                if hog is not None:  # measured: the run winds down without it
+                    hog.kill()
+                    hog.wait()
+                    hog = None
+                while "generation" not in stamps:
+                    time.sleep(0.01)
+                server_s.append(stamps["generation"] - stamps["click"])
+                o.stop_run()
+                if not o.wait(600):
+                    raise RuntimeError("Stop did not end the run")
+                page.wait_for_function(
+                    "() => [...document.querySelectorAll('button')].some(b => "
+                    "b.innerText.trim() === 'Start' && !b.disabled)"
+                )
+            results[condition] = (np.array(page_s), np.array(server_s), float(np.mean(loads)))
+        for condition, (pg, sv, load) in results.items():
+            print(
+                f"  {condition:31s} n={pg.size}: page {', '.join(f'{v:.2f}' for v in pg)} s, median {np.median(pg):.2f} s; "
+                f"server share (click arrives -> first generation reported) median {np.median(sv):.2f} s; "
+                f"other processes' load (the hog included) {load:.2f} cores"
+            )
+    finally:
+        optimize_panel.OPTIMIZER_NICE = shipped_nice
+        if hog is not None:
+            hog.kill()
+            hog.wait()
+        app.close()
+        browser.close()
+        pw.stop()
+        server.stop()
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--frames", type=int, default=800, help="frames per frame-cost case")
     ap.add_argument("--scrubs", type=int, default=100, help="scrubs per server-side latency case")
     ap.add_argument("--browser-scrubs", type=int, default=12, help="scrubs per browser latency case")
-    ap.add_argument("--no-browser", action="store_true", help="skip the browser case")
-    ap.add_argument("--only", choices=("frames", "scrub"), help="run one part")
+    ap.add_argument("--curve-repeats", type=int, default=3, help="Starts per first-curve-point case")
+    ap.add_argument("--no-browser", action="store_true", help="skip the browser cases")
+    ap.add_argument("--only", choices=("frames", "scrub", "curve"), help="run one part")
     a = ap.parse_args(argv)
-    print(f"machine: {os.cpu_count()} CPUs; load average {os.getloadavg()[0]:.2f}")
+    now = datetime.datetime.now(datetime.UTC)
+    print(
+        f"date: {now:%Y-%m-%d %H:%M} UTC; machine: {os.cpu_count()} CPUs; "
+        f"load average {' / '.join(f'{v:.2f}' for v in os.getloadavg())} (1 / 5 / 15 min)"
+    )
     ok = True
     if a.only in (None, "frames"):
         ok &= frame_cost(a.frames)
     if a.only in (None, "scrub"):
         ok &= scrub_latency(a.scrubs, a.browser_scrubs, not a.no_browser)
+    if a.only in (None, "curve") and not a.no_browser:
+        first_curve_point(a.curve_repeats)
     print("OK" if ok else "ABOVE GOAL")
     return 0 if ok else 1
 

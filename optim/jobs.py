@@ -25,8 +25,13 @@ class StoredRun:
     run_id: str
     run: OptimizationRun
 
-    def execute(self, on_generation: Callable[[GenerationReport], None] | None = None) -> RunResult:
-        """Optimise, writing each generation to the store; write the result (also when stopped)."""
+    def execute(
+        self,
+        on_generation: Callable[[GenerationReport], None] | None = None,
+        on_start: Callable[[GenerationReport], None] | None = None,
+    ) -> RunResult:
+        """Optimise, writing each generation to the store; write the result (also when stopped). ``on_start``:
+        :meth:`optim.run.OptimizationRun.run`'s (the search's start, not stored as a generation)."""
 
         saved = [float("inf")]
 
@@ -41,7 +46,7 @@ class StoredRun:
                 on_generation(g)
 
         try:
-            result = self.run.run(record)
+            result = self.run.run(record, on_start)
         except BaseException as e:
             self.store.fail_run(self.run_id, f"{type(e).__name__}: {e}")
             raise
@@ -54,6 +59,7 @@ class StoredRun:
         on_done: Callable[[RunResult | None, BaseException | None], None] | None = None,
         *,
         nice: int = 0,
+        on_start: Callable[[GenerationReport], None] | None = None,
     ) -> threading.Thread:
         """Run :meth:`execute` on a daemon thread; ``on_done(result, error)`` is called at the end.
 
@@ -68,7 +74,7 @@ class StoredRun:
                     tid = threading.get_native_id()
                     os.setpriority(os.PRIO_PROCESS, tid, min(19, os.getpriority(os.PRIO_PROCESS, tid) + nice))
             try:
-                res = self.execute(on_generation)
+                res = self.execute(on_generation, on_start)
             except BaseException as e:  # reported to the caller, never lost
                 if on_done is not None:
                     on_done(None, e)

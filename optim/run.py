@@ -477,8 +477,14 @@ class OptimizationRun:
         with self._lock:
             return list(self._history)
 
-    def run(self, on_generation: Callable[[GenerationReport], None] | None = None) -> RunResult:
-        """Optimise until the budget is spent or :meth:`stop` is called; return the result."""
+    def run(
+        self,
+        on_generation: Callable[[GenerationReport], None] | None = None,
+        on_start: Callable[[GenerationReport], None] | None = None,
+    ) -> RunResult:
+        """Optimise until the budget is spent or :meth:`stop` is called; return the result. ``on_start`` hears
+        the start of the search (generation 0, 0 evaluations: the fitness of the traces it starts from) before
+        the first generation is replayed: a live curve's first point (it is not in :meth:`history`)."""
         cfg, prob = self.config, self.problem
         t0 = time.perf_counter()
         x0 = prob.x0()
@@ -496,6 +502,22 @@ class OptimizationRun:
         ep = prob.episode_time
         with self._lock:
             self._best = (best_f, best_x.copy(), 0)
+        if on_start is not None:
+            on_start(
+                GenerationReport(
+                    generation=0,
+                    evaluations=0,
+                    best=best_f,
+                    mean=best_f,
+                    median=best_f,
+                    best_torso=best_terms[0],
+                    best_joint=best_terms[1],
+                    best_fallen=best_terms[2],
+                    wall_time=time.perf_counter() - t0,
+                    sim_time=0.0,
+                    generation_best=best_f,
+                )
+            )
         while evals < self.budget and not self._stop.is_set():
             X = opt.ask()
             ev = prob.evaluate(X)

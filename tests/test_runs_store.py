@@ -41,8 +41,11 @@ SMALL = dict(popsize=8, budget_evals=24, num_params=4)
 
 @pytest.mark.slow
 def test_run_reports_every_generation_and_improves():
-    reports = []
-    res = OptimizationRun(lift_motion(), RunConfig(**SMALL)).run(reports.append)
+    reports, starts = [], []
+    run = OptimizationRun(lift_motion(), RunConfig(**SMALL))
+    res = run.run(reports.append, starts.append)
+    assert [(r.generation, r.evaluations) for r in starts] == [(0, 0)]  # the live curve's first point, heard first
+    assert starts[0].best >= reports[0].best and [r.generation for r in run.history()] == [1, 2, 3]
     assert [r.generation for r in reports] == [1, 2, 3]
     assert [r.evaluations for r in reports] == [8, 16, 24]
     assert all(r.best <= r.mean for r in reports)

@@ -188,7 +188,9 @@ class OptimizePanel:
             self.status.content = f"**running** {stored.run_id} — {cfg.variant()} on {motion.name}, first generation…"
             self.stop.disabled = False
             self.curve.visible = False
-            self._thread = stored.execute_in_thread(self._on_generation, self._on_done, nice=OPTIMIZER_NICE)
+            self._thread = stored.execute_in_thread(
+                self._on_generation, self._on_done, nice=OPTIMIZER_NICE, on_start=self._on_start
+            )
         self.state.select_run(stored.run_id)
         self.state.runs_changed()
 
@@ -231,7 +233,17 @@ class OptimizePanel:
         self.display.replay_run(rid)
 
     # ------------------------------------------------------------------ run thread callbacks
-    def _on_generation(self, g: GenerationReport) -> None:
+    def _on_start(self, g: GenerationReport) -> None:
+        """The curve's first point: the error of the traces the search starts from, at 0 evaluations, drawn before
+        the first generation ends (with the default method that generation replays 50 x 8 worlds: seconds)."""
+        self._plot_point(g)
+        rid = self.active.run_id if self.active else "?"
+        self.status.content = (
+            f"**{'stopping' if self._stopping else 'running'}** {rid} — the start's error {g.best:.4f}"
+            f"{' (falls)' if g.best_fallen else ''}; first generation…"
+        )
+
+    def _plot_point(self, g: GenerationReport) -> None:
         self._curve.append((g.evaluations, g.best, g.mean))
         a = np.asarray(self._curve, dtype=float)
         if len(a) == 1:
@@ -239,6 +251,9 @@ class OptimizePanel:
         self.curve.data = (a[:, 0], a[:, 1], np.minimum(a[:, 2], 1e3))
         self.curve.visible = True
         self.curve_updates += 1
+
+    def _on_generation(self, g: GenerationReport) -> None:
+        self._plot_point(g)
         if self.replay_best.disabled:
             self.replay_best.disabled = False
         stored = self.active
