@@ -19,7 +19,18 @@ pytestmark = pytest.mark.browser
 
 playwright_sync = pytest.importorskip("playwright.sync_api")
 
-from browser_support import ARTIFACTS, CHROMIUM, STATE_S, browser_session, choose, field, fill, tab, wait_until  # noqa: E402
+from browser_support import (  # noqa: E402
+    ARTIFACTS,
+    CHROMIUM,
+    STATE_S,
+    browser_session,
+    choose,
+    field,
+    fill,
+    screenshot,
+    tab,
+    wait_until,
+)
 
 from nao_workbench.export import read_dense_csv  # noqa: E402
 from nao_workbench.workbench.app import build_app  # noqa: E402
@@ -260,3 +271,4 @@ def test_the_motion_tab_names_the_runs_motion_after_a_switch(env):
     wait_until(lambda: capture.input_value() == "demo:kick", what="Capture to name the run's motion")
     wait_until(lambda: field(page, "Segment end (s)").input_value() == "1.00", what="the run's segment end")
     assert app.motion.spec().source == "demo:kick" and app.motion.spec().end == 1.0
+    screenshot(page, "motion-switch")  # the Motion tab naming the run's motion after the switch back
