@@ -6,6 +6,9 @@ leg), sole-parallel mapping, replayed on the real Nao and on one whose torso is 
 angles halved ("half height"), and the baselines (stand-still, hold-frame-0, the sigmoid N = 8
 least-squares fit). Per replay: success, falls (motion + hold / + 2 s), kept ratio, the moving leg's
 smallest hip/knee range ratio, the swing-lift ratio. Run: ``python bench/success_thresholds.py``.
+
+History: the evidence of the first success test (2026-12-16, ``docs/success-thresholds.md``); the capture-following
+criteria and their thresholds come from ``bench/verdict_thresholds.py``, the margin from ``bench/robust.py``.
 """
 
 from __future__ import annotations
