@@ -225,3 +225,25 @@ def test_run_streams_stops_labels_and_exports(app, server, tmp_path_factory):
         app2.close()
     finally:
         s2.stop()
+
+
+def test_the_motion_tab_says_what_the_robot_cannot_do(app, mocap_dir):
+    """A loaded capture that spins on its feet (the catalogue kick, 364 deg) is said in the Motion tab before any run,
+    as `optimize` says it; loading a demo that the robot can do takes the note away."""
+    from nao_workbench.mapping.retarget import MappingOptions
+    from nao_workbench.mapping.source import SourceSpec, load_source
+
+    spec = SourceSpec(
+        str(mocap_dir / "bandai-namco" / "dataset-1_kick_normal_001.bvh"),
+        start=1.2,
+        end=3.4,
+        mapping=MappingOptions(sole_parallel=True),
+    )
+    app.state.set_motion(load_source(spec), spec)
+    app.motion.describe()
+    assert "the robot cannot reproduce this:** turns 36" in app.motion.info.content
+    assert "Segment start 2.52 s" in app.motion.info.content
+    _load_short_kick(app)
+    assert app.state.motion.name == "demo:kick"
+    app.motion.describe()
+    assert "cannot reproduce" not in app.motion.info.content

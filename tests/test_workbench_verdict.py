@@ -13,7 +13,14 @@ from nao_workbench.workbench.app import notification_text
 from nao_workbench.workbench.panels.results import overlay_plot
 from nao_workbench.workbench.panels.view import free_share
 from nao_workbench.workbench.scene import CAMERA_FOV, frame_pose, view_axes
-from nao_workbench.workbench.verdict import export_warnings, kept_items, kept_text, verdict_line, verdict_summary
+from nao_workbench.workbench.verdict import (
+    export_warnings,
+    feasibility_text,
+    kept_items,
+    kept_text,
+    verdict_line,
+    verdict_summary,
+)
 
 
 def _rec(**kw) -> RunRecord:
@@ -195,3 +202,23 @@ def test_the_kept_list_of_a_real_assessment_matches_its_reasons():
     )
     line = verdict_line(rec)
     assert "of the captured motion, " in line and "not kept: " in line
+
+
+def test_the_page_says_what_the_robot_cannot_do_of_a_loaded_motion(mocap_dir):
+    """The command line's notes before a search, for the Motion tab: the catalogue kick spins 364 deg on its stance
+    foot; the note says so, with the feasible segment as the page's fields; a demo motion has nothing to say."""
+    from nao_workbench.mapping.retarget import MappingOptions
+    from nao_workbench.mapping.source import SourceSpec, load_source
+
+    kick = load_source(
+        SourceSpec(
+            str(mocap_dir / "bandai-namco" / "dataset-1_kick_normal_001.bvh"),
+            start=1.2,
+            end=3.4,
+            mapping=MappingOptions(sole_parallel=True),
+        )
+    )
+    text = feasibility_text(kick)
+    assert text.startswith("**⚠ the robot cannot reproduce this:** turns 36") and "HipYawPitch" in text, text
+    assert "feasible segment: Segment start 2.52 s, Segment end 3.40 s" in text and "--start" not in text
+    assert feasibility_text(demo_motion("leg_lift")) == ""

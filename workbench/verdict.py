@@ -6,7 +6,8 @@ still's: lower is closer to the capture), a fallen run is said to fall wherever 
 and an export of a run that falls or fails in simulation says so, whatever its label. :func:`kept_items`
 lists, from the stored assessment alone, what of the captured motion a replay kept and what it did not, in the
 success test's own terms (:func:`optim.success.checks`: every leg joint's range, each lift and planted foot, the lean,
-torso error and MPJPE, each flight, a walk).
+torso error and MPJPE, each flight, a walk). :func:`feasibility_text` says, for a loaded motion, what the robot cannot
+do of it before any run (:func:`sim.contacts.feasibility_notes`: flight, a walk, a spin, joint limits).
 """
 
 from __future__ import annotations
@@ -16,6 +17,8 @@ from typing import Any
 
 from nao_workbench.optim.store import RunRecord
 from nao_workbench.optim.success import SuccessCriteria, checks
+from nao_workbench.sim.contacts import feasibility_notes
+from nao_workbench.sim.motion import Motion
 
 __all__ = [
     "success_reasons",
@@ -25,6 +28,7 @@ __all__ = [
     "export_warnings",
     "kept_items",
     "kept_text",
+    "feasibility_text",
     "MAX_KEPT_RATIO",
     "MAX_FLIGHTS_LISTED",
 ]
@@ -212,3 +216,22 @@ def export_warnings(rec: RunRecord) -> list[str]:
         why = [r for r in success_reasons(rec) if not r.startswith("falls")]
         out.append("it fails the automatic success test" + (f" ({'; '.join(why)})" if why else ""))
     return out
+
+
+_CANNOT = "note: the robot cannot reproduce this: "
+_SEGMENT = "note: feasible segment: --start "
+
+
+def feasibility_text(motion: Motion) -> str:
+    """Markdown lines on what the robot cannot do of ``motion`` and the longest segment it can (the command line's
+    notes before a search, said for the page: the segment as Segment start / end values); "" when it can do all."""
+    out = []
+    for line in feasibility_notes(motion):
+        if line.startswith(_CANNOT):
+            out.append(f"**⚠ the robot cannot reproduce this:** {line[len(_CANNOT) :]}")
+        elif line.startswith(_SEGMENT):
+            start, _, end = line[len(_SEGMENT) :].partition(" --end ")
+            out.append(f"feasible segment: Segment start {start} s, Segment end {end} s")
+        elif line.startswith("note: "):
+            out.append(line[len("note: ") :])
+    return "  \n".join(out)

@@ -25,6 +25,7 @@ from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.sim.files.limits import format_bytes
 from nao_workbench.workbench.display import Display
 from nao_workbench.workbench.state import WorkbenchState
+from nao_workbench.workbench.verdict import feasibility_text
 from nao_workbench.workbench.viser_private import set_slider_marks
 from nao_workbench.workbench.workspace import list_capture_files, store_upload
 
@@ -425,6 +426,9 @@ class MotionPanel:
             f"**{m.name}** — {m.num_frames} frames, {m.duration:.2f} s at {m.fps:g} Hz{span}"
             f"  \nclamped joints: {clamped}" + (f"; mapped to robot {mapping['robot']}" if mapping.get("robot") else "")
         )
+        cannot = feasibility_text(m)  # what the robot cannot do, said before any run (as optimize says it)
+        if cannot:
+            self.info.content += "  \n" + cannot
 
     def _on_upload(self, ev: viser.GuiEvent) -> None:
         f = ev.target.value
