@@ -240,10 +240,8 @@ class MotionPanel:
             self._describe_segment()
         clip = self.clip
         if clip is not None:
-            if end is None and str(self.end.value).strip():
-                self._whole_end = str(
-                    self.end.value
-                ).strip()  # the clip's end typed: the whole clip, the next one's too
+            if end is None and str(self.end.value).strip():  # the clip's end typed: the whole clip, the next one's too
+                self._whole_end = str(self.end.value).strip()
             handles = (start or 0.0, min(end, clip) if end is not None else clip)
             if tuple(self.segment.value) != handles:
                 self.segment.value = handles
