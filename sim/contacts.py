@@ -42,7 +42,8 @@ from nao_workbench.sim.motion import Motion
 __all__ = [
     "LIFT_ON", "LIFT_OFF", "MIN_PHASE", "FLIGHT_MIN_DECEL", "MAX_TRAVEL", "STEP_MIN", "MAX_TURN", "TURN_SPAN",
     "JOINT_LIMIT_NOTE", "LIMIT_JOINTS",
-    "Phase", "ContactSchedule", "contact_schedule", "joint_limit_excursions", "feasibility", "feasibility_notes",
+    "Phase", "ContactSchedule", "contact_schedule", "joint_limit_excursions", "feasibility", "Feasibility",
+    "motion_feasibility", "feasibility_notes",
 ]  # fmt: skip
 
 LIFT_ON = 0.10
@@ -309,13 +310,29 @@ def feasibility(
     return problems, ((best[0] + offset, best[1] + offset) if best[1] - best[0] >= 0.5 else None)
 
 
-def feasibility_notes(motion: Motion) -> list[str]:
-    """Notes on what the robot cannot do of ``motion`` (:func:`feasibility`: flight, a walk, a spin, joint limits it lacks), with
-    the longest feasible segment, in the capture's clock; [] when all of it is feasible (flight and walks need a source
-    skeleton, the joint limits the mapping's clamp report)."""
+@dataclass(frozen=True)
+class Feasibility:
+    """What the robot cannot do of a motion (:func:`motion_feasibility`).
+
+    Attributes:
+        problems: each thing it cannot do, in words (times in the capture's clock).
+        segment: (start, end) s in the capture's clock of the longest feasible segment (None: all of it is feasible, or
+            no such segment of at least 0.5 s exists).
+        never_plain: a flight or a walk: the success test fails such a result in its reasons.
+    """
+
+    problems: tuple[str, ...]
+    segment: tuple[float, float] | None
+    never_plain: bool
+
+
+def motion_feasibility(motion: Motion) -> Feasibility:
+    """What the robot cannot do of ``motion`` (:func:`feasibility`: flight, a walk, a spin, joint limits it lacks), with
+    the longest feasible segment, in the capture's clock (flight, walks and spins need a source skeleton, the joint
+    limits the mapping's clamp report)."""
     limits = joint_limit_excursions(motion)
     if motion.skeleton is None and not limits:
-        return []
+        return Feasibility((), None, False)
     offset = float((motion.meta.get("segment") or {}).get("first_frame_s") or 0.0)
     schedule = (
         contact_schedule(motion.skeleton, motion.fps)
@@ -323,9 +340,16 @@ def feasibility_notes(motion: Motion) -> list[str]:
         else ContactSchedule(float(motion.fps), 0.0, np.zeros((motion.num_frames, 2), dtype=bool), {}, (), 0.0, 0)
     )
     problems, segment = feasibility(schedule, motion.duration, offset, limits)
-    out = [f"note: the robot cannot reproduce this: {p}" for p in problems]
-    if problems and segment is not None:
-        out.append(f"note: feasible segment: --start {segment[0]:.2f} --end {segment[1]:.2f}")
-    if schedule.flight or schedule.walks:
+    return Feasibility(tuple(problems), segment if problems else None, bool(schedule.flight or schedule.walks))
+
+
+def feasibility_notes(motion: Motion) -> list[str]:
+    """:func:`motion_feasibility` as the command line's notes before a search (the segment as ``--start``/``--end``);
+    [] when all of it is feasible."""
+    f = motion_feasibility(motion)
+    out = [f"note: the robot cannot reproduce this: {p}" for p in f.problems]
+    if f.segment is not None:
+        out.append(f"note: feasible segment: --start {f.segment[0]:.2f} --end {f.segment[1]:.2f}")
+    if f.never_plain:
         out.append("note: the success test says so in its reasons; such a result is never a plain success")
     return out

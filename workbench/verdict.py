@@ -7,7 +7,7 @@ and an export of a run that falls or fails in simulation says so, whatever its l
 lists, from the stored assessment alone, what of the captured motion a replay kept and what it did not, in the
 success test's own terms (:func:`optim.success.checks`: every leg joint's range, each lift and planted foot, the lean,
 torso error and MPJPE, each flight, a walk). :func:`feasibility_text` says, for a loaded motion, what the robot cannot
-do of it before any run (:func:`sim.contacts.feasibility_notes`: flight, a walk, a spin, joint limits).
+do of it before any run (:func:`sim.contacts.motion_feasibility`: flight, a walk, a spin, joint limits).
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from typing import Any
 
 from nao_workbench.optim.store import RunRecord
 from nao_workbench.optim.success import SuccessCriteria, checks
-from nao_workbench.sim.contacts import feasibility_notes
+from nao_workbench.sim.contacts import motion_feasibility
 from nao_workbench.sim.motion import Motion
 
 __all__ = [
@@ -218,20 +218,14 @@ def export_warnings(rec: RunRecord) -> list[str]:
     return out
 
 
-_CANNOT = "note: the robot cannot reproduce this: "
-_SEGMENT = "note: feasible segment: --start "
-
-
 def feasibility_text(motion: Motion) -> str:
-    """Markdown lines on what the robot cannot do of ``motion`` and the longest segment it can (the command line's
-    notes before a search, said for the page: the segment as Segment start / end values); "" when it can do all."""
-    out = []
-    for line in feasibility_notes(motion):
-        if line.startswith(_CANNOT):
-            out.append(f"**⚠ the robot cannot reproduce this:** {line[len(_CANNOT) :]}")
-        elif line.startswith(_SEGMENT):
-            start, _, end = line[len(_SEGMENT) :].partition(" --end ")
-            out.append(f"feasible segment: Segment start {start} s, Segment end {end} s")
-        elif line.startswith("note: "):
-            out.append(line[len("note: ") :])
+    """Markdown lines on what the robot cannot do of ``motion`` and the longest segment it can
+    (:func:`sim.contacts.motion_feasibility`, which the command line's notes before a search say too; here the segment
+    as Segment start / end values); "" when it can do all."""
+    f = motion_feasibility(motion)
+    out = [f"**⚠ the robot cannot reproduce this:** {p}" for p in f.problems]
+    if f.segment is not None:
+        out.append(f"feasible segment: Segment start {f.segment[0]:.2f} s, Segment end {f.segment[1]:.2f} s")
+    if f.never_plain:
+        out.append("the success test says so in its reasons; such a result is never a plain success")
     return "  \n".join(out)
