@@ -19,9 +19,14 @@ low-pass, PCHIP resampling to ``fps``.
 
 from __future__ import annotations
 
+import copy
+import hashlib
 import os
 import re
+import threading
+from collections import OrderedDict
 from collections.abc import Mapping
+from dataclasses import replace
 from pathlib import Path
 
 from nao_workbench.mapping.bvh import JointSource, read_bvh
@@ -118,6 +123,62 @@ def read_capture(
         if units is not None:
             raise CaptureError(f"{origin}: units do not apply to a video (its pose estimate is in metres)")
         return read_video(path, source_fps=source_fps)
+    key = _cache_key(path, fmt, units, joint_map, source_fps)
+    hit = None
+    if key is not None:
+        with _CACHE_LOCK:
+            hit = _CACHE.get(key)
+            if hit is not None:
+                _CACHE.move_to_end(key)
+    if hit is not None:
+        return replace(hit, meta=copy.deepcopy(hit.meta))
+    skeleton = _read_file(path, fmt, units, joint_map, source_fps)
+    if key is not None:
+        with _CACHE_LOCK:
+            _CACHE[key] = skeleton
+            while len(_CACHE) > CACHED_CAPTURES:
+                _CACHE.popitem(last=False)
+    return replace(skeleton, meta=copy.deepcopy(skeleton.meta))
+
+
+def _cache_key(
+    path: str | os.PathLike[str],
+    fmt: str,
+    units: Units,
+    joint_map: Mapping[str, JointSource] | None,
+    source_fps: float | None,
+) -> tuple | None:
+    """The file's path and content digest and the reading's arguments (None: the file cannot be read, or is a folder; the
+    reader says why). A digest, not a modification time: a file rewritten within the clock's tick is read again."""
+    if not os.path.isfile(path) or os.path.getsize(path) > MAX_CACHED_BYTES:
+        return None
+    h = hashlib.blake2b(digest_size=16)
+    try:
+        with open(path, "rb") as f:
+            for chunk in iter(lambda: f.read(1 << 20), b""):
+                h.update(chunk)
+    except OSError:
+        return None
+    jm = None if joint_map is None else repr(sorted(joint_map.items()))
+    return (os.path.realpath(path), os.fspath(path), h.hexdigest(), fmt, repr(units), jm, source_fps)
+
+
+MAX_CACHED_BYTES = 64 << 20
+"""Capture files larger than this (bytes) are not kept in :data:`CACHED_CAPTURES`."""
+CACHED_CAPTURES = 4
+"""Capture files read most recently whose raw skeletons are kept (a segment and its whole clip, which the torso
+calibration reads, are one read; a file changed on disk is read again)."""
+_CACHE: OrderedDict[tuple, Skeleton] = OrderedDict()
+_CACHE_LOCK = threading.Lock()
+
+
+def _read_file(
+    path: str | os.PathLike[str],
+    fmt: str,
+    units: Units,
+    joint_map: Mapping[str, JointSource] | None,
+    source_fps: float | None,
+) -> Skeleton:
     if fmt == "bvh":
         return read_bvh(path, units=units, joint_map=joint_map)
     if fmt == "cad60":

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from nao_workbench.mapping import capture as capture_module
 from nao_workbench.mapping.bvh import FAMILIES, forward_kinematics, parse_bvh, read_bvh
 from nao_workbench.mapping.capture import load_capture
 from nao_workbench.mapping.errors import CaptureError
@@ -242,9 +243,29 @@ def test_units_given_by_the_user(mocap_dir):
 
 
 def test_cmu_13_29_reads_fast(mocap_dir):
-    start = time.perf_counter()
-    load_capture(mocap_dir / "cmu/CMU_13_29.bvh")
-    assert time.perf_counter() - start < 2.0
+    """The 3.4 MB, 4593-frame clip reads (parse and forward kinematics) in under 6x the time numpy takes to turn its
+    numbers into an array, measured here and now; a second read of it is the cached one, 5x faster again."""
+    path = mocap_dir / "cmu/CMU_13_29.bvh"
+    load_capture(mocap_dir / "cmu/10_05.bvh")  # imports and first calls out of the way
+
+    def numbers_only() -> float:
+        t = time.perf_counter()
+        text = path.read_text()
+        np.array(text[text.index("Frame Time") :].split("\n", 1)[1].split(), dtype=float)
+        return time.perf_counter() - t
+
+    ratios = []
+    for _ in range(3):  # the best of three: a busy machine slows one try, not the comparison
+        floor = min(numbers_only() for _ in range(2))
+        capture_module._CACHE.clear()
+        t = time.perf_counter()
+        load_capture(path)
+        first = time.perf_counter() - t
+        t = time.perf_counter()
+        load_capture(path)
+        ratios.append((first / floor, first / (time.perf_counter() - t)))
+    assert min(r for r, _ in ratios) < 6.0, ratios
+    assert max(c for _, c in ratios) > 5.0, ratios
 
 
 # ---------------------------------------------------------------------- parser on small files
