@@ -49,8 +49,12 @@ def catalogue(names: list[str]) -> dict[str, tuple[Motion, int]]:
     return {e.name: (m, e.evals or spec.budget_evals or 3000) for e, m, _ in loaded if e.name in names}
 
 
-def run_once(motion: Motion, method: str, seed: int, budget: int, engine: PerturbedReplayEngine) -> dict:
-    config = apply_method(
+def run_once(
+    motion: Motion, method: str, seed: int, budget: int, engine: PerturbedReplayEngine, config: RunConfig | None = None
+) -> dict:
+    """One run stopped at its first success (see the module docstring); ``config`` replaces the settings built from
+    ``method``, ``seed`` and ``budget`` (the command line's, :meth:`optim.request.RunRequest.config`)."""
+    config = config or apply_method(
         RunConfig(basis="sigmoid", num_params=8, algorithm="cmaes", budget_evals=budget, seed=seed), method
     )
     run = OptimizationRun(motion, config, engine=engine)

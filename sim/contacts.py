@@ -42,7 +42,8 @@ from nao_workbench.sim.motion import Motion
 __all__ = [
     "LIFT_ON", "LIFT_OFF", "MIN_PHASE", "FLIGHT_MIN_DECEL", "MAX_TRAVEL", "STEP_MIN", "MAX_TURN", "TURN_SPAN",
     "JOINT_LIMIT_NOTE", "LIMIT_JOINTS",
-    "Phase", "ContactSchedule", "contact_schedule", "joint_limit_excursions", "feasibility", "Feasibility",
+    "Phase", "ContactSchedule", "contact_schedule", "joint_limit_excursions", "feasibility", "FEASIBILITY_KINDS",
+    "Feasibility",
     "motion_feasibility", "feasibility_notes",
 ]  # fmt: skip
 
@@ -310,6 +311,11 @@ def feasibility(
     return problems, ((best[0] + offset, best[1] + offset) if best[1] - best[0] >= 0.5 else None)
 
 
+FEASIBILITY_KINDS = ("flight", "limits", "spin", "walk")
+"""What a replay from a standing start cannot do: leave the floor, reach a captured angle beyond the robot's range, turn
+on its feet beyond :data:`MAX_TURN`, travel in steps (:func:`feasibility`)."""
+
+
 @dataclass(frozen=True)
 class Feasibility:
     """What the robot cannot do of a motion (:func:`motion_feasibility`).
@@ -319,11 +325,13 @@ class Feasibility:
         segment: (start, end) s in the capture's clock of the longest feasible segment (None: all of it is feasible, or
             no such segment of at least 0.5 s exists).
         never_plain: a flight or a walk: the success test fails such a result in its reasons.
+        kinds: which of :data:`FEASIBILITY_KINDS` the problems are, in that order, each once.
     """
 
     problems: tuple[str, ...]
     segment: tuple[float, float] | None
     never_plain: bool
+    kinds: tuple[str, ...] = ()
 
 
 def motion_feasibility(motion: Motion) -> Feasibility:
@@ -340,7 +348,13 @@ def motion_feasibility(motion: Motion) -> Feasibility:
         else ContactSchedule(float(motion.fps), 0.0, np.zeros((motion.num_frames, 2), dtype=bool), {}, (), 0.0, 0)
     )
     problems, segment = feasibility(schedule, motion.duration, offset, limits)
-    return Feasibility(tuple(problems), segment if problems else None, bool(schedule.flight or schedule.walks))
+    found = {"flight": bool(schedule.flight), "limits": bool(limits), "spin": schedule.spins, "walk": schedule.walks}
+    return Feasibility(
+        tuple(problems),
+        segment if problems else None,
+        bool(schedule.flight or schedule.walks),
+        tuple(k for k in FEASIBILITY_KINDS if found[k]),
+    )
 
 
 def feasibility_notes(motion: Motion) -> list[str]:
