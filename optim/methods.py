@@ -15,10 +15,12 @@ traces themselves or a correction added to the captured traces.
   that falls within 2 s after the scored hold counts as fallen (``fall_check``: the success test's
   extra hold, replayed but not scored), and the commanded traces run ahead of the capture by the
   robot's tracking lag (``command_lead``: 80 ms on SimSpark's velocity loop, so the robot's joints
-  follow the capture instead of trailing it by about 0.1 s; ``bench/command_lead.py``), and the moving
-  leg's hip pitch, hip roll and knee are not searched (``keep_moving_leg``: commanded as captured, so
-  the search balances the robot with the other leg traces and cannot give the kick up; searching
-  them, it gave up 36-37 % of one's range on 2 of 10 whole balances, ``docs/results/ablation.md``),
+  follow the capture instead of trailing it by about 0.1 s; ``bench/command_lead.py``), and a swinging
+  leg's hip pitch, hip roll and knee are commanded as captured (``keep_moving_leg``, as the capture's
+  contact schedule says, :mod:`optim.swing_legs`: one swinging foot, not searched; both in turn, each
+  searched only while it stands), so the search balances the robot with the other leg traces and cannot
+  give the kick up (searching them, it gave up 36-37 % of one's range on 2 of 10 whole balances,
+  ``docs/results/ablation.md``),
   and every candidate is judged in 8 worlds (``robust_replays``: the nominal one and 7 perturbed by
   the real-robot sizes of :class:`sim.perturb.PerturbationConfig`, in the same batched call), its
   fitness the mean plus a charge per fall rate, so that a result stands with a margin (the success
@@ -94,7 +96,7 @@ METHODS: dict[str, Method] = {
         robust_replays=8,
         description="sole-parallel ankles, fallen candidates stopped and penalised, correction to the captured"
         " traces, falls checked 2 s past the hold, commands ahead by the servo lag, the"
-        " moving leg's hip and knee as captured, every candidate judged in 8 worlds (the"
+        " swinging leg's hip and knee as captured, every candidate judged in 8 worlds (the"
         " nominal one and 7 perturbed by real-robot sizes)",
     ),
 }

@@ -87,6 +87,9 @@ class StabilisationProblem:
             replay is the open-loop one); None: open loop (the paper). Needs ``perturbations``.
         tune_feedback: the feedback's 8 gains are searched beside the traces: the last 8 entries of a
             parameter vector, started at ``feedback``'s gains (and clipped to +-:data:`sim.feedback.MAX_GAIN`).
+        correction_weights: (T, 22) per capture frame and joint, the share of the search's correction that is
+            commanded (0: as captured there; :class:`optim.swing_legs.SwingLegs`), shifted with ``command_lead`` like
+            the traces; needs ``residual``. None: the whole correction everywhere.
     """
 
     def __init__(
@@ -106,6 +109,7 @@ class StabilisationProblem:
         fall_rate_cost: float = FALL_RATE_COST,
         feedback: BalanceFeedback | None = None,
         tune_feedback: bool = False,
+        correction_weights: np.ndarray | None = None,
     ) -> None:
         if abs(motion.fps - CONTROL_FPS) > 1e-9:
             raise WorkbenchError(
@@ -135,6 +139,16 @@ class StabilisationProblem:
         self.residual = bool(residual)
         self.fall_check_frames = int(round(fall_check / AGENT_CYCLE))
         self._offset = self.commanded_reference - self.model.traces() if residual else None
+        self._weights: np.ndarray | None = None
+        if correction_weights is not None:
+            w = np.asarray(correction_weights, dtype=float)
+            if not residual:
+                raise WorkbenchError("correction_weights weigh a correction to the captured traces: they need residual")
+            if w.shape != motion.angles.shape or not np.all((w >= 0.0) & (w <= 1.0)):
+                raise WorkbenchError(
+                    f"correction_weights must be {motion.angles.shape} shares within 0..1, got shape {w.shape}"
+                )
+            self._weights = led_angles(w, self.lead_frames)
         if perturbations is not None and not isinstance(self.engine, PerturbedReplayEngine):
             raise WorkbenchError("perturbed evaluations need a PerturbedReplayEngine")
         self.perturbations = perturbations
@@ -209,6 +223,9 @@ class StabilisationProblem:
         """(P, T, 22) commanded traces of (P, dim) parameter vectors (rad)."""
         targets = self.model.population_traces(np.atleast_2d(population)[:, : self.model.dim])
         targets = targets if self._offset is None else targets + self._offset[None]
+        if self._weights is not None:  # the correction (targets - the led capture), weighted per frame and joint
+            ref = self.commanded_reference[None]
+            targets = ref + self._weights[None] * (targets - ref)
         for follower, leader in self._coupled:
             targets[:, :, follower] = targets[:, :, leader]
         return targets

@@ -23,9 +23,9 @@ from nao_workbench.optim.optimizers import OptimizerName, make_optimizer, option
 from nao_workbench.optim.problem import StabilisationProblem
 from nao_workbench.optim.settings import MAX_BUDGET, RUN_SETTINGS, RunConfigError
 from nao_workbench.optim.success import BASELINES, SuccessCriteria, assess, perturbed_engine
+from nao_workbench.optim.swing_legs import swing_legs
 from nao_workbench.sim.feedback import FEEDBACK_MODES, STARTING_FEEDBACK, BalanceFeedback
 from nao_workbench.sim.joints import JOINT_NAMES, LEG_JOINTS
-from nao_workbench.sim.metrics import reference_features
 from nao_workbench.sim.model import AGENT_CYCLE
 from nao_workbench.sim.motion import Motion
 from nao_workbench.sim.perturb import PerturbationConfig, Perturbations, sample_perturbations
@@ -109,10 +109,10 @@ class RunConfig:
         fall_check: s of extra hold replayed (not scored) in which a fall still counts.
         command_lead: command the traces ahead of the capture by the robot's tracking lag
             (:attr:`sim.robots.RobotProfile.command_lead`; :class:`optim.problem.StabilisationProblem`).
-        keep_moving_leg: leave the moving leg's hip pitch, hip roll and knee
-            (:attr:`sim.metrics.ReferenceFeatures.moving_leg_joints`) out of the search: they are
-            commanded as captured and the other leg traces keep the balance; errors and the success
-            test still cover every joint of ``joints``. No effect on a motion without a moving leg.
+        keep_moving_leg: command a swinging leg's hip pitch, hip roll and knee as captured, as the capture's
+            contact schedule says (:func:`optim.swing_legs.swing_legs`): one swinging foot, out of the search; both,
+            each searched only while its foot is down; the other leg traces keep the balance; errors and the
+            success test still cover every joint of ``joints``. No effect on a motion without a swinging foot.
         feedback: the gyro loop closed during every replay (:mod:`sim.feedback`): ``"off"`` (open loop),
             ``"fixed"`` (:data:`sim.feedback.STARTING_FEEDBACK`) or ``"tuned"`` (its gains searched beside the
             traces), closed in the perturbed replays around each candidate's nominal one (needs
@@ -419,10 +419,11 @@ class OptimizationRun:
                         "all_servo_variants draws its perturbed worlds once per run; resample is not supported with it"
                     )
                 sets, _ = servo_variant_perturbations(sets, engine.robot)
-            searched = config.joints
+            searched, weights = config.joints, None
             if config.keep_moving_leg:
-                kept = set(reference_features(motion, engine.model).moving_leg_joints)
-                searched = tuple(j for j in config.joints if j not in kept) or config.joints
+                swing = swing_legs(motion, engine.model)
+                searched = tuple(j for j in config.joints if j not in swing.kept) or config.joints
+                weights = swing.weights if config.residual else None
             problem = StabilisationProblem(
                 motion,
                 config.spec,
@@ -437,6 +438,7 @@ class OptimizationRun:
                 perturbations=sets,
                 feedback=None if config.feedback == "off" else STARTING_FEEDBACK,
                 tune_feedback=config.feedback == "tuned",
+                correction_weights=weights,
             )
             if sets is not None and resample:
                 problem.resample_perturbations(perturbation or PerturbationConfig(), draw_seed)

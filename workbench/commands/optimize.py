@@ -15,6 +15,7 @@ from nao_workbench.optim.jobs import start_stored_run
 from nao_workbench.optim.run import GenerationReport
 from nao_workbench.optim.store import RunStore
 from nao_workbench.optim.success import verdict_rows
+from nao_workbench.optim.swing_legs import swing_legs
 from nao_workbench.sim.contacts import feasibility_notes
 from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.workbench.commands._args import add_request_arguments, request_from_args
@@ -130,6 +131,8 @@ def run(args: argparse.Namespace) -> int:
         print(matched)
     for line in feasibility_notes(motion):
         sys.stderr.write(line + "\n")
+    if config.keep_moving_leg:
+        sys.stderr.write(f"note: {swing_legs(motion).reason}\n")
     store = RunStore(None if request.store is None else Path(request.store))
     job = start_stored_run(store, motion, config)
     t0 = time.perf_counter()
