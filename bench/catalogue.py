@@ -13,7 +13,7 @@ Every finished run is appended to a JSON-lines file at once (``--out``), and a s
 so a stopped bench loses nothing and goes on where it stopped. Seeds are the outer loop: an interrupted bench has
 every motion's first seeds.
 
-Run: ``python bench/catalogue.py [--motions a,b] [--seeds 5] [--out docs/results/catalogue.jsonl]``;
+Run: ``python bench/catalogue.py [--motions a,b] [--seeds 5] [--method ours] [--out docs/results/catalogue.jsonl]``;
 ``python bench/catalogue.py --table`` prints the markdown table of ``--out`` (``docs/results/catalogue.md``).
 """
 
@@ -23,6 +23,7 @@ import argparse
 import json
 import os
 import statistics
+import subprocess
 import sys
 import time
 import tomllib
@@ -33,6 +34,7 @@ sys.path.insert(0, str(ROOT))
 
 from bench.robust import baselines, run_once  # noqa: E402
 from nao_workbench.mapping.source import load_source  # noqa: E402
+from nao_workbench.optim.methods import DEFAULT_METHOD  # noqa: E402
 from nao_workbench.optim.request import RunRequest  # noqa: E402
 from nao_workbench.sim.contacts import motion_feasibility  # noqa: E402
 from nao_workbench.sim.motion import Motion  # noqa: E402
@@ -51,15 +53,29 @@ def entries(path: Path = CATALOGUE) -> list[dict]:
     return out
 
 
-def request(entry: dict, seed: int = 1) -> RunRequest:
-    """The command line's request for ``entry`` (``optimize FILE --start S --end E --seed K``)."""
-    return RunRequest(str(entry["file"]), start=entry["start"], end=entry["end"], seed=seed)
+def request(entry: dict, seed: int = 1, method: str = DEFAULT_METHOD) -> RunRequest:
+    """The command line's request for ``entry`` (``optimize FILE --start S --end E --seed K [--method M]``)."""
+    return RunRequest(str(entry["file"]), start=entry["start"], end=entry["end"], seed=seed, method=method)
 
 
 def load(entry: dict) -> Motion:
     """``entry`` mapped as the command line maps it."""
     m = load_source(request(entry).source_spec())
     return m.with_angles(m.angles, name=entry["name"])
+
+
+def _commit() -> str:
+    """The checkout's commit (``+`` when its tracked files differ), or ``""`` outside git."""
+    try:
+        head = subprocess.run(
+            ["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"], check=False, capture_output=True, text=True
+        )
+        dirty = subprocess.run(
+            ["git", "-C", str(ROOT), "diff", "--quiet", "HEAD"], check=False, capture_output=True
+        ).returncode
+    except OSError:
+        return ""
+    return head.stdout.strip() + ("+" if dirty else "")
 
 
 def _append(path: Path, row: dict) -> None:
@@ -82,7 +98,7 @@ def _rows(path: Path) -> list[dict]:
     return out
 
 
-def bench(names: list[str] | None, seeds: list[int], out: Path) -> None:
+def bench(names: list[str] | None, seeds: list[int], out: Path, method: str = DEFAULT_METHOD) -> None:
     cat = [e for e in entries() if names is None or e["name"] in names]
     done = _rows(out)
     have = {(r["motion"], r.get("seed")) for r in done}
@@ -98,7 +114,7 @@ def bench(names: list[str] | None, seeds: list[int], out: Path) -> None:
             row = {"motion": e["name"], "seed": None, "cannot": list(f.kinds), "problems": list(f.problems)}
             row["segment"] = None if f.segment is None else [round(x, 2) for x in f.segment]
             if not set(f.kinds) & set(NOT_RUN):
-                row["baselines"] = {k: list(v) for k, v in baselines(m, engine, "ours").items()}
+                row["baselines"] = {k: list(v) for k, v in baselines(m, engine, method).items()}
             _append(out, row)
             print(
                 f"{e['name']}: cannot {list(f.kinds) or '-'}; baselines {row.get('baselines', 'not run')}", flush=True
@@ -110,9 +126,9 @@ def bench(names: list[str] | None, seeds: list[int], out: Path) -> None:
             name = e["name"]
             if name not in motions or (name, seed) in have:
                 continue
-            config = request(e, seed).config()
-            r = run_once(motions[name], "ours", seed, 0, engine, config=config)
-            r.update(motion=name, date=time.strftime("%Y-%m-%d %H:%M"))
+            config = request(e, seed, method).config()
+            r = run_once(motions[name], method, seed, 0, engine, config=config)
+            r.update(motion=name, date=time.strftime("%Y-%m-%d %H:%M"), commit=_commit())
             _append(out, r)
             t = "-" if r["t"] is None else f"{r['t']:.1f} s / {r['evals']} evals"
             print(
@@ -161,6 +177,7 @@ def main() -> None:
     ap.add_argument("--motions", default=None, help="comma-separated names (default: every entry)")
     ap.add_argument("--seeds", type=int, default=5)
     ap.add_argument("--first-seed", type=int, default=1)
+    ap.add_argument("--method", default=DEFAULT_METHOD, help="the run's method (default: the command line's)")
     ap.add_argument("--out", type=Path, default=ROOT / "docs" / "results" / "catalogue.jsonl")
     ap.add_argument("--table", action="store_true", help="print the table of --out and stop")
     args = ap.parse_args()
@@ -168,7 +185,7 @@ def main() -> None:
         table(args.out)
         return
     names = None if args.motions is None else args.motions.split(",")
-    bench(names, list(range(args.first_seed, args.first_seed + args.seeds)), args.out)
+    bench(names, list(range(args.first_seed, args.first_seed + args.seeds)), args.out, args.method)
 
 
 if __name__ == "__main__":

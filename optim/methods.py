@@ -24,9 +24,14 @@ traces themselves or a correction added to the captured traces.
   and every candidate is judged in 8 worlds (``robust_replays``: the nominal one and 7 perturbed by
   the real-robot sizes of :class:`sim.perturb.PerturbationConfig`, in the same batched call), its
   fitness the mean plus a charge per fall rate, so that a result stands with a margin (the success
-  test's criterion 4, :mod:`optim.success`) instead of in one exact replay;
-* ``ours-nominal``: ``ours`` with one nominal replay per candidate (the method until 2026-12-19, kept
-  so its runs and figures stay comparable);
+  test's criterion 4, :mod:`optim.success`) instead of in one exact replay, and what the feet do is
+  charged (``foot_charge``, :mod:`sim.foot_fitness`: phase by phase of the capture's contact schedule, a
+  planted sole that slides or rises, a lifted one left low, each against the success test's own bound;
+  without it the search kept the dancer's retiré up by sliding the stance foot 76-208 mm, 0 of 5 seeds
+  passing, ``docs/results/catalogue.md``);
+* ``ours-no-feet``: ``ours`` without ``foot_charge`` (the method until 2026-12-20);
+* ``ours-nominal``: ``ours`` with one nominal replay per candidate and no ``foot_charge`` (the method until
+  2026-12-19, kept so its runs and figures stay comparable);
 * ``ours-feedback``: ``ours`` with gyro feedback on the ankles closed in every replay (:mod:`sim.feedback`),
   as real teams play keyframe motions: the result is a closed-loop motion (the angles and the law),
   reported apart from the open-loop ones; its exports carry the law in their metadata.
@@ -57,6 +62,7 @@ class Method:
     description: str
     robust_replays: int = 0
     feedback: str = "off"
+    foot_charge: bool = False
 
     def run_fields(self) -> dict[str, Any]:
         """The :class:`optim.run.RunConfig` fields this method sets (this module does not import it: run.py names its method)."""
@@ -69,6 +75,7 @@ class Method:
             "keep_moving_leg": self.keep_moving_leg,
             "robust_replays": self.robust_replays,
             "feedback": self.feedback,
+            "foot_charge": self.foot_charge,
         }
 
 
@@ -94,17 +101,27 @@ METHODS: dict[str, Method] = {
         command_lead=True,
         keep_moving_leg=True,
         robust_replays=8,
+        foot_charge=True,
         description="sole-parallel ankles, fallen candidates stopped and penalised, correction to the captured"
         " traces, falls checked 2 s past the hold, commands ahead by the servo lag, the"
         " swinging leg's hip and knee as captured, every candidate judged in 8 worlds (the"
-        " nominal one and 7 perturbed by real-robot sizes)",
+        " nominal one and 7 perturbed by real-robot sizes), planted soles that slide or rise and lifted ones"
+        " left low charged phase by phase of the capture's contact schedule",
     ),
 }
 METHODS["ours-nominal"] = replace(
     METHODS["ours"],
     name="ours-nominal",
     robust_replays=0,
-    description="ours with one nominal replay per candidate (the method until 2026-12-19)",
+    foot_charge=False,
+    description="ours with one nominal replay per candidate and no charge for the feet (the method until 2026-12-19)",
+)
+METHODS["ours-no-feet"] = replace(
+    METHODS["ours"],
+    name="ours-no-feet",
+    foot_charge=False,
+    description="ours without the charge for the feet (the method until 2026-12-20, kept so its runs and figures stay"
+    " comparable)",
 )
 METHODS["ours-feedback"] = replace(
     METHODS["ours"],

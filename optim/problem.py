@@ -8,16 +8,18 @@ one matrix product, replays them in one batched physics call and returns the fit
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from nao_workbench.optim.basis import BasisSpec, TraceModel
+from nao_workbench.optim.success import capture_pelvis
 from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.sim.feedback import GAIN_NAMES, MAX_GAIN, BalanceFeedback
 from nao_workbench.sim.fitness import FALLEN_TORSO_ERROR, FitnessTerms, fall_penalty_share, fitness
+from nao_workbench.sim.foot_fitness import FootCharge
 from nao_workbench.sim.joints import LEG_JOINTS, joint_index
-from nao_workbench.sim.metrics import scored_window
+from nao_workbench.sim.metrics import FootPhase, reference_features, scored_window
 from nao_workbench.sim.motion import CONTROL_FPS, Motion
 from nao_workbench.sim.perturb import PerturbationConfig, Perturbations, PerturbedReplayEngine, sample_perturbations
 from nao_workbench.sim.rollout import AGENT_CYCLE, FeedbackRows, Replay, ReplayEngine
@@ -87,6 +89,9 @@ class StabilisationProblem:
             replay is the open-loop one); None: open loop (the paper). Needs ``perturbations``.
         tune_feedback: the feedback's 8 gains are searched beside the traces: the last 8 entries of a
             parameter vector, started at ``feedback``'s gains (and clipped to +-:data:`sim.feedback.MAX_GAIN`).
+        foot_charge: charge what the feet do against the capture's contact schedule (:mod:`sim.foot_fitness`: planted
+            soles that rise or slide, lifted ones that stay low), phase by phase of the reference measured as the
+            success test measures it (:func:`optim.success.capture_pelvis`); None: the paper's fitness.
         correction_weights: (T, 22) per capture frame and joint, the share of the search's correction that is
             commanded (0: as captured there; :class:`optim.swing_legs.SwingLegs`), shifted with ``command_lead`` like
             the traces; needs ``residual``. None: the whole correction everywhere.
@@ -110,6 +115,7 @@ class StabilisationProblem:
         feedback: BalanceFeedback | None = None,
         tune_feedback: bool = False,
         correction_weights: np.ndarray | None = None,
+        foot_charge: FootCharge | None = None,
     ) -> None:
         if abs(motion.fps - CONTROL_FPS) > 1e-9:
             raise WorkbenchError(
@@ -163,6 +169,10 @@ class StabilisationProblem:
             )
         self.feedback = feedback
         self.tune_feedback = bool(tune_feedback)
+        self.foot_charge = foot_charge
+        self._foot_phases: tuple[FootPhase, ...] = ()
+        if foot_charge is not None and motion.skeleton is not None:
+            self._foot_phases = reference_features(motion, self.engine.model, capture_pelvis(motion)).feet
 
     @property
     def dim(self) -> int:
@@ -317,7 +327,7 @@ class StabilisationProblem:
                 fall_penalty=self.fall_penalty,
                 fallen_torso=self.fallen_torso,
             )
-            return terms, r
+            return self._with_feet(terms, r), r
         t = targets if targets.ndim == 3 else targets[None]
         full = self._replay(np.concatenate([t, np.repeat(t[:, -1:], n, axis=1)], axis=1), sets, feedback, worlds)
         r = scored_window(full, t.shape[1] + self.engine.config.hold_cycles)
@@ -331,7 +341,14 @@ class StabilisationProblem:
             diverged=terms.diverged,
             penalty=penalty,
         )
-        return terms, r
+        return self._with_feet(terms, r), r
+
+    def _with_feet(self, terms: FitnessTerms, r: Replay) -> FitnessTerms:
+        """``terms`` with the feet's charge (:attr:`foot_charge`) added to each total (a diverged replay keeps its own)."""
+        if self.foot_charge is None or not self._foot_phases:
+            return terms
+        charge = np.where(terms.diverged, 0.0, self.foot_charge.charges(r, self._foot_phases, self.engine.model))
+        return replace(terms, total=terms.total + charge)
 
     def motion_for(self, vector: np.ndarray, *, name: str | None = None, meta: dict | None = None) -> Motion:
         """The Motion commanded by one parameter vector (keeps the capture's torso and skeleton); with

@@ -25,6 +25,7 @@ from nao_workbench.optim.settings import MAX_BUDGET, RUN_SETTINGS, RunConfigErro
 from nao_workbench.optim.success import BASELINES, SuccessCriteria, assess, perturbed_engine
 from nao_workbench.optim.swing_legs import swing_legs
 from nao_workbench.sim.feedback import FEEDBACK_MODES, STARTING_FEEDBACK, BalanceFeedback
+from nao_workbench.sim.foot_fitness import DEFAULT_FOOT_CHARGE
 from nao_workbench.sim.joints import JOINT_NAMES, LEG_JOINTS
 from nao_workbench.sim.model import AGENT_CYCLE
 from nao_workbench.sim.motion import Motion
@@ -121,6 +122,9 @@ class RunConfig:
             (:func:`robust_perturbations`: the real-robot sizes of :class:`sim.perturb.PerturbationConfig`,
             drawn once per run from ``seed``), all P x K in one batched call; the fitness is the mean
             (:class:`optim.problem.StabilisationProblem`). 0 or 1: one nominal replay (the paper).
+        foot_charge: add the feet's charge to the fitness (:mod:`sim.foot_fitness`, :data:`sim.foot_fitness.DEFAULT_FOOT_CHARGE`):
+            planted soles that slide or rise and lifted ones left low, phase by phase of the capture's contact schedule
+            (no effect on a motion without a capture skeleton).
         all_servo_variants: replay every candidate on every servo variant of ``robot``
             (:func:`sim.robots.servo_variants_of`: the H25's ``derived`` and ``hulks``), the nominal world and the
             ``robust_replays`` - 1 perturbed ones on each, all in one batched call (per-simulation servo
@@ -154,6 +158,7 @@ class RunConfig:
     robust_replays: int = _DEFAULT_METHOD_FIELDS["robust_replays"]
     feedback: str = _DEFAULT_METHOD_FIELDS["feedback"]
     all_servo_variants: bool = False
+    foot_charge: bool = _DEFAULT_METHOD_FIELDS["foot_charge"]
 
     def __post_init__(self) -> None:
         if self.budget_evals is None and self.budget_sim_time is None:
@@ -173,7 +178,7 @@ class RunConfig:
         if bad or not joints:
             raise RunConfigError(f"joints {bad or '(none)'} invalid; choose among: {', '.join(JOINT_NAMES)}")
         object.__setattr__(self, "joints", joints)
-        for name in ("early_stop", "residual", "command_lead", "keep_moving_leg", "all_servo_variants"):
+        for name in ("early_stop", "residual", "command_lead", "keep_moving_leg", "all_servo_variants", "foot_charge"):
             if not isinstance(getattr(self, name), bool):
                 raise RunConfigError(f"{name} must be true or false, got {getattr(self, name)!r}")
         if not (
@@ -439,6 +444,7 @@ class OptimizationRun:
                 feedback=None if config.feedback == "off" else STARTING_FEEDBACK,
                 tune_feedback=config.feedback == "tuned",
                 correction_weights=weights,
+                foot_charge=DEFAULT_FOOT_CHARGE if config.foot_charge else None,
             )
             if sets is not None and resample:
                 problem.resample_perturbations(perturbation or PerturbationConfig(), draw_seed)

@@ -1,0 +1,64 @@
+"""The feet's fitness charge: nothing for the captured pose in the world, a slide, a rise or a lift left out costs."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from nao_workbench.mapping.retarget import MappingOptions, map_capture
+from nao_workbench.optim.success import capture_pelvis
+from nao_workbench.sim.foot_fitness import FootCharge
+from nao_workbench.sim.metrics import reference_features, reference_world_qpos
+from nao_workbench.sim.rollout import Replay
+
+
+@pytest.fixture(scope="module")
+def retire(mocap_dir):
+    m = map_capture(mocap_dir / "cmu/05_14.bvh", start=2.3, end=3.4, options=MappingOptions(sole_parallel=True))
+    pelvis = capture_pelvis(m)
+    return m, reference_world_qpos(m, pelvis=pelvis), reference_features(m, pelvis=pelvis).feet
+
+
+def _replay(qpos: np.ndarray) -> Replay:
+    B, F, _ = qpos.shape
+    z = np.zeros((B, F))
+    return Replay(
+        qpos=qpos,
+        joint_angles=qpos[:, :, 7:],
+        torso_rpy=np.zeros((B, F, 3)),
+        torso_height=z,
+        foot_forces=np.zeros((B, F, 2)),
+        fallen=np.zeros(B, dtype=bool),
+        fall_time=np.full(B, np.nan),
+        diverged=np.zeros(B, dtype=bool),
+        target_clip=np.zeros(B),
+        num_motion_frames=F,
+    )
+
+
+def test_the_captured_pose_costs_nothing_and_each_departure_costs(retire):
+    m, q, phases = retire
+    assert [p.lifted for p in phases].count(True) == 1 and any(not p.lifted for p in phases)
+    lifted = next(p for p in phases if p.lifted)
+    assert lifted.foot == "right" and lifted.height > 0.05  # the retiré's right foot, robot scale
+    slid, risen, low = q.copy(), q.copy(), q.copy()
+    T = q.shape[0]
+    slid[:, 0] += np.linspace(0.0, 0.12, T)  # the whole robot drifts 12 cm: the planted left sole slides
+    risen[:, 2] += 0.04 * np.sin(np.linspace(0.0, np.pi, T))  # and 4 cm up: both soles rise
+    legs = slice(7 + 10, 7 + 22)
+    low[:, legs] = q[0, legs]  # the legs frozen at frame 0: the right foot never lifts
+    charge = FootCharge().charges(_replay(np.stack([q, slid, risen, low])), phases)
+    assert charge[0] < 1e-6
+    assert charge[1] > 0.1 and charge[2] > 0.1 and charge[3] > 0.05, charge
+    # each part alone: the slide is charged once it passes its free allowance, the rise likewise
+    small = q.copy()
+    small[:, 0] += np.linspace(0.0, 0.005, T)
+    assert FootCharge().charges(_replay(small[None]), phases)[0] < 1e-6
+    assert FootCharge(weight=0.0).charges(_replay(slid[None]), phases)[0] == 0.0
+
+
+def test_bad_settings_name_the_field():
+    with pytest.raises(ValueError, match="FootCharge.slide_bound must be > 0"):
+        FootCharge(slide_bound=0.0)
+    with pytest.raises(ValueError, match="FootCharge.weight must be a finite number"):
+        FootCharge(weight=float("nan"))
