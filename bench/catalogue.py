@@ -148,9 +148,9 @@ def table(out: Path) -> None:
             runs.setdefault(r["motion"], []).append(r)
     print(
         "| motion | cannot | runs | success | margin (mean) | 100 other worlds: pass / stand (mean) |"
-        " median time to first success | baselines passing |"
+        " successes: least stand in 100 other worlds | median time to first success | baselines passing |"
     )
-    print("|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|")
     for e in entries():
         name = e["name"]
         i = info.get(name, {})
@@ -160,7 +160,7 @@ def table(out: Path) -> None:
         passing = "-" if base is None else (", ".join(k for k, (s, _m) in base.items() if s) or "none")
         if not rs:
             why = "not run (" + cannot + ")" if set(i.get("cannot", e["cannot"])) & set(NOT_RUN) else "not run yet"
-            print(f"| {name} | {cannot} | 0 | {why} | | | | {passing} |")
+            print(f"| {name} | {cannot} | 0 | {why} | | | | | {passing} |")
             continue
         wins = [r for r in rs if r["success"]]
         times = [r["t"] for r in wins if r["t"] is not None]
@@ -168,7 +168,8 @@ def table(out: Path) -> None:
         held = f"{statistics.mean(r['held_pass'] for r in rs):.0%} / {statistics.mean(r['held_stand'] for r in rs):.0%}"
         print(
             f"| {name} | {cannot} | {len(rs)} (seeds {','.join(str(r['seed']) for r in rs)}) | {len(wins)}/{len(rs)} |"
-            f" {statistics.mean(r['margin'] for r in rs):.0%} | {held} | {med} | {passing} |"
+            f" {statistics.mean(r['margin'] for r in rs):.0%} | {held} |"
+            f" {format(min(r['held_stand'] for r in wins), '.0%') if wins else '-'} | {med} | {passing} |"
         )
 
 

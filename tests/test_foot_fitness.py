@@ -2,11 +2,16 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 from nao_workbench.mapping.retarget import MappingOptions, map_capture
+from nao_workbench.optim.methods import apply_method
+from nao_workbench.optim.run import OptimizationRun, RunConfig
 from nao_workbench.optim.success import capture_pelvis
+from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.sim.foot_fitness import FootCharge
 from nao_workbench.sim.metrics import reference_features, reference_world_qpos
 from nao_workbench.sim.rollout import Replay
@@ -62,3 +67,18 @@ def test_bad_settings_name_the_field():
         FootCharge(slide_bound=0.0)
     with pytest.raises(ValueError, match="FootCharge.weight must be a finite number"):
         FootCharge(weight=float("nan"))
+
+
+def test_ours_charges_the_feet_and_a_run_stored_before_reads_as_ours_no_feet(retire):
+    m = retire[0]
+    cfg = apply_method(RunConfig(budget_evals=50, seed=1), "ours-nominal")
+    assert not cfg.foot_charge and OptimizationRun(m, cfg).problem.foot_charge is None
+    ours = RunConfig(budget_evals=50, seed=1)
+    assert ours.foot_charge and ours.method() == "ours"
+    problem = OptimizationRun(m, replace(ours, robust_replays=0)).problem
+    assert problem.foot_charge is not None and len(problem._foot_phases) == len(retire[2])
+    stored = ours.to_dict()
+    stored.pop("foot_charge")  # a record written before the field existed
+    assert RunConfig.from_dict(stored).method() == "ours-no-feet"
+    with pytest.raises(WorkbenchError, match="foot_charge must be true or false"):
+        RunConfig(foot_charge="yes")  # type: ignore[arg-type]
