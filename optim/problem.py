@@ -135,6 +135,7 @@ class StabilisationProblem:
         self.engine = engine or ReplayEngine()
         # a joint without its own motor (the H25's RHipYawPitch) is not optimised: it commands its leader's trace
         self._coupled = [(joint_index(f), joint_index(lead)) for f, lead in self.engine.robot.coupled_joints]
+        self._lower, self._upper = self.engine.robot.lower_limits(), self.engine.robot.upper_limits()
         followers = {f for f, _ in self.engine.robot.coupled_joints}
         self.error_joints = tuple(error_joints) if error_joints else tuple(joints)
         self.joints = tuple(j for j in joints if j not in followers)
@@ -230,7 +231,7 @@ class StabilisationProblem:
         self._resample = (config, np.random.default_rng([int(seed), 0x5EED, 1]))
 
     def traces(self, population: np.ndarray) -> np.ndarray:
-        """(P, T, 22) commanded traces of (P, dim) parameter vectors (rad)."""
+        """(P, T, 22) commanded traces of (P, dim) parameter vectors, within the robot's joint ranges (rad)."""
         targets = self.model.population_traces(np.atleast_2d(population)[:, : self.model.dim])
         targets = targets if self._offset is None else targets + self._offset[None]
         if self._weights is not None:  # the correction (targets - the led capture), weighted per frame and joint
@@ -238,7 +239,9 @@ class StabilisationProblem:
             targets = ref + self._weights[None] * (targets - ref)
         for follower, leader in self._coupled:
             targets[:, :, follower] = targets[:, :, leader]
-        return targets
+        # the robot's joint ranges, as the replay engine clips every target: the stored and exported result is what
+        # was replayed (a correction may push a trace past a limit, which the physics never saw)
+        return np.clip(targets, self._lower, self._upper)
 
     def initial_traces(self) -> np.ndarray:
         """(T, 22) the traces the search starts from: the least-squares fit (residual: the capture)."""
