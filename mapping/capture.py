@@ -179,6 +179,7 @@ def _read_file(
     joint_map: Mapping[str, JointSource] | None,
     source_fps: float | None,
 ) -> Skeleton:
+    """The reader of format ``fmt`` on ``path`` (:func:`read_capture` checked the arguments)."""
     if fmt == "bvh":
         return read_bvh(path, units=units, joint_map=joint_map)
     if fmt == "cad60":
