@@ -6,7 +6,7 @@ test (:mod:`optim.success`, criteria 2 and 3) then fails the result. :class:`Foo
 of the reference's feet (:attr:`sim.metrics.ReferenceFeatures.feet`, measured on our Nao posed as captured), what the
 success test judges there, each relative to the test's own bound:
 
-* a lifted phase that the captured pose lifts at least :data:`optim.success.LIFT_JUDGED`-like ``lift_judged`` (5 cm):
+* a lifted phase that the captured pose lifts at least ``lift_judged`` (5 cm, as the success test's ``LIFT_JUDGED``):
   ``((lift_share - ratio) / lift_share)^2`` when the replay's sole reaches less than ``lift_share`` of the captured
   height (0 above it);
 * a planted phase: ``(rise / rise_bound)^2`` for the sole rising beyond the captured pose's own height plus
