@@ -122,23 +122,53 @@ def test_the_tab_bar_shows_on_the_first_load_at_1600_by_1000(env):
         wait_until(lambda: len(server.get_clients()) == 1, what="the second tab to leave the server")
 
 
+def framed_view(app, client, preset, before=None):
+    """Wait until a click on ``preset`` has been handled for ``client``'s tab; what the app sent it, checked against
+    the camera maths for the scene's box and the tab's view size at that moment."""
+    from nao_workbench.workbench.camera import frame_pose
+    from nao_workbench.workbench.panels.view import free_share
+
+    wait_until(
+        lambda: (f := app.view.framed.get(client.client_id)) is not None and f is not before and f.preset == preset,
+        what=f"the {preset} click to be handled",
+    )
+    f = app.view.framed[client.client_id]
+    lo, hi = app.scene.bounds()  # the frame did not move since
+    np.testing.assert_allclose(f.lo, lo, atol=1e-9)
+    np.testing.assert_allclose(f.hi, hi, atol=1e-9)
+    assert abs(f.aspect - client.camera.aspect) < 0.01 * f.aspect  # the tab's shape (its pixel count may vary)
+    assert (f.width, round(f.width / f.aspect)) == app.view.sizes.size(client)  # the page's CSS px, not the canvas's
+    want = frame_pose(preset, lo, hi, aspect=f.aspect, free=free_share(f.width))
+    np.testing.assert_allclose(f.position, want[0], atol=1e-9)
+    np.testing.assert_allclose(f.look_at, want[1], atol=1e-9)
+    return f
+
+
 def test_camera_presets_move_the_camera(env):
+    """Each preset moves the tab's camera to the pose computed for its view then. The pose is compared with the
+    one sent, not recomputed later: viser's adaptive resolution changes the reported pixel width (x0.75-1) when
+    the page draws slowly, and the pose depends on it (the control panel's share of the view)."""
     page, app, server = env["page"], env["app"], env["server"]
     tab(page, "View")
     clients = list(server.get_clients().values())
     assert len(clients) == 1
-    cam = clients[0].camera
-    from nao_workbench.workbench.panels.view import preset_pose
+    from nao_workbench.workbench.viser_private import widget_uuid
 
+    label = page.locator(f'label[for="{widget_uuid(app.view.sizes.widget)}"]')
+    assert label.count() == 1 and not label.is_visible()  # the page's size report: in the page, hidden
+    cam = clients[0].camera
+    f, poses = None, {}
     for preset in ("front", "side", "top", "reset"):
         page.get_by_role("button", name=preset, exact=True).click()
+        f = framed_view(app, clients[0], preset, f)
         wait_until(
-            lambda preset=preset: (
-                np.allclose(cam.position, preset_pose(app.scene, preset, clients[0])[0], atol=0.02)
-                and np.allclose(cam.look_at, preset_pose(app.scene, preset, clients[0])[1], atol=0.02)
+            lambda f=f: (
+                np.allclose(cam.position, f.position, atol=0.02) and np.allclose(cam.look_at, f.look_at, atol=0.02)
             ),
             what=f"the {preset} view",
         )
+        poses[preset] = f.position
+    assert min(np.linalg.norm(poses[a] - poses[b]) for a in poses for b in poses if a < b) > 0.3, poses
     app.player.seek(0)
     page.get_by_text("Follow torso").click()
     wait_until(lambda: app.view.follow.value, what="follow torso on")
@@ -222,8 +252,9 @@ def _panel_left(page) -> float:
     }""")
 
 
-def _project(cam, pts):
-    """Page (x, y) of world points ``pts`` (n, 3) in the view the page reported (its camera, fov and size)."""
+def _project(cam, pts, size):
+    """Page (x, y), CSS px, of world points ``pts`` (n, 3) in the view the page reported (its camera and fov), of
+    ``size`` (width, height) CSS px."""
     p, la = np.asarray(cam.position, float), np.asarray(cam.look_at, float)
     f = (la - p) / np.linalg.norm(la - p)
     r = np.cross(f, np.asarray(cam.up_direction, float))
@@ -233,7 +264,8 @@ def _project(cam, pts):
     z = v @ f
     t = np.tan(cam.fov / 2)
     assert (z > 0).all(), "a robot is behind the camera"
-    return (1 + (v @ r) / (z * t * cam.aspect)) / 2 * cam.image_width, (1 - (v @ u) / (z * t)) / 2 * cam.image_height
+    w, h = size
+    return (1 + (v @ r) / (z * t * (w / h))) / 2 * w, (1 - (v @ u) / (z * t)) / 2 * h
 
 
 def test_both_robots_inside_the_view_for_every_preset(env):
@@ -245,7 +277,7 @@ def test_both_robots_inside_the_view_for_every_preset(env):
     cam = client.camera
     page.set_viewport_size({"width": 1600, "height": 1000})
     try:
-        wait_until(lambda: cam.image_width == 1600 and cam.image_height == 1000, what="the page to report its new size")
+        wait_until(lambda: app.view.sizes.size(client) == (1600, 1000), what="the page to report its new size")
         assert app.scene.compare_track is not None, "run B beside run A (the test before)"
         tab(page, "View")
         right_edge = _panel_left(page)
@@ -262,8 +294,9 @@ def test_both_robots_inside_the_view_for_every_preset(env):
             sc, f = app.scene, app.scene.frame_index
             a = np.asarray(sc.track.robot_geom_pos[f], float)
             b = np.asarray(sc.compare_track.robot_geom_pos[sc.compare_frame_index], float) + sc.compare_root.position
-            (ax, ay), (bx, by) = _project(cam, a), _project(cam, b)
-            tag_x, _ = _project(cam, (np.asarray(sc.compare_root.position) + (0.0, 0.0, 0.68))[None])
+            size = (1600, 1000)
+            (ax, ay), (bx, by) = _project(cam, a, size), _project(cam, b, size)
+            tag_x, _ = _project(cam, (np.asarray(sc.compare_root.position) + (0.0, 0.0, 0.68))[None], size)
             for name, x, y in (("run A", ax, ay), ("run B", bx, by)):
                 assert x.min() > 0 and x.max() < right_edge, (
                     f"{preset}: {name} spans x {x.min():.0f}-{x.max():.0f} px, "
@@ -277,7 +310,45 @@ def test_both_robots_inside_the_view_for_every_preset(env):
                 screenshot(page, f"comparison-{preset}")
     finally:
         page.set_viewport_size({"width": 1100, "height": 720})
-        wait_until(lambda: cam.image_width == 1100, what="the page to report its old size")
+        wait_until(lambda: app.view.sizes.size(client) == (1100, 720), what="the page to report its old size")
+
+
+def test_presets_frame_a_high_dpi_tab_by_its_css_pixels(env):
+    """A tab on a screen of device pixel ratio 2 (most laptops' screens) reports its view in canvas pixels (about
+    twice its CSS size, times viser's adaptive resolution); the presets frame it by the CSS size its page measures,
+    so both robots stand left of its control panel as in a tab of ratio 1."""
+    app, server = env["app"], env["server"]
+    first = list(server.get_clients().values())[0]
+    assert app.scene.compare_track is not None, "run B beside run A (the tests before)"
+    ctx = env["browser"].new_context(viewport={"width": 1100, "height": 720}, device_scale_factor=2)
+    ctx.set_default_timeout(SLOW)
+    try:
+        page = ctx.new_page()
+        page.goto(env["url"])
+        page.get_by_role("button", name="Play", exact=True).wait_for()
+        wait_until(lambda: len(server.get_clients()) == 2, what="the second tab")
+        client = next(c for c in server.get_clients().values() if c.client_id != first.client_id)
+        wait_until(lambda: app.view.sizes.size(client) == (1100, 720), what="the page to report its CSS size")
+        wait_until(lambda: client.camera.image_width > 1.4 * 1100, what="the canvas pixels (ratio 2 x 0.75-1)")
+        tab(page, "View")
+        before = app.view.framed.get(client.client_id)
+        page.get_by_role("button", name="front", exact=True).click()
+        f = framed_view(app, client, "front", before)
+        assert f.width == 1100
+        cam = client.camera
+        wait_until(lambda: np.allclose(cam.position, f.position, atol=0.02), what="the front view in the tab")
+        right_edge = _panel_left(page)
+        sc = app.scene
+        a = np.asarray(sc.track.robot_geom_pos[sc.frame_index], float)
+        b = np.asarray(sc.compare_track.robot_geom_pos[sc.compare_frame_index], float) + sc.compare_root.position
+        for name, pts in (("run A", a), ("run B", b)):
+            x, _ = _project(cam, pts, (1100, 720))
+            assert x.min() > 0 and x.max() < right_edge, (
+                f"{name} spans x {x.min():.0f}-{x.max():.0f} CSS px, the view is free up to {right_edge:.0f} px"
+            )
+    finally:
+        ctx.close()
+        wait_until(lambda: len(server.get_clients()) == 1, what="the second tab to leave the server")
 
 
 def test_real_capture_skeleton_on_the_robot_in_the_page(env):
@@ -314,11 +385,10 @@ def test_real_capture_skeleton_on_the_robot_in_the_page(env):
             k = SKELETON_JOINTS.index(j)
             assert np.linalg.norm(sent[k] - pts[f, k]) < 1e-3, j
     app.player.seek(50)  # the right knee rising, before the captured replay falls (1.24 s)
-    page.get_by_role("button", name="reset", exact=True).click()  # both robots framed
     client = list(env["server"].get_clients().values())[0]
-    from nao_workbench.workbench.panels.view import preset_pose
-
-    want = preset_pose(app.scene, "reset", client)[0]
+    before = app.view.framed.get(client.client_id)
+    page.get_by_role("button", name="reset", exact=True).click()  # both robots framed
+    want = framed_view(app, client, "reset", before).position
     wait_until(lambda: np.allclose(client.camera.position, want, atol=0.02), what="the reset view")
     path = screenshot(page, "comparison")
     _view, blue, orange = _colours(path)

@@ -32,12 +32,13 @@ from nao_workbench.workbench.panels.motion import MotionPanel
 from nao_workbench.workbench.panels.optimize import OptimizePanel
 from nao_workbench.workbench.panels.results import ResultsPanel
 from nao_workbench.workbench.panels.timeline import TimelinePanel
-from nao_workbench.workbench.panels.view import AboutText, ViewPanel, frame_view
+from nao_workbench.workbench.panels.view import AboutText, ViewPanel
 from nao_workbench.workbench.player import Player
 from nao_workbench.workbench.scene import CAMERA_FOV, Scene, camera_pose
 from nao_workbench.workbench.state import WorkbenchState
 from nao_workbench.workbench.upload_guard import guard_uploads
 from nao_workbench.workbench.video_view import VideoView
+from nao_workbench.workbench.viewport_size import ViewportSizes
 from nao_workbench.workbench.workspace import UPLOAD_LIMIT, Workspace, upload_too_large
 
 __all__ = ["App", "build_app", "DEFAULT_HOST", "DEFAULT_PORT", "default_captures_dir", "notification_text"]
@@ -219,8 +220,9 @@ def build_app(
         optimize = OptimizePanel(server, state, store, engine, display)
     with tabs.add_tab("Results", viser.Icon.TABLE):
         results = ResultsPanel(server, state, store, display)
+    viewport = ViewportSizes(server)  # top level, below the tabs: hidden by its page script, always in the page
     with tabs.add_tab("View", viser.Icon.CAMERA):
-        view = ViewPanel(server, state, player, scene, display)
+        view = ViewPanel(server, state, player, scene, display, viewport)
     app = App(
         server=server,
         store=store,
@@ -260,7 +262,7 @@ def build_app(
 
             def start_first_load() -> None:
                 app.first_load = FirstLoad(
-                    state, display, optimize, about, first_load, reframe=lambda: frame_view(server, scene, "reset")
+                    state, display, optimize, about, first_load, reframe=lambda: view.frame(view.preset)
                 )
 
             state.guard(None, "First start", start_first_load)

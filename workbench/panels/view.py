@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import threading
+from dataclasses import dataclass
 
 import numpy as np
 import viser
@@ -24,8 +25,18 @@ from nao_workbench.workbench.scene import (
     frame_pose,
 )
 from nao_workbench.workbench.state import WorkbenchState
+from nao_workbench.workbench.viewport_size import ViewportSizes
 
-__all__ = ["ViewPanel", "AboutText", "frame_view", "preset_pose", "free_share", "speed_label", "FOLLOW_STEP"]
+__all__ = [
+    "ViewPanel",
+    "AboutText",
+    "FramedView",
+    "frame_view",
+    "view_size",
+    "free_share",
+    "speed_label",
+    "FOLLOW_STEP",
+]
 
 FOLLOW_STEP = 0.005
 """m: the follow-torso camera moves once the torso has moved this far (not on every frame)."""
@@ -42,40 +53,69 @@ NOTES_PX = 20 * 16 + 32
 """px the notifications cover at the view's left edge (viser shows them there, 20 em wide)."""
 
 
-def free_share(image_width: float) -> tuple[float, float]:
-    """The part of a view ``image_width`` px wide (left, right edges, 0..1) that neither the control panel nor,
+def free_share(width: float) -> tuple[float, float]:
+    """The part of a view ``width`` CSS px wide (left, right edges, 0..1) that neither the control panel nor,
     where the view is wide enough to spare it, the notifications' column covers."""
-    w = max(float(image_width), 1.0)
+    w = max(float(width), 1.0)
     right = max(0.4, (w - PANEL_PX) / w)
     left = NOTES_PX / w if (right * w - NOTES_PX) >= 0.45 * w else 0.0
     return left, right
 
 
-def preset_pose(scene: Scene, preset: str, client: viser.ClientHandle | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """Camera (position, look_at) of ``preset`` for ``client``'s view (its size; None: a 1600 x 1000 one): what
-    the scene shows, inside the part of that view that the panel and the notifications leave free."""
-    aspect, width = 1.6, 1600.0
-    if client is not None:
-        with contextlib.suppress(Exception):  # a tab that has not reported its camera yet
-            aspect, width = float(client.camera.aspect), float(client.camera.image_width)
-    lo, hi = scene.bounds()
-    return frame_pose(preset, lo, hi, aspect=aspect, free=free_share(width))
+@dataclass(frozen=True)
+class FramedView:
+    """A preset view sent to one tab, with what it was computed from (the tab's view then, the scene's box)."""
+
+    client_id: int
+    preset: str
+    aspect: float
+    """The tab's view width / height when the preset was chosen."""
+    width: float
+    """CSS px across the tab's view, as its page measured it (:mod:`workbench.viewport_size`; before the page's first
+    report, viser's canvas pixels)."""
+    lo: np.ndarray
+    hi: np.ndarray
+    """The box (m) shown: the scene's :meth:`Scene.bounds` when the preset was chosen."""
+    position: np.ndarray
+    look_at: np.ndarray
+    """The camera pose sent, m."""
+
+
+def view_size(client: viser.ClientHandle | None, sizes: ViewportSizes | None = None) -> tuple[float, float]:
+    """(aspect, width in CSS px) of ``client``'s view: the size its page reported to ``sizes``; before that, the
+    camera's canvas pixels; None, or a tab that has not reported its camera yet: a 1600 x 1000 view."""
+    if client is None:
+        return 1.6, 1600.0
+    size = sizes.size(client) if sizes is not None else None
+    if size is not None:
+        return size[0] / size[1], float(size[0])
+    with contextlib.suppress(Exception):
+        return float(client.camera.aspect), float(client.camera.image_width)
+    return 1.6, 1600.0
 
 
 def frame_view(
-    server: viser.ViserServer, scene: Scene, preset: str, clients: list[viser.ClientHandle] | None = None
-) -> None:
+    server: viser.ViserServer,
+    scene: Scene,
+    preset: str,
+    clients: list[viser.ClientHandle] | None = None,
+    sizes: ViewportSizes | None = None,
+) -> list[FramedView]:
     """Point the camera of ``clients`` (default: every tab) at what the scene shows, from ``preset`` (both robots
     of a comparison inside the view: the side view stands the second one in front of the first, so the two
-    stand side by side); ``reset`` is also where viser's own Reset View returns."""
+    stand side by side); ``reset`` is also where viser's own Reset View returns. Returns what each tab was sent."""
     scene.set_compare_offset(SIDE_COMPARE_OFFSET if preset == "side" else COMPARE_OFFSET)
     targets = clients if clients is not None else list(server.get_clients().values())
+    lo, hi = scene.bounds()
     if preset == "reset":
-        position, look_at = preset_pose(scene, preset, targets[0] if targets else None)
+        aspect, width = view_size(targets[0] if targets else None, sizes)
+        position, look_at = frame_pose(preset, lo, hi, aspect=aspect, free=free_share(width))
         server.initial_camera.position = tuple(position)
         server.initial_camera.look_at = tuple(look_at)
+    framed = []
     for client in targets:
-        position, look_at = preset_pose(scene, preset, client)
+        aspect, width = view_size(client, sizes)
+        position, look_at = frame_pose(preset, lo, hi, aspect=aspect, free=free_share(width))
         with (
             contextlib.suppress(Exception),
             client.atomic(),
@@ -84,15 +124,24 @@ def frame_view(
             client.camera.up_direction = (0.0, 0.0, 1.0)
             client.camera.position = tuple(position)
             client.camera.look_at = tuple(look_at)
+            framed.append(FramedView(client.client_id, preset, aspect, width, lo, hi, position, look_at))
+    return framed
 
 
 class ViewPanel:
     """Camera and comparison widgets; the comparison itself is :meth:`Display.compare_with`."""
 
     def __init__(
-        self, server: viser.ViserServer, state: WorkbenchState, player: Player, scene: Scene, display: Display
+        self,
+        server: viser.ViserServer,
+        state: WorkbenchState,
+        player: Player,
+        scene: Scene,
+        display: Display,
+        sizes: ViewportSizes | None = None,
     ) -> None:
         self.server, self.state, self.player, self.scene, self.display = server, state, player, scene, display
+        self.sizes = sizes
         self._lock = threading.Lock()
         self._followed: np.ndarray | None = None
         gui = server.gui
@@ -118,7 +167,9 @@ class ViewPanel:
             self.beside = gui.add_checkbox("Skeleton beside robot", initial_value=False)
             self.ghost = gui.add_checkbox("Show target ghost", initial_value=True)
         self.preset = "reset"  # the last preset chosen: a new comparison is framed from it
-        self.camera.on_click(state.callback("Camera", lambda _ev: self._frame(str(self.camera.value))))
+        self.framed: dict[int, FramedView] = {}
+        """What each tab (by client id) was last sent by a preset, a new comparison or the first start's reset."""
+        self.camera.on_click(state.callback("Camera", lambda _ev: self.frame(str(self.camera.value))))
         self.follow.on_update(lambda _ev: self._start_follow())
         self.compare.on_update(self._on_compare)
         self.speed.on_update(lambda _: player.set_speed(float(str(self.speed.value).rstrip("x"))))
@@ -138,7 +189,7 @@ class ViewPanel:
         if which == (self.state.compare or COMPARE_NONE):
             return  # the state's value written back
         if self.state.guard(ev, "Compare with", lambda: self.display.compare_with(which)):
-            frame_view(self.server, self.scene, self.preset)  # every tab sees the second robot: frame it in each
+            self.frame(self.preset)  # every tab sees the second robot: frame it in each
         else:
             self.compare.value = self.state.compare or COMPARE_NONE  # refused: the dropdown says what is shown
 
@@ -157,9 +208,11 @@ class ViewPanel:
             self.compare.options = choices
             self.compare.value = current
 
-    def _frame(self, preset: str) -> None:
+    def frame(self, preset: str) -> None:
+        """Frame every tab's view from ``preset`` (:func:`frame_view`), and remember it as the last preset."""
         self.preset = preset
-        frame_view(self.server, self.scene, preset)
+        for f in frame_view(self.server, self.scene, preset, sizes=self.sizes):
+            self.framed[f.client_id] = f
 
     # ------------------------------------------------------------------ follow
     def _start_follow(self) -> None:
