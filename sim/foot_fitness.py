@@ -13,7 +13,8 @@ success test judges there, each relative to the test's own bound:
   ``rise_free``, and ``(slide / slide_bound)^2`` for its centre sliding beyond the captured pose's own slide plus
   ``slide_free``.
 
-The sum over phases, times ``weight`` (rad^2), is added to each replay's fitness. Heights and slides are measured as
+The lifted phases' sum times ``lift_weight`` and the planted phases' sum times ``weight`` (rad^2) are added to each
+replay's fitness. Heights and slides are measured as
 the success test measures them (:func:`sim.metrics._replay_feet`, the sole's lowest corner and centre by forward
 kinematics of the replay's qpos), all rows in one forward-kinematics pass.
 """
@@ -37,6 +38,9 @@ class FootCharge:
     """Weights and free allowances of the feet's charge (see the module docstring); lengths m, weight rad^2."""
 
     weight: float = 0.1
+    """rad^2 per planted phase whose sole slides or rises one bound too far."""
+    lift_weight: float = 0.1
+    """rad^2 per lifted phase whose sole reaches none of the captured lift (a lift at 47 % of it costs 0.047 of this)."""
     lift_share: float = 0.6
     """Share of the captured lift below which a lifted phase is charged (the success test needs 0.5)."""
     lift_judged: float = 0.05
@@ -47,7 +51,16 @@ class FootCharge:
     slide_bound: float = 0.06
 
     def __post_init__(self) -> None:
-        for name in ("weight", "lift_share", "lift_judged", "rise_free", "rise_bound", "slide_free", "slide_bound"):
+        for name in (
+            "weight",
+            "lift_weight",
+            "lift_share",
+            "lift_judged",
+            "rise_free",
+            "rise_bound",
+            "slide_free",
+            "slide_bound",
+        ):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and np.isfinite(v) and v >= 0):
                 raise ValueError(f"FootCharge.{name} must be a finite number >= 0, got {v!r}")
@@ -58,9 +71,9 @@ class FootCharge:
     def charges(self, replay: Replay, phases: tuple[FootPhase, ...], model: mujoco.MjModel | None = None) -> np.ndarray:
         """(B,) the charge of every replay row (its scored window: motion + hold frames), rad^2."""
         B, F = replay.batch_size, replay.num_frames
-        out = np.zeros(B)
-        if not phases or self.weight == 0.0:
-            return out
+        planted, lifted = np.zeros(B), np.zeros(B)
+        if not phases or self.weight == self.lift_weight == 0.0:
+            return planted
         _, soles, low = _kin(model).run(replay.qpos.reshape(B * F, -1))
         soles, low = soles.reshape(B, F, 2, 3), low.reshape(B, F, 2)
         widen = int(round(LIFT_WINDOW / AGENT_CYCLE))
@@ -75,13 +88,13 @@ class FootCharge:
             h = low[:, a:b, k].max(axis=1)
             if p.lifted:
                 short = np.maximum(self.lift_share - h / p.height, 0.0) / self.lift_share
-                out += short**2
+                lifted += short**2
                 continue
             rise = np.maximum(h - max(p.height, 0.0) - self.rise_free, 0.0) / self.rise_bound
             slide = np.linalg.norm(soles[:, a:b, k, :2] - soles[:, a : a + 1, k, :2], axis=2).max(axis=1)
             over = np.maximum(slide - p.slide - self.slide_free, 0.0) / self.slide_bound
-            out += rise**2 + over**2
-        return self.weight * out
+            planted += rise**2 + over**2
+        return self.weight * planted + self.lift_weight * lifted
 
 
 DEFAULT_FOOT_CHARGE = FootCharge()
