@@ -60,6 +60,13 @@ def test_the_captured_pose_costs_nothing_and_each_departure_costs(retire):
     small[:, 0] += np.linspace(0.0, 0.005, T)
     assert FootCharge().charges(_replay(small[None]), phases)[0] < 1e-6
     assert FootCharge(weight=0.0).charges(_replay(slid[None]), phases)[0] == 0.0
+    # the lifted phase and the planted ones have their own weights
+    lift_only = FootCharge(weight=0.0).charges(_replay(low[None]), phases)[0]
+    planted_only = FootCharge(lift_weight=0.0).charges(_replay(low[None]), phases)[0]
+    assert lift_only > 0.0 and lift_only + planted_only == pytest.approx(charge[3])
+    assert FootCharge(weight=0.0, lift_weight=1.0).charges(_replay(low[None]), phases)[0] == pytest.approx(
+        10 * lift_only
+    )
 
 
 def test_bad_settings_name_the_field():
