@@ -22,6 +22,7 @@ from nao_workbench.sim.joints import LEG_JOINTS, joint_index
 from nao_workbench.sim.metrics import FootPhase, reference_features, scored_window
 from nao_workbench.sim.motion import CONTROL_FPS, Motion
 from nao_workbench.sim.perturb import PerturbationConfig, Perturbations, PerturbedReplayEngine, sample_perturbations
+from nao_workbench.sim.range_fitness import RangeCharge
 from nao_workbench.sim.rollout import AGENT_CYCLE, FeedbackRows, Replay, ReplayEngine
 
 __all__ = ["Evaluation", "StabilisationProblem", "led_angles", "FALL_RATE_COST"]
@@ -92,6 +93,8 @@ class StabilisationProblem:
         foot_charge: charge what the feet do against the capture's contact schedule (:mod:`sim.foot_fitness`: planted
             soles that rise or slide, lifted ones that stay low), phase by phase of the reference measured as the
             success test measures it (:func:`optim.success.capture_pelvis`); None: the paper's fitness.
+        range_charge: charge a captured leg joint that moves > 20 deg and keeps too little of its range
+            (:mod:`sim.range_fitness`, the success test's criterion 1); None: the paper's fitness.
         correction_weights: (T, 22) per capture frame and joint, the share of the search's correction that is
             commanded (0: as captured there; :class:`optim.swing_legs.SwingLegs`), shifted with ``command_lead`` like
             the traces; needs ``residual``. None: the whole correction everywhere.
@@ -116,6 +119,7 @@ class StabilisationProblem:
         tune_feedback: bool = False,
         correction_weights: np.ndarray | None = None,
         foot_charge: FootCharge | None = None,
+        range_charge: RangeCharge | None = None,
     ) -> None:
         if abs(motion.fps - CONTROL_FPS) > 1e-9:
             raise WorkbenchError(
@@ -170,10 +174,15 @@ class StabilisationProblem:
             )
         self.feedback = feedback
         self.tune_feedback = bool(tune_feedback)
-        self.foot_charge = foot_charge
+        self.foot_charge, self.range_charge = foot_charge, range_charge
         self._foot_phases: tuple[FootPhase, ...] = ()
-        if foot_charge is not None and motion.skeleton is not None:
-            self._foot_phases = reference_features(motion, self.engine.model, capture_pelvis(motion)).feet
+        self._moving_ranges: dict[str, float] = {}
+        if (foot_charge is not None and motion.skeleton is not None) or range_charge is not None:
+            ref = reference_features(motion, self.engine.model, capture_pelvis(motion))
+            if foot_charge is not None and motion.skeleton is not None:
+                self._foot_phases = ref.feet
+            if range_charge is not None:
+                self._moving_ranges = {j: float(ref.ranges[j]) for j in ref.moving_joints}
 
     @property
     def dim(self) -> int:
@@ -330,7 +339,7 @@ class StabilisationProblem:
                 fall_penalty=self.fall_penalty,
                 fallen_torso=self.fallen_torso,
             )
-            return self._with_feet(terms, r), r
+            return self._with_charges(terms, r), r
         t = targets if targets.ndim == 3 else targets[None]
         full = self._replay(np.concatenate([t, np.repeat(t[:, -1:], n, axis=1)], axis=1), sets, feedback, worlds)
         r = scored_window(full, t.shape[1] + self.engine.config.hold_cycles)
@@ -344,14 +353,19 @@ class StabilisationProblem:
             diverged=terms.diverged,
             penalty=penalty,
         )
-        return self._with_feet(terms, r), r
+        return self._with_charges(terms, r), r
 
-    def _with_feet(self, terms: FitnessTerms, r: Replay) -> FitnessTerms:
-        """``terms`` with the feet's charge (:attr:`foot_charge`) added to each total (a diverged replay keeps its own)."""
-        if self.foot_charge is None or not self._foot_phases:
+    def _with_charges(self, terms: FitnessTerms, r: Replay) -> FitnessTerms:
+        """``terms`` with the feet's and the ranges' charges (:attr:`foot_charge`, :attr:`range_charge`) added to each
+        total (a diverged replay keeps its own)."""
+        charge = np.zeros(r.batch_size)
+        if self.foot_charge is not None and self._foot_phases:
+            charge += self.foot_charge.charges(r, self._foot_phases, self.engine.model)
+        if self.range_charge is not None and self._moving_ranges:
+            charge += self.range_charge.charges(r, self._moving_ranges)
+        if not charge.any():
             return terms
-        charge = np.where(terms.diverged, 0.0, self.foot_charge.charges(r, self._foot_phases, self.engine.model))
-        return replace(terms, total=terms.total + charge)
+        return replace(terms, total=terms.total + np.where(terms.diverged, 0.0, charge))
 
     def motion_for(self, vector: np.ndarray, *, name: str | None = None, meta: dict | None = None) -> Motion:
         """The Motion commanded by one parameter vector (keeps the capture's torso and skeleton); with

@@ -1,0 +1,58 @@
+"""A fitness charge for the leg joints' ranges: each captured leg joint that moves keeps its range.
+
+The success test (:mod:`optim.success`, criterion 1) fails a result when a leg joint whose captured range exceeds
+:data:`sim.metrics.MOVING_JOINT_RANGE` (20 deg) keeps less than 65 % of it; the paper's fitness (the mean squared
+joint error) lets the search trade a joint's swing for balance as long as the mean stays low. :class:`RangeCharge`
+charges each replay, per such joint (ankles left out, as the test leaves them), ``((range_share - ratio) /
+range_share)^2`` when the replay's range is less than ``range_share`` of the captured one (0 above it), the sum times
+``weight`` (rad^2). The ranges are measured as the test measures them: max - min of the replay's joint angles over
+its scored window (motion and hold).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from nao_workbench.sim.joints import joint_index
+from nao_workbench.sim.rollout import Replay
+
+__all__ = ["RangeCharge", "DEFAULT_RANGE_CHARGE"]
+
+
+@dataclass(frozen=True)
+class RangeCharge:
+    """Weight (rad^2) and free share of the ranges' charge (see the module docstring)."""
+
+    weight: float = 0.1
+    """rad^2 per joint that keeps none of its captured range."""
+    range_share: float = 0.75
+    """Share of the captured range below which a joint is charged (the success test needs 0.65)."""
+
+    def __post_init__(self) -> None:
+        for name in ("weight", "range_share"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and np.isfinite(v) and v >= 0):
+                raise ValueError(f"RangeCharge.{name} must be a finite number >= 0, got {v!r}")
+        if not 0 < self.range_share <= 1:
+            raise ValueError(f"RangeCharge.range_share must be within (0, 1], got {self.range_share!r}")
+
+    def charges(self, replay: Replay, ranges: Mapping[str, float]) -> np.ndarray:
+        """(B,) the charge of every replay row; ``ranges``: captured range (rad) of each moving leg joint
+        (:attr:`sim.metrics.ReferenceFeatures.ranges`)."""
+        out = np.zeros(replay.batch_size)
+        if self.weight == 0.0:
+            return out
+        for name, captured in ranges.items():
+            if "Ankle" in name or not captured > 0:
+                continue
+            a = replay.joint_angles[:, :, joint_index(name)]
+            ratio = (np.nanmax(a, axis=1) - np.nanmin(a, axis=1)) / captured
+            short = np.maximum(self.range_share - np.nan_to_num(ratio, nan=0.0), 0.0) / self.range_share
+            out += short**2
+        return self.weight * out
+
+
+DEFAULT_RANGE_CHARGE = RangeCharge()

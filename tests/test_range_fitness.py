@@ -1,0 +1,76 @@
+"""The ranges' fitness charge: nothing for a replay that keeps each moving joint's range, a shrunken range costs."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from nao_workbench.sim.joints import NUM_JOINTS, joint_index
+from nao_workbench.sim.range_fitness import RangeCharge
+from nao_workbench.sim.rollout import Replay
+
+
+def _replay(angles: np.ndarray) -> Replay:
+    B, F, _ = angles.shape
+    z = np.zeros((B, F))
+    return Replay(
+        qpos=np.zeros((B, F, 7 + NUM_JOINTS)),
+        joint_angles=angles,
+        torso_rpy=np.zeros((B, F, 3)),
+        torso_height=z,
+        foot_forces=np.zeros((B, F, 2)),
+        fallen=np.zeros(B, dtype=bool),
+        fall_time=np.full(B, np.nan),
+        diverged=np.zeros(B, dtype=bool),
+        target_clip=np.zeros(B),
+        num_motion_frames=F,
+    )
+
+
+def test_a_kept_range_costs_nothing_and_a_shrunken_one_costs():
+    t = np.linspace(0.0, np.pi, 60)
+    swing = 0.8 * np.sin(t)  # the captured knee: 0.8 rad of range
+    full = np.zeros((60, NUM_JOINTS))
+    k, a = joint_index("RKneePitch"), joint_index("RAnklePitch")
+    full[:, k], full[:, a] = swing, -swing
+    half, frozen, most = full.copy(), full.copy(), full.copy()
+    half[:, k] *= 0.5
+    frozen[:, k] = 0.0
+    most[:, k] *= 0.8  # above the charge's free share (0.75)
+    ranges = {"RKneePitch": float(np.ptp(swing)), "RAnklePitch": float(np.ptp(swing))}
+    c = RangeCharge().charges(_replay(np.stack([full, half, frozen, most])), ranges)
+    np.testing.assert_allclose(c, [0.0, 0.1 * (0.25 / 0.75) ** 2, 0.1, 0.0], atol=1e-9)
+    frozen[:, a] = 0.0  # ankles are not judged by the success test: not charged either
+    assert RangeCharge().charges(_replay(frozen[None]), ranges)[0] == pytest.approx(0.1)
+    assert RangeCharge(weight=0.0).charges(_replay(frozen[None]), ranges)[0] == 0.0
+    assert RangeCharge().charges(_replay(frozen[None]), {})[0] == 0.0
+
+
+def test_bad_settings_name_the_field():
+    with pytest.raises(ValueError, match="RangeCharge.range_share must be within"):
+        RangeCharge(range_share=0.0)
+    with pytest.raises(ValueError, match="RangeCharge.weight must be a finite number"):
+        RangeCharge(weight=float("inf"))
+
+
+def test_the_problem_charges_a_frozen_leg_and_not_the_capture(mocap_dir):
+    """On the retiré (CMU 05_14), the problem with the charge knows the capture's moving leg joints; the captured
+    traces cost the same with and without it (they keep every range), the legs frozen at frame 0 cost more."""
+    from nao_workbench.mapping.retarget import MappingOptions, map_capture
+    from nao_workbench.optim.basis import BasisSpec
+    from nao_workbench.optim.problem import StabilisationProblem
+    from nao_workbench.sim.joints import LEG_JOINTS
+
+    m = map_capture(mocap_dir / "cmu/05_14.bvh", start=2.3, end=3.4, options=MappingOptions(sole_parallel=True))
+    spec = BasisSpec("sigmoid", 8)
+    plain = StabilisationProblem(m, spec)
+    charged = StabilisationProblem(m, spec, engine=plain.engine, range_charge=RangeCharge())
+    assert "RKneePitch" in charged._moving_ranges and all(r > np.deg2rad(20) for r in charged._moving_ranges.values())
+    captured = np.asarray(m.angles)
+    frozen = captured.copy()
+    legs = [joint_index(j) for j in LEG_JOINTS]
+    frozen[:, legs] = captured[0, legs]
+    a, b = plain.evaluate_targets(np.stack([captured, frozen])), charged.evaluate_targets(np.stack([captured, frozen]))
+    extra = b.terms.total - a.terms.total
+    assert extra[0] < 0.01 * RangeCharge().weight * len(charged._moving_ranges)
+    assert extra[1] > 0.5 * RangeCharge().weight * len(charged._moving_ranges), extra
