@@ -6,9 +6,11 @@ slowly and comes back later. The control panel and the notifications cover CSS p
 from canvas pixels puts the robots under the panel on such a screen, and in a different place after the page slowed.
 
 :class:`ViewportSizes` sends every tab (viser's ``RunJavascriptMessage``, kept for tabs that connect later) a few
-lines of JavaScript that write the view's CSS width and height (``"1100x720"``, and the tab's own mark) into a hidden text widget whenever
-the view changes size. The widget's update message carries the tab that sent it: the server keeps the latest size
-per tab. viser 1.1.1 has no public way for a page to tell the server anything else.
+lines of JavaScript that write the view's CSS width and height (``"1100x720"``, and the tab's own mark) into a hidden
+text widget whenever the view changes size. The widget's update message carries the tab that sent it: the server
+keeps the latest size per tab. viser 1.1.1 has no public way for a page to tell the server anything else; the script
+finds the widget by viser's label (``label[for=<widget id>]``), which ``tests/test_workbench_compare_browser.py``
+checks in a real page.
 """
 
 from __future__ import annotations
