@@ -32,6 +32,10 @@ traces themselves or a correction added to the captured traces.
 * ``ours-no-feet``: ``ours`` without ``foot_charge`` (the method until 2026-12-20);
 * ``ours-nominal``: ``ours`` with one nominal replay per candidate and no ``foot_charge`` (the method until
   2026-12-19, kept so its runs and figures stay comparable);
+* ``ours-ranges``: ``ours`` with each moving leg joint's range charged too (``range_charge``, :mod:`sim.range_fitness`:
+  the success test's criterion 1) and a short lift charged ten times as much (``lift_weight`` 1.0 rad^2): every
+  leg criterion of the test in the fitness; measured on the catalogue's retiré and both knee raises
+  (``docs/results/catalogue.md``), not yet the default;
 * ``ours-feedback``: ``ours`` with gyro feedback on the ankles closed in every replay (:mod:`sim.feedback`),
   as real teams play keyframe motions: the result is a closed-loop motion (the angles and the law),
   reported apart from the open-loop ones; its exports carry the law in their metadata.
@@ -63,6 +67,8 @@ class Method:
     robust_replays: int = 0
     feedback: str = "off"
     foot_charge: bool = False
+    lift_weight: float = 0.1
+    range_charge: bool = False
 
     def run_fields(self) -> dict[str, Any]:
         """The :class:`optim.run.RunConfig` fields this method sets (this module does not import it: run.py names its method)."""
@@ -76,6 +82,8 @@ class Method:
             "robust_replays": self.robust_replays,
             "feedback": self.feedback,
             "foot_charge": self.foot_charge,
+            "lift_weight": self.lift_weight,
+            "range_charge": self.range_charge,
         }
 
 
@@ -122,6 +130,14 @@ METHODS["ours-no-feet"] = replace(
     foot_charge=False,
     description="ours without the charge for the feet (the method until 2026-12-20, kept so its runs and figures stay"
     " comparable)",
+)
+METHODS["ours-ranges"] = replace(
+    METHODS["ours"],
+    name="ours-ranges",
+    lift_weight=1.0,
+    range_charge=True,
+    description="ours with each moving leg joint's range charged too and a short lift charged ten times as much"
+    " (every leg criterion of the success test in the fitness)",
 )
 METHODS["ours-feedback"] = replace(
     METHODS["ours"],

@@ -12,7 +12,7 @@ import math
 import threading
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import asdict, dataclass, field, fields, replace
 from typing import Any
 
 import numpy as np
@@ -30,6 +30,7 @@ from nao_workbench.sim.joints import JOINT_NAMES, LEG_JOINTS
 from nao_workbench.sim.model import AGENT_CYCLE
 from nao_workbench.sim.motion import Motion
 from nao_workbench.sim.perturb import PerturbationConfig, Perturbations, sample_perturbations
+from nao_workbench.sim.range_fitness import DEFAULT_RANGE_CHARGE
 from nao_workbench.sim.robots import DEFAULT_SERVO_VARIANT, SERVO_VARIANTS, RobotProfile, servo_variants_of
 from nao_workbench.sim.robots import robot as robot_profile
 from nao_workbench.sim.rollout import Replay, ReplayEngine
@@ -125,13 +126,16 @@ class RunConfig:
         foot_charge: add the feet's charge to the fitness (:mod:`sim.foot_fitness`, :data:`sim.foot_fitness.DEFAULT_FOOT_CHARGE`):
             planted soles that slide or rise and lifted ones left low, phase by phase of the capture's contact schedule
             (no effect on a motion without a capture skeleton).
+        lift_weight: the feet's charge of a lifted phase left low, rad^2 (:attr:`sim.foot_fitness.FootCharge.lift_weight`).
+        range_charge: add the ranges' charge (:mod:`sim.range_fitness`): a moving leg joint that keeps too little of
+            its captured range.
         all_servo_variants: replay every candidate on every servo variant of ``robot``
             (:func:`sim.robots.servo_variants_of`: the H25's ``derived`` and ``hulks``), the nominal world and the
             ``robust_replays`` - 1 perturbed ones on each, all in one batched call (per-simulation servo
             values); the fitness is the mean over all of them + the fall-rate charge, and the success test
             judges the result on each variant (``assessment["servo_variants"]``; :attr:`RunResult.success`
             needs all). Default off; records stored before it read as off. Not a method setting.
-        The eight before it are the fitness and trace settings of :mod:`optim.methods`; their defaults are the
+        The method's settings (:meth:`optim.methods.Method.run_fields`) are the fitness and trace settings of :mod:`optim.methods`; their defaults are the
         default method's (``ours``), so ``RunConfig()`` is what the command line, the web app and a grid
         without ``methods`` run (:func:`optim.methods.apply_method` gives ``paper``'s).
 
@@ -159,6 +163,8 @@ class RunConfig:
     feedback: str = _DEFAULT_METHOD_FIELDS["feedback"]
     all_servo_variants: bool = False
     foot_charge: bool = _DEFAULT_METHOD_FIELDS["foot_charge"]
+    lift_weight: float = _DEFAULT_METHOD_FIELDS["lift_weight"]
+    range_charge: bool = _DEFAULT_METHOD_FIELDS["range_charge"]
 
     def __post_init__(self) -> None:
         if self.budget_evals is None and self.budget_sim_time is None:
@@ -178,9 +184,24 @@ class RunConfig:
         if bad or not joints:
             raise RunConfigError(f"joints {bad or '(none)'} invalid; choose among: {', '.join(JOINT_NAMES)}")
         object.__setattr__(self, "joints", joints)
-        for name in ("early_stop", "residual", "command_lead", "keep_moving_leg", "all_servo_variants", "foot_charge"):
+        for name in (
+            "early_stop",
+            "residual",
+            "command_lead",
+            "keep_moving_leg",
+            "all_servo_variants",
+            "foot_charge",
+            "range_charge",
+        ):
             if not isinstance(getattr(self, name), bool):
                 raise RunConfigError(f"{name} must be true or false, got {getattr(self, name)!r}")
+        if not (
+            isinstance(self.lift_weight, (int, float))
+            and not isinstance(self.lift_weight, bool)
+            and math.isfinite(self.lift_weight)
+            and 0 <= self.lift_weight <= 100
+        ):
+            raise RunConfigError(f"lift_weight must be within 0..100 rad^2, got {self.lift_weight!r}")
         if not (
             isinstance(self.fall_penalty, (int, float))
             and math.isfinite(self.fall_penalty)
@@ -444,7 +465,10 @@ class OptimizationRun:
                 feedback=None if config.feedback == "off" else STARTING_FEEDBACK,
                 tune_feedback=config.feedback == "tuned",
                 correction_weights=weights,
-                foot_charge=DEFAULT_FOOT_CHARGE if config.foot_charge else None,
+                foot_charge=replace(DEFAULT_FOOT_CHARGE, lift_weight=float(config.lift_weight))
+                if config.foot_charge
+                else None,
+                range_charge=DEFAULT_RANGE_CHARGE if config.range_charge else None,
             )
             if sets is not None and resample:
                 problem.resample_perturbations(perturbation or PerturbationConfig(), draw_seed)

@@ -74,3 +74,27 @@ def test_the_problem_charges_a_frozen_leg_and_not_the_capture(mocap_dir):
     extra = b.terms.total - a.terms.total
     assert extra[0] < 0.01 * RangeCharge().weight * len(charged._moving_ranges)
     assert extra[1] > 0.5 * RangeCharge().weight * len(charged._moving_ranges), extra
+
+
+def test_ours_ranges_charges_the_ranges_and_a_run_stored_before_reads_as_ours(mocap_dir):
+    from dataclasses import replace
+
+    from nao_workbench.mapping.retarget import MappingOptions, map_capture
+    from nao_workbench.optim.methods import apply_method
+    from nao_workbench.optim.run import OptimizationRun, RunConfig, RunConfigError
+
+    m = map_capture(mocap_dir / "cmu/05_14.bvh", start=2.3, end=3.4, options=MappingOptions(sole_parallel=True))
+    cfg = replace(apply_method(RunConfig(budget_evals=50, seed=1), "ours-ranges"), robust_replays=0)
+    problem = OptimizationRun(m, cfg).problem
+    assert problem.range_charge is not None and problem._moving_ranges
+    assert problem.foot_charge is not None and problem.foot_charge.lift_weight == 1.0
+    ours = RunConfig(budget_evals=50, seed=1)
+    assert not ours.range_charge and OptimizationRun(m, replace(ours, robust_replays=0)).problem.range_charge is None
+    stored = ours.to_dict()
+    del stored["range_charge"], stored["lift_weight"]  # a record written before the two settings
+    assert RunConfig.from_dict(stored).method() == "ours"
+    assert apply_method(ours, "ours-ranges").method() == "ours-ranges"
+    with pytest.raises(RunConfigError, match="lift_weight must be within 0..100"):
+        RunConfig(lift_weight=-1.0)
+    with pytest.raises(RunConfigError, match="range_charge must be true or false"):
+        RunConfig(range_charge=1)  # type: ignore[arg-type]
