@@ -26,8 +26,9 @@ __all__ = ["RangeCharge", "DEFAULT_RANGE_CHARGE"]
 class RangeCharge:
     """Weight (rad^2) and free share of the ranges' charge (see the module docstring)."""
 
-    weight: float = 0.1
-    """rad^2 per joint that keeps none of its captured range."""
+    weight: float = 1.0
+    """rad^2 per joint that keeps none of its captured range (squared, the charge is small near the bound: a joint
+    keeping 58 % of its range costs 0.05 of this; at 0.1 the catalogue's retiré kept 58 % of its stance hip roll)."""
     range_share: float = 0.75
     """Share of the captured range below which a joint is charged (the success test needs 0.65)."""
 

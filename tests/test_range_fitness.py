@@ -39,9 +39,9 @@ def test_a_kept_range_costs_nothing_and_a_shrunken_one_costs():
     most[:, k] *= 0.8  # above the charge's free share (0.75)
     ranges = {"RKneePitch": float(np.ptp(swing)), "RAnklePitch": float(np.ptp(swing))}
     c = RangeCharge().charges(_replay(np.stack([full, half, frozen, most])), ranges)
-    np.testing.assert_allclose(c, [0.0, 0.1 * (0.25 / 0.75) ** 2, 0.1, 0.0], atol=1e-9)
+    np.testing.assert_allclose(c, [0.0, (0.25 / 0.75) ** 2, 1.0, 0.0], atol=1e-9)
     frozen[:, a] = 0.0  # ankles are not judged by the success test: not charged either
-    assert RangeCharge().charges(_replay(frozen[None]), ranges)[0] == pytest.approx(0.1)
+    assert RangeCharge().charges(_replay(frozen[None]), ranges)[0] == pytest.approx(1.0)
     assert RangeCharge(weight=0.0).charges(_replay(frozen[None]), ranges)[0] == 0.0
     assert RangeCharge().charges(_replay(frozen[None]), {})[0] == 0.0
 
