@@ -7,6 +7,8 @@ Order matters (one page, one app). No test asserts a time (see :mod:`browser_sup
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import pytest
 
@@ -144,6 +146,19 @@ def framed_view(app, client, preset, before=None):
     return f
 
 
+def wait_still(cam, what):
+    """Wait until the page's camera stops moving: two reports 0.3 s apart agree within 0.1 mm."""
+    last = [np.array(cam.position)]
+
+    def still():
+        time.sleep(0.3)
+        now = np.array(cam.position)
+        same, last[0] = bool(np.allclose(now, last[0], atol=1e-4)), now
+        return same
+
+    wait_until(still, what=what)
+
+
 def test_camera_presets_move_the_camera(env):
     """Each preset moves the tab's camera to the pose computed for its view then. The pose is compared with the
     one sent, not recomputed later: viser's adaptive resolution changes the reported pixel width (x0.75-1) when
@@ -172,6 +187,7 @@ def test_camera_presets_move_the_camera(env):
     app.player.seek(0)
     page.get_by_text("Follow torso").click()
     wait_until(lambda: app.view.follow.value, what="follow torso on")
+    wait_still(cam, "the camera to settle after the reset view")  # the follow moves it from where it is then
     p0, f0 = np.array(cam.position), app.scene.focus()[0]
     app.player.seek(app.player.num_frames - 1)  # the captured replay beside the result falls: the middle moves
     step = app.scene.focus()[0] - f0

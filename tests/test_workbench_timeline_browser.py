@@ -549,17 +549,23 @@ def test_overlaid_learning_curves_are_drawn_as_they_are(env):
     assert chart["splits"] <= 8, f"{chart['splits']} y ticks"
     canvas = page.locator(".uplot-container").filter(has_text="Learning curves").first.locator("canvas").first
     canvas.scroll_into_view_if_needed()
-    page.evaluate(FRAMES_JS)
     path = ARTIFACTS_DIR / "learning-curves.png"
     path.parent.mkdir(exist_ok=True)
-    canvas.screenshot(path=str(path))
     left, top, width, height = (int(round(v)) for v in chart["bbox"])
-    img = np.asarray(Image.open(path).convert("RGB")).astype(int)[
-        top : top + height + 1, left : left + width + 1
-    ]  # the plot area
     colour = np.array([int(OVERLAY_COLOURS[1][k : k + 2], 16) for k in (1, 3, 5)])
-    ys, xs = np.nonzero(np.abs(img - colour).sum(axis=2) < 60)
-    assert len(ys) > 10, "the one-generation run is not drawn"
+    seen: list[tuple[np.ndarray, np.ndarray]] = []
+
+    def drawn() -> bool:  # a loaded page may draw the plot late: screenshot until it shows the run (or time out)
+        page.evaluate(FRAMES_JS)
+        canvas.screenshot(path=str(path))
+        img = np.asarray(Image.open(path).convert("RGB")).astype(int)[
+            top : top + height + 1, left : left + width + 1
+        ]  # the plot area
+        seen.append(np.nonzero(np.abs(img - colour).sum(axis=2) < 60))
+        return len(seen[-1][0]) > 10
+
+    wait_until(drawn, what="the one-generation run drawn in the plot")
+    ys, xs = seen[-1]
     assert np.ptp(ys) < 30 and np.ptp(xs) < 30, f"the one-generation run spans {np.ptp(xs)} x {np.ptp(ys)} px: a line"
 
 
