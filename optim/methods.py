@@ -34,9 +34,8 @@ traces themselves or a correction added to the captured traces.
   2026-12-19, kept so its runs and figures stay comparable);
 * ``ours-ranges``: ``ours`` with each moving leg joint's range charged too (``range_charge``, :mod:`sim.range_fitness`:
   the success test's criterion 1, 1.0 rad^2 per joint) and a short lift charged ten times as much (``lift_weight``
-  1.0 rad^2): every
-  leg criterion of the test in the fitness; measured on the catalogue's retiré and both knee raises
-  (``docs/results/catalogue.md``), not yet the default;
+  1.0 rad^2): every leg criterion of the test in the fitness; its weights set on the catalogue's retiré and both knee
+  raises, and measured on 8 motions (``docs/results/catalogue.md``); not yet the default;
 * ``ours-feedback``: ``ours`` with gyro feedback on the ankles closed in every replay (:mod:`sim.feedback`),
   as real teams play keyframe motions: the result is a closed-loop motion (the angles and the law),
   reported apart from the open-loop ones; its exports carry the law in their metadata.

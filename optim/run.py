@@ -135,8 +135,8 @@ class RunConfig:
             values); the fitness is the mean over all of them + the fall-rate charge, and the success test
             judges the result on each variant (``assessment["servo_variants"]``; :attr:`RunResult.success`
             needs all). Default off; records stored before it read as off. Not a method setting.
-        The method's settings (:meth:`optim.methods.Method.run_fields`) are the fitness and trace settings of :mod:`optim.methods`; their defaults are the
-        default method's (``ours``), so ``RunConfig()`` is what the command line, the web app and a grid
+        The method's settings (:meth:`optim.methods.Method.run_fields`) are the fitness and trace settings of
+        :mod:`optim.methods`; their defaults are the default method's (``ours``), so ``RunConfig()`` is what the command line, the web app and a grid
         without ``methods`` run (:func:`optim.methods.apply_method` gives ``paper``'s).
 
     One budget: ``budget_evals`` or ``budget_sim_time``, not both (neither: the default evaluation budget).

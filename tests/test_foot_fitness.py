@@ -6,6 +6,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from replay_rows import replay_of
 
 from nao_workbench.mapping.retarget import MappingOptions, map_capture
 from nao_workbench.optim.methods import apply_method
@@ -14,7 +15,6 @@ from nao_workbench.optim.success import capture_pelvis
 from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.sim.foot_fitness import FootCharge
 from nao_workbench.sim.metrics import reference_features, reference_world_qpos
-from nao_workbench.sim.rollout import Replay
 
 
 @pytest.fixture(scope="module")
@@ -22,23 +22,6 @@ def retire(mocap_dir):
     m = map_capture(mocap_dir / "cmu/05_14.bvh", start=2.3, end=3.4, options=MappingOptions(sole_parallel=True))
     pelvis = capture_pelvis(m)
     return m, reference_world_qpos(m, pelvis=pelvis), reference_features(m, pelvis=pelvis).feet
-
-
-def _replay(qpos: np.ndarray) -> Replay:
-    B, F, _ = qpos.shape
-    z = np.zeros((B, F))
-    return Replay(
-        qpos=qpos,
-        joint_angles=qpos[:, :, 7:],
-        torso_rpy=np.zeros((B, F, 3)),
-        torso_height=z,
-        foot_forces=np.zeros((B, F, 2)),
-        fallen=np.zeros(B, dtype=bool),
-        fall_time=np.full(B, np.nan),
-        diverged=np.zeros(B, dtype=bool),
-        target_clip=np.zeros(B),
-        num_motion_frames=F,
-    )
 
 
 def test_the_captured_pose_costs_nothing_and_each_departure_costs(retire):
@@ -52,19 +35,19 @@ def test_the_captured_pose_costs_nothing_and_each_departure_costs(retire):
     risen[:, 2] += 0.04 * np.sin(np.linspace(0.0, np.pi, T))  # and 4 cm up: both soles rise
     legs = slice(7 + 10, 7 + 22)
     low[:, legs] = q[0, legs]  # the legs frozen at frame 0: the right foot never lifts
-    charge = FootCharge().charges(_replay(np.stack([q, slid, risen, low])), phases)
+    charge = FootCharge().charges(replay_of(np.stack([q, slid, risen, low])), phases)
     assert charge[0] < 1e-6
     assert charge[1] > 0.1 and charge[2] > 0.1 and charge[3] > 0.05, charge
     # each part alone: the slide is charged once it passes its free allowance, the rise likewise
     small = q.copy()
     small[:, 0] += np.linspace(0.0, 0.005, T)
-    assert FootCharge().charges(_replay(small[None]), phases)[0] < 1e-6
-    assert FootCharge(weight=0.0).charges(_replay(slid[None]), phases)[0] == 0.0
+    assert FootCharge().charges(replay_of(small[None]), phases)[0] < 1e-6
+    assert FootCharge(weight=0.0).charges(replay_of(slid[None]), phases)[0] == 0.0
     # the lifted phase and the planted ones have their own weights
-    lift_only = FootCharge(weight=0.0).charges(_replay(low[None]), phases)[0]
-    planted_only = FootCharge(lift_weight=0.0).charges(_replay(low[None]), phases)[0]
+    lift_only = FootCharge(weight=0.0).charges(replay_of(low[None]), phases)[0]
+    planted_only = FootCharge(lift_weight=0.0).charges(replay_of(low[None]), phases)[0]
     assert lift_only > 0.0 and lift_only + planted_only == pytest.approx(charge[3])
-    assert FootCharge(weight=0.0, lift_weight=1.0).charges(_replay(low[None]), phases)[0] == pytest.approx(
+    assert FootCharge(weight=0.0, lift_weight=1.0).charges(replay_of(low[None]), phases)[0] == pytest.approx(
         10 * lift_only
     )
 

@@ -4,27 +4,15 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from replay_rows import replay_of
 
 from nao_workbench.sim.joints import NUM_JOINTS, joint_index
 from nao_workbench.sim.range_fitness import RangeCharge
-from nao_workbench.sim.rollout import Replay
 
 
-def _replay(angles: np.ndarray) -> Replay:
+def _angles(angles: np.ndarray):
     B, F, _ = angles.shape
-    z = np.zeros((B, F))
-    return Replay(
-        qpos=np.zeros((B, F, 7 + NUM_JOINTS)),
-        joint_angles=angles,
-        torso_rpy=np.zeros((B, F, 3)),
-        torso_height=z,
-        foot_forces=np.zeros((B, F, 2)),
-        fallen=np.zeros(B, dtype=bool),
-        fall_time=np.full(B, np.nan),
-        diverged=np.zeros(B, dtype=bool),
-        target_clip=np.zeros(B),
-        num_motion_frames=F,
-    )
+    return replay_of(np.concatenate([np.zeros((B, F, 7)), angles], axis=2))
 
 
 def test_a_kept_range_costs_nothing_and_a_shrunken_one_costs():
@@ -38,12 +26,12 @@ def test_a_kept_range_costs_nothing_and_a_shrunken_one_costs():
     frozen[:, k] = 0.0
     most[:, k] *= 0.8  # above the charge's free share (0.75)
     ranges = {"RKneePitch": float(np.ptp(swing)), "RAnklePitch": float(np.ptp(swing))}
-    c = RangeCharge().charges(_replay(np.stack([full, half, frozen, most])), ranges)
+    c = RangeCharge().charges(_angles(np.stack([full, half, frozen, most])), ranges)
     np.testing.assert_allclose(c, [0.0, (0.25 / 0.75) ** 2, 1.0, 0.0], atol=1e-9)
     frozen[:, a] = 0.0  # ankles are not judged by the success test: not charged either
-    assert RangeCharge().charges(_replay(frozen[None]), ranges)[0] == pytest.approx(1.0)
-    assert RangeCharge(weight=0.0).charges(_replay(frozen[None]), ranges)[0] == 0.0
-    assert RangeCharge().charges(_replay(frozen[None]), {})[0] == 0.0
+    assert RangeCharge().charges(_angles(frozen[None]), ranges)[0] == pytest.approx(1.0)
+    assert RangeCharge(weight=0.0).charges(_angles(frozen[None]), ranges)[0] == 0.0
+    assert RangeCharge().charges(_angles(frozen[None]), {})[0] == 0.0
 
 
 def test_bad_settings_name_the_field():

@@ -428,10 +428,15 @@ def test_csv_download_is_a_zip_with_its_sidecar_and_no_server_paths(env, tmp_pat
 
 
 def test_notifications_show_plain_text_inside_the_window(env):
-    """Issue 23, 8: the export warnings' pop-ups (the tests before) show no markdown marks and fit the window."""
+    """Issue 23, 8: the export warnings' pop-ups (the tests before) show no markdown marks and fit the window: a tab
+    keeps its latest warnings only (each stays until closed), so their stack does not run out of it either."""
     page = env["page"]
     notes = page.locator("[class*='Notification-root']").filter(has_text="exported")
     notes.first.wait_for()
+    from nao_workbench.workbench.app import STICKY_NOTIFICATIONS
+
+    warnings = page.locator("[class*='Notification-root']").filter(has_text="Warning")
+    wait_until(lambda: warnings.count() <= STICKY_NOTIFICATIONS, what="older warnings removed")  # no stack off screen
     height = page.viewport_size["height"]
     for k in range(notes.count()):
         text = notes.nth(k).inner_text()

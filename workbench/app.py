@@ -16,6 +16,7 @@ import threading
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import viser
 
@@ -136,8 +137,16 @@ def notification_text(markdown: str, limit: int = NOTIFICATION_CHARS) -> str:
     return text
 
 
-def _show_messages(state: WorkbenchState, messages: viser.GuiMarkdownHandle) -> None:
-    """The message line every tab sees, and a notification in the tab that acted."""
+STICKY_NOTIFICATIONS = 2
+"""Warnings a tab keeps on screen (they stay until closed): a newer one removes the oldest beyond this, so a stack of
+them never runs out of the window (each is up to ~190 px high; the message line above the panels has the latest)."""
+
+
+def _show_messages(
+    state: WorkbenchState, messages: viser.GuiMarkdownHandle, sticky: dict[int, list[Any]] | None = None
+) -> None:
+    """The message line every tab sees, and a notification in the tab that acted (``sticky``: each tab's warnings
+    on screen, oldest first, at most :data:`STICKY_NOTIFICATIONS`)."""
     m = state.message
     if not m.text:  # cleared (an error or warning that no longer applies)
         messages.content = ""
@@ -148,7 +157,13 @@ def _show_messages(state: WorkbenchState, messages: viser.GuiMarkdownHandle) -> 
     messages.content = {"Error": "**⚠ Error:** ", "Warning": "**⚠ Warning:** "}.get(title, "ℹ ") + m.text
     if m.client is not None:
         with contextlib.suppress(Exception):  # the tab may have closed; a warning stays until closed
-            m.client.add_notification(title, notification_text(m.text), auto_close_seconds=seconds, color=color)
+            note = m.client.add_notification(title, notification_text(m.text), auto_close_seconds=seconds, color=color)
+            if seconds is None and sticky is not None:
+                shown = sticky.setdefault(m.client.client_id, [])
+                shown.append(note)
+                while len(shown) > STICKY_NOTIFICATIONS:
+                    with contextlib.suppress(Exception):  # closed by the user already
+                        shown.pop(0).remove()
 
 
 def build_app(
@@ -200,7 +215,8 @@ def build_app(
     messages = gui.add_markdown(
         "Nao Motion Workbench — choose a motion under **Motion**, press **Load motion**, then **Play**."
     )
-    state.subscribe("message", lambda: _show_messages(state, messages))
+    sticky: dict[int, list[Any]] = {}
+    state.subscribe("message", lambda: _show_messages(state, messages, sticky))
     about = AboutText(server, state, player, scene)
     timeline = TimelinePanel(server, state, player, display)
     video = VideoView(server, state, player)
