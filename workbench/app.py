@@ -217,6 +217,11 @@ def build_app(
     )
     sticky: dict[int, list[Any]] = {}
     state.subscribe("message", lambda: _show_messages(state, messages, sticky))
+
+    @server.on_client_disconnect
+    def _forget_sticky(client: viser.ClientHandle) -> None:
+        sticky.pop(client.client_id, None)
+
     about = AboutText(server, state, player, scene)
     timeline = TimelinePanel(server, state, player, display)
     video = VideoView(server, state, player)

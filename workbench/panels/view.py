@@ -107,15 +107,18 @@ def frame_view(
     scene.set_compare_offset(SIDE_COMPARE_OFFSET if preset == "side" else COMPARE_OFFSET)
     targets = clients if clients is not None else list(server.get_clients().values())
     lo, hi = scene.bounds()
+
+    def pose(client: viser.ClientHandle | None) -> tuple[float, float, np.ndarray, np.ndarray]:
+        aspect, width = view_size(client, sizes)
+        return (aspect, width, *frame_pose(preset, lo, hi, aspect=aspect, free=free_share(width)))
+
     if preset == "reset":
-        aspect, width = view_size(targets[0] if targets else None, sizes)
-        position, look_at = frame_pose(preset, lo, hi, aspect=aspect, free=free_share(width))
+        _, _, position, look_at = pose(targets[0] if targets else None)
         server.initial_camera.position = tuple(position)
         server.initial_camera.look_at = tuple(look_at)
     framed = []
     for client in targets:
-        aspect, width = view_size(client, sizes)
-        position, look_at = frame_pose(preset, lo, hi, aspect=aspect, free=free_share(width))
+        aspect, width, position, look_at = pose(client)
         with (
             contextlib.suppress(Exception),
             client.atomic(),
