@@ -32,10 +32,12 @@ traces themselves or a correction added to the captured traces.
 * ``ours-no-feet``: ``ours`` without ``foot_charge`` (the method until 2026-12-20);
 * ``ours-nominal``: ``ours`` with one nominal replay per candidate and no ``foot_charge`` (the method until
   2026-12-19, kept so its runs and figures stay comparable);
-* ``ours-ranges``: ``ours`` with each moving leg joint's range charged too (``range_charge``, :mod:`sim.range_fitness`:
-  the success test's criterion 1, 1.0 rad^2 per joint) and a short lift charged ten times as much (``lift_weight``
-  1.0 rad^2): every leg criterion of the test in the fitness; its weights set on the catalogue's retiré and both knee
-  raises, and measured on 8 motions (``docs/results/catalogue.md``); not yet the default;
+* ``ours-ranges``: ``ours`` with each moving leg joint's range and the trunk's lean charged too (``range_charge``,
+  :mod:`sim.range_fitness`: the success test's criteria 1 and 4d, 1.0 rad^2 per joint) and a short lift charged ten
+  times as much (``lift_weight`` 1.0 rad^2): every criterion of the test that the capture sets, in the fitness; its
+  weights set on the catalogue's retiré and both knee raises; and CMA-ES keeps its best candidate in the population
+  (``elitist``: every candidate is judged in the same worlds, and without it the search drifted away from a candidate
+  that stood in all of them); measured on the catalogue (``docs/results/catalogue.md``);
 * ``ours-feedback``: ``ours`` with gyro feedback on the ankles closed in every replay (:mod:`sim.feedback`),
   as real teams play keyframe motions: the result is a closed-loop motion (the angles and the law),
   reported apart from the open-loop ones; its exports carry the law in their metadata.
@@ -69,6 +71,7 @@ class Method:
     foot_charge: bool = False
     lift_weight: float = 0.1
     range_charge: bool = False
+    elitist: bool = False
 
     def run_fields(self) -> dict[str, Any]:
         """The :class:`optim.run.RunConfig` fields this method sets (this module does not import it: run.py names its method)."""
@@ -84,6 +87,7 @@ class Method:
             "foot_charge": self.foot_charge,
             "lift_weight": self.lift_weight,
             "range_charge": self.range_charge,
+            "elitist": self.elitist,
         }
 
 
@@ -136,8 +140,10 @@ METHODS["ours-ranges"] = replace(
     name="ours-ranges",
     lift_weight=1.0,
     range_charge=True,
-    description="ours with each moving leg joint's range charged too and a short lift charged ten times as much"
-    " (every leg criterion of the success test in the fitness)",
+    elitist=True,
+    description="ours with each moving leg joint's range and the trunk's lean charged too, a short lift charged ten"
+    " times as much (every criterion of the success test that the capture sets, in the fitness), and the best"
+    " candidate kept in CMA-ES's population",
 )
 METHODS["ours-feedback"] = replace(
     METHODS["ours"],

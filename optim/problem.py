@@ -93,8 +93,9 @@ class StabilisationProblem:
         foot_charge: charge what the feet do against the capture's contact schedule (:mod:`sim.foot_fitness`: planted
             soles that rise or slide, lifted ones that stay low), phase by phase of the reference measured as the
             success test measures it (:func:`optim.success.capture_pelvis`); None: the paper's fitness.
-        range_charge: charge a captured leg joint that moves > 20 deg and keeps too little of its range
-            (:mod:`sim.range_fitness`, the success test's criterion 1); None: the paper's fitness.
+        range_charge: charge a captured leg joint that moves > 20 deg and keeps too little of its range, and a
+            trunk that keeps too little of a captured lean of 10 deg or more (:mod:`sim.range_fitness`, the success
+            test's criteria 1 and 4d); None: the paper's fitness.
         correction_weights: (T, 22) per capture frame and joint, the share of the search's correction that is
             commanded (0: as captured there; :class:`optim.swing_legs.SwingLegs`), shifted with ``command_lead`` like
             the traces; needs ``residual``. None: the whole correction everywhere.
@@ -177,12 +178,14 @@ class StabilisationProblem:
         self.foot_charge, self.range_charge = foot_charge, range_charge
         self._foot_phases: tuple[FootPhase, ...] = ()
         self._moving_ranges: dict[str, float] = {}
+        self._lean_peak = 0.0
         if (foot_charge is not None and motion.skeleton is not None) or range_charge is not None:
             ref = reference_features(motion, self.engine.model, capture_pelvis(motion))
             if foot_charge is not None and motion.skeleton is not None:
                 self._foot_phases = ref.feet
             if range_charge is not None:
                 self._moving_ranges = {j: float(ref.ranges[j]) for j in ref.moving_joints}
+                self._lean_peak = float(ref.lean_peak)
 
     @property
     def dim(self) -> int:
@@ -361,8 +364,8 @@ class StabilisationProblem:
         charge = np.zeros(r.batch_size)
         if self.foot_charge is not None and self._foot_phases:
             charge += self.foot_charge.charges(r, self._foot_phases, self.engine.model)
-        if self.range_charge is not None and self._moving_ranges:
-            charge += self.range_charge.charges(r, self._moving_ranges)
+        if self.range_charge is not None:
+            charge += self.range_charge.charges(r, self._moving_ranges, self._lean_peak)
         if not charge.any():
             return terms
         return replace(terms, total=terms.total + np.where(terms.diverged, 0.0, charge))

@@ -44,6 +44,7 @@ __all__ = [
     "MAX_BUDGET",
     "MAX_ROBUST_REPLAYS",
     "assessment_success",
+    "optimizer_options",
     "robust_perturbations",
     "servo_variant_perturbations",
     "variant_assessment",
@@ -128,7 +129,12 @@ class RunConfig:
             (no effect on a motion without a capture skeleton).
         lift_weight: the feet's charge of a lifted phase left low, rad^2 (:attr:`sim.foot_fitness.FootCharge.lift_weight`).
         range_charge: add the ranges' charge (:mod:`sim.range_fitness`): a moving leg joint that keeps too little of
-            its captured range.
+            its captured range, a trunk too little of its captured lean.
+        elitist: CMA-ES keeps the best candidate so far in its population (pycma's ``CMA_elitist``): each candidate is
+            judged in the same ``robust_replays`` worlds, so the best stays the best, and without it the search drifted
+            from a candidate standing in every world into a region where every candidate fell (the catalogue's knees,
+            seed 4: its best at 200 evaluations, every later generation's best 16-22 times worse); PSO keeps its bests by
+            design, xNES ignores it.
         all_servo_variants: replay every candidate on every servo variant of ``robot``
             (:func:`sim.robots.servo_variants_of`: the H25's ``derived`` and ``hulks``), the nominal world and the
             ``robust_replays`` - 1 perturbed ones on each, all in one batched call (per-simulation servo
@@ -165,6 +171,7 @@ class RunConfig:
     foot_charge: bool = _DEFAULT_METHOD_FIELDS["foot_charge"]
     lift_weight: float = _DEFAULT_METHOD_FIELDS["lift_weight"]
     range_charge: bool = _DEFAULT_METHOD_FIELDS["range_charge"]
+    elitist: bool = _DEFAULT_METHOD_FIELDS["elitist"]
 
     def __post_init__(self) -> None:
         if self.budget_evals is None and self.budget_sim_time is None:
@@ -192,6 +199,7 @@ class RunConfig:
             "all_servo_variants",
             "foot_charge",
             "range_charge",
+            "elitist",
         ):
             if not isinstance(getattr(self, name), bool):
                 raise RunConfigError(f"{name} must be true or false, got {getattr(self, name)!r}")
@@ -350,6 +358,15 @@ class RunResult:
         """The best motion passes the success test (None without an assessment); a run on all servo variants
         (``RunConfig.all_servo_variants``) passes it on each variant."""
         return assessment_success(self.assessment)
+
+
+def optimizer_options(config: RunConfig) -> dict[str, Any]:
+    """The options :func:`optim.optimizers.make_optimizer` gets for ``config``: its ``options``, with pycma's
+    ``CMA_elitist`` on for an elitist CMA-ES run (unless the options set it)."""
+    options = dict(config.options)
+    if config.elitist and config.algorithm == "cmaes":
+        options["pycma_options"] = {"CMA_elitist": True, **options.get("pycma_options", {})}
+    return options
 
 
 def assessment_success(assessment: dict[str, Any] | None) -> bool | None:
@@ -526,7 +543,9 @@ class OptimizationRun:
         ref = prob.evaluate_targets(np.stack([self.motion.angles, prob.model.traces(), start]))
         captured_error, captured_fallen = float(ref.terms.total[0]), bool(ref.terms.fallen[0])
         initial_error, initial_fallen = float(ref.terms.total[1]), bool(ref.terms.fallen[1])
-        opt = make_optimizer(cfg.algorithm, x0, cfg.sigma0, popsize=cfg.popsize, seed=cfg.seed, **cfg.options)
+        opt = make_optimizer(
+            cfg.algorithm, x0, cfg.sigma0, popsize=cfg.popsize, seed=cfg.seed, **optimizer_options(cfg)
+        )
         best_f, best_x = float(ref.terms.total[2]), x0.copy()
         best_terms = (float(ref.terms.torso[2]), float(ref.terms.joint[2]), bool(ref.terms.fallen[2]))
         best_replay = ref.replay.candidate(2)

@@ -46,6 +46,7 @@ from nao_workbench.sim.rollout import Replay
 
 __all__ = [
     "CONTACT_FORCE",
+    "LEAN_MIN",
     "MOVING_JOINT_RANGE",
     "POSITION_POINTS",
     "PLANTED_TRIM",
@@ -57,6 +58,7 @@ __all__ = [
     "reference_features",
     "reference_world_qpos",
     "scored_window",
+    "torso_lean",
 ]
 
 MOVING_JOINT_RANGE = math.radians(20.0)
@@ -197,7 +199,7 @@ def _quat_from_rpy(rpy: np.ndarray) -> np.ndarray:
     )
 
 
-def _lean(roll: np.ndarray, pitch: np.ndarray) -> np.ndarray:
+def torso_lean(roll: np.ndarray, pitch: np.ndarray) -> np.ndarray:
     """Angle between the torso's up axis and the vertical, rad, from roll and pitch."""
     return np.arccos(np.clip(np.cos(roll) * np.cos(pitch), -1.0, 1.0))
 
@@ -418,7 +420,7 @@ def reference_features(
             x = a[:, joint_index(prefix + j)]
             i = int(np.argmax(np.abs(x)))
             peaks[prefix + j] = (float(x[i]), i * dt)
-    lean = _lean(torso[:, 0], torso[:, 1])
+    lean = torso_lean(torso[:, 0], torso[:, 1])
     schedule = contact_schedule(motion.skeleton, motion.fps) if motion.skeleton is not None else None
     feet: tuple[FootPhase, ...] = ()
     if schedule is not None:
@@ -572,7 +574,7 @@ def motion_metrics(
             x = ang[:, joint_index(j)] * (1.0 if v >= 0 else -1.0)
             i = int(np.argmax(x))
             peaks[j] = (float(x[i]) * (1.0 if v >= 0 else -1.0), i * dt)
-        lean = _lean(replay.torso_rpy[b, :, 0], replay.torso_rpy[b, :, 1])
+        lean = torso_lean(replay.torso_rpy[b, :, 0], replay.torso_rpy[b, :, 1])
         lean_peak = float(lean.max())
         lean_ratio = lean_peak / ref.lean_peak if ref.lean_peak >= LEAN_MIN else 1.0
         unloaded = ~contact.any(axis=1)

@@ -54,6 +54,7 @@ def test_the_problem_charges_a_frozen_leg_and_not_the_capture(mocap_dir):
     plain = StabilisationProblem(m, spec)
     charged = StabilisationProblem(m, spec, engine=plain.engine, range_charge=RangeCharge())
     assert "RKneePitch" in charged._moving_ranges and all(r > np.deg2rad(20) for r in charged._moving_ranges.values())
+    assert charged._lean_peak > np.deg2rad(10)  # the dancer leans: her lean is charged too
     captured = np.asarray(m.angles)
     frozen = captured.copy()
     legs = [joint_index(j) for j in LEG_JOINTS]
@@ -86,3 +87,38 @@ def test_ours_ranges_charges_the_ranges_and_a_run_stored_before_reads_as_ours(mo
         RunConfig(lift_weight=-1.0)
     with pytest.raises(RunConfigError, match="range_charge must be true or false"):
         RunConfig(range_charge=1)  # type: ignore[arg-type]
+
+
+def test_a_lean_kept_costs_nothing_and_one_left_out_costs():
+    """A capture leaning 30 deg: a replay leaning as much costs nothing, one upright costs the whole weight, one at a
+    third of the lean costs ((0.6 - 1/3) / 0.6)^2; a capture leaning under 10 deg has no lean charged."""
+    F, lean = 40, np.deg2rad(30.0)
+    r = _angles(np.zeros((3, F, NUM_JOINTS)))
+    r.torso_rpy[0, 10:20, 1] = lean  # pitched forward as far as captured, for a quarter of the motion
+    r.torso_rpy[2, 10:20, 0] = lean / 3  # rolled a third as far
+    c = RangeCharge().charges(r, {}, lean_peak=lean)
+    np.testing.assert_allclose(c, [0.0, 1.0, ((0.6 - 1 / 3) / 0.6) ** 2], atol=1e-9)
+    assert not RangeCharge().charges(r, {}, lean_peak=np.deg2rad(9.0)).any()
+    assert not RangeCharge(lean_share=0.0).charges(r, {}, lean_peak=lean).any()
+    with pytest.raises(ValueError, match=r"RangeCharge.lean_share must be within \[0, 1\]"):
+        RangeCharge(lean_share=1.5)
+
+
+def test_ours_ranges_keeps_the_best_candidate_in_cma_es_population():
+    """``elitist`` turns pycma's CMA_elitist on for CMA-ES (the user's own pycma setting wins); PSO and xNES get the
+    options as given; a record stored before the setting reads as not elitist."""
+    from nao_workbench.optim.methods import apply_method
+    from nao_workbench.optim.optimizers import make_optimizer
+    from nao_workbench.optim.run import RunConfig, optimizer_options
+
+    cfg = apply_method(RunConfig(budget_evals=50), "ours-ranges")
+    assert cfg.elitist and optimizer_options(cfg) == {"pycma_options": {"CMA_elitist": True}}
+    es = make_optimizer("cmaes", np.zeros(4), 0.06, popsize=8, **optimizer_options(cfg)).es  # type: ignore[attr-defined]
+    assert es.opts["CMA_elitist"] is True
+    own = RunConfig(budget_evals=50, elitist=True, options={"pycma_options": {"CMA_elitist": "initial"}})
+    assert optimizer_options(own) == {"pycma_options": {"CMA_elitist": "initial"}}
+    assert optimizer_options(RunConfig(budget_evals=50, algorithm="pso", elitist=True)) == {}
+    assert not RunConfig(budget_evals=50).elitist
+    stored = cfg.to_dict()
+    del stored["elitist"]
+    assert not RunConfig.from_dict(stored).elitist
