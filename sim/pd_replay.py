@@ -514,22 +514,11 @@ def sample_pd_perturbations(
         config: the sizes (:class:`sim.perturb.PerturbationConfig`; its defaults are the real-robot sizes).
         push_window: (first, last) cycle within which the push starts (uniform); default the whole replay.
     """
-    m = load_booster_model(robot)
     n = booster(robot).num_actuated
-    lo, hi = config.friction
-    friction = rng.uniform(lo, hi, size)
-    mass = 1.0 + rng.uniform(-config.mass, config.mass, (size, m.nbody))
-    mass[:, 0] = 1.0
-    offset = rng.uniform(-config.joint_offset, config.joint_offset, (size, n))
-    delay = rng.integers(0, config.extra_delay + 1, size)
-    angle = rng.uniform(0, 2 * np.pi, size)
-    mag = rng.uniform(0, config.push_force, size)
-    force = np.stack([mag * np.cos(angle), mag * np.sin(angle), np.zeros(size)], axis=1)
     first, last = push_window if push_window is not None else (0, cycles - 1)
-    start = rng.integers(first, max(first + 1, last + 1), size)
-    push_cycles = max(1, int(round(config.push_duration / AGENT_CYCLE)))
+    drawn = config.draw(size, load_booster_model(robot).nbody, n, (first, last + 1), rng)
     noise = rng.normal(0.0, config.joint_noise, (size, cycles, n)) if config.joint_noise > 0 else None
-    return PDPerturbations(friction, mass, offset, delay, force, start, push_cycles, noise)
+    return PDPerturbations(**drawn, noise=noise)
 
 
 def _per_cycle(value: np.ndarray | Sequence[float] | float | None, name: str, B: int, T: int, n: int) -> np.ndarray:

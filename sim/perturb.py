@@ -115,6 +115,30 @@ class PerturbationConfig:
             "joint_noise": self.joint_noise,
         }
 
+    def draw(self, size: int, nbody: int, joints: int, starts: tuple[int, int], rng: np.random.Generator) -> dict:
+        """``size`` worlds drawn from these sizes, as the fields of a perturbation set: ``friction`` (B,), ``mass``
+        (B, nbody; body 0, the world, never scaled), ``joint_offset`` (B, joints) rad, ``extra_delay`` (B,) cycles,
+        ``push_force`` (B, 3) N, ``push_start`` (B,) a cycle within ``starts`` = [first, end), ``push_cycles``."""
+        lo, hi = self.friction
+        friction = rng.uniform(lo, hi, size)
+        mass = 1.0 + rng.uniform(-self.mass, self.mass, (size, nbody))
+        mass[:, 0] = 1.0
+        offset = rng.uniform(-self.joint_offset, self.joint_offset, (size, joints))
+        delay = rng.integers(0, self.extra_delay + 1, size)
+        angle = rng.uniform(0, 2 * np.pi, size)
+        mag = rng.uniform(0, self.push_force, size)
+        force = np.stack([mag * np.cos(angle), mag * np.sin(angle), np.zeros(size)], axis=1)
+        first, end = starts
+        return {
+            "friction": friction,
+            "mass": mass,
+            "joint_offset": offset,
+            "extra_delay": delay,
+            "push_force": force,
+            "push_start": rng.integers(first, max(first + 1, end), size),
+            "push_cycles": max(1, int(round(self.push_duration / AGENT_CYCLE))),
+        }
+
     def describe(self) -> str:
         """The sizes in words, for reports."""
         lo, hi = self.friction
@@ -242,19 +266,8 @@ def sample_perturbations(
     config: PerturbationConfig, size: int, num_frames: int, nbody: int, rng: np.random.Generator
 ) -> Perturbations:
     """Draw ``size`` perturbation sets for a motion of ``num_frames`` frames (body 0, the world, is never scaled)."""
-    lo, hi = config.friction
-    friction = rng.uniform(lo, hi, size)
-    mass = 1.0 + rng.uniform(-config.mass, config.mass, (size, nbody))
-    mass[:, 0] = 1.0
-    offset = rng.uniform(-config.joint_offset, config.joint_offset, (size, NUM_JOINTS))
-    delay = rng.integers(0, config.extra_delay + 1, size)
-    angle = rng.uniform(0, 2 * np.pi, size)
-    mag = rng.uniform(0, config.push_force, size)
-    force = np.stack([mag * np.cos(angle), mag * np.sin(angle), np.zeros(size)], axis=1)
-    start = rng.integers(0, max(1, num_frames), size)
-    cycles = max(1, int(round(config.push_duration / AGENT_CYCLE)))
-    seeds = rng.integers(1, 2**62, size)
-    return Perturbations(friction, mass, offset, delay, force, start, cycles, seeds, config.joint_noise)
+    drawn = config.draw(size, nbody, NUM_JOINTS, (0, num_frames), rng)
+    return Perturbations(**drawn, noise_seed=rng.integers(1, 2**62, size), joint_noise=config.joint_noise)
 
 
 class PerturbedReplayEngine(ReplayEngine):
