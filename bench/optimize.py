@@ -58,7 +58,7 @@ def speed(engine: ReplayEngine) -> None:
 
 def time_to_success(motion: Motion, config: RunConfig, engine: ReplayEngine) -> dict:
     """Run until the first generation whose best motion passes the success test (or the budget ends)."""
-    run = OptimizationRun(motion, config, engine=engine)
+    run = OptimizationRun(motion, replace(config, stop_at_success=False), engine=engine)  # this bench's own test
     box: dict = {"checks": 0, "check_s": 0.0, "last": None}
 
     def watch(g) -> None:

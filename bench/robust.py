@@ -26,6 +26,7 @@ import argparse
 import statistics
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
@@ -40,7 +41,6 @@ from nao_workbench.sim.perturb import PerturbedReplayEngine  # noqa: E402
 CATALOGUE = Path(__file__).resolve().parents[1] / "examples" / "paper-tables.toml"
 HELD_OUT = SuccessCriteria(margin_replays=100, margin_seed=777)
 """The 100-world check of a result: another seed than the verdict's (20261219) and the runs' own."""
-NOMINAL = SuccessCriteria(margin_replays=0)
 
 
 def catalogue(names: list[str]) -> dict[str, tuple[Motion, int]]:
@@ -57,32 +57,10 @@ def run_once(
     config = config or apply_method(
         RunConfig(basis="sigmoid", num_params=8, algorithm="cmaes", budget_evals=budget, seed=seed), method
     )
+    config = replace(config, stop_at_success=True)  # the run checks each improved best (OptimizationRun._passes)
     run = OptimizationRun(motion, config, engine=engine)
-    box: dict = {"last": None, "t": None, "evals": None, "t1": None, "check_s": 0.0}
     t0 = time.perf_counter()
-
-    def watch(g) -> None:
-        if box["t"] is not None or g.best == box["last"] or g.best_fallen:
-            return
-        box["last"] = g.best
-        c0 = time.perf_counter()
-        _, best = run.best_so_far()
-        fit, fb = run.problem.model.traces(), best.feedback
-        v = assess(motion, {"result": best.angles}, engine=engine, fit=fit, criteria=NOMINAL, feedback=fb).verdicts[
-            "result"
-        ]
-        if v.success and box["t1"] is None:
-            box["t1"] = time.perf_counter() - t0  # the first one-replay success (the test before the margin)
-        if v.success:
-            v = assess(
-                motion, {"result": best.angles}, engine=engine, fit=fit, margin_for=("result",), feedback=fb
-            ).verdicts["result"]
-        box["check_s"] += time.perf_counter() - c0
-        if v.success:
-            box["t"], box["evals"] = time.perf_counter() - t0, g.evaluations
-            run.stop()
-
-    res = run.run(watch)
+    res = run.run()
     wall = time.perf_counter() - t0
     final = res.assessment["verdicts"]["result"]
     held = assess(
@@ -97,12 +75,12 @@ def run_once(
     return {
         "method": method,
         "seed": seed,
-        "t": box["t"],
-        "evals": box["evals"],
-        "t1": box["t1"],
+        "t": None if run.first_success is None else run.first_success[1],
+        "evals": None if run.first_success is None else run.first_success[0],
+        "t1": None if run.first_nominal_success is None else run.first_nominal_success[1],
         "final_evals": res.evaluations,
         "wall": wall,
-        "check_s": box["check_s"],
+        "check_s": run.check_s,
         "success": bool(final["success"]),
         "margin": final["margin_share"],
         "held_pass": held.margin_share,

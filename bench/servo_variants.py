@@ -82,6 +82,7 @@ def run_once(name, motion, kind, seed, budget, engines) -> dict:
         robot=ROBOT,
         budget_evals=budget,
         seed=seed,
+        stop_at_success=False,  # the protocol of docs/results/servo-variants.md: the whole budget
         **method.run_fields(),
         **({"all_servo_variants": True} if kind == "all" else {}),
     )

@@ -78,6 +78,8 @@ class RunRequest:
         budget_evals, budget_sim_time: the budget, evaluations or simulated s, at most one (neither: 3000 evaluations).
         arms: optimise the arm traces too (the 12 leg traces always).
         all_servo_variants: replay every candidate on every servo variant of the robot (``RunConfig.all_servo_variants``).
+        full_budget: spend the whole budget instead of ending at the first result that passes the success test
+            (``RunConfig.stop_at_success``).
         adaptation_sampling: xNES only: adapt the step-size learning rate (None: xNES's default).
         algorithm_options: other fields of the algorithm's options dataclass (a grid's ``[options.ALGO]``;
             the command line has no flags for them, so :meth:`argv` leaves them out).
@@ -104,6 +106,7 @@ class RunRequest:
     seed: int = RUN_SETTINGS["seed"].default
     arms: bool = False
     all_servo_variants: bool = False
+    full_budget: bool = False
     adaptation_sampling: bool | None = None
     algorithm_options: Mapping[str, Any] = field(default_factory=dict)
     store: str | None = None
@@ -155,6 +158,7 @@ class RunRequest:
             joints=LEG_JOINTS + (ARM_JOINTS if self.arms else ()),
             options=options,
             all_servo_variants=self.all_servo_variants,
+            stop_at_success=not self.full_budget,
             **get_method(self.method).run_fields(),
         )
 
@@ -179,6 +183,8 @@ class RunRequest:
             out.append("--arms")
         if self.all_servo_variants:
             out.append("--all-servo-variants")
+        if self.full_budget:
+            out.append("--full-budget")
         if self.adaptation_sampling is not None:
             out += ["--adaptation-sampling", "on" if self.adaptation_sampling else "off"]
         if self.store is not None:
@@ -324,6 +330,12 @@ def add_request_arguments(p: argparse.ArgumentParser, *, help: str) -> None:
         " the result on each (a motion for a real Nao stands on each)",
     )
     p.add_argument(
+        "--full-budget",
+        action="store_true",
+        help="spend the whole budget (default: end at the first result that passes the success test, margin"
+        " included, so the budget is a cap)",
+    )
+    p.add_argument(
         "--adaptation-sampling",
         choices=("on", "off"),
         default=None,
@@ -401,5 +413,6 @@ def request_of_run(rec: Any, source_meta: dict[str, Any] | None = None) -> RunRe
         seed=c.seed,
         arms=any(j in ARM_JOINTS for j in c.joints),
         all_servo_variants=c.all_servo_variants,
+        full_budget=not c.stop_at_success,
         adaptation_sampling=None if "adaptation_sampling" not in c.options else bool(c.options["adaptation_sampling"]),
     )

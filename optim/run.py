@@ -53,6 +53,9 @@ __all__ = [
 _DEFAULT_METHOD_FIELDS: dict[str, Any] = get_method(DEFAULT_METHOD).run_fields()
 _PAPER_METHOD_FIELDS: dict[str, Any] = get_method("paper").run_fields()
 
+_NOMINAL = SuccessCriteria(margin_replays=0)
+"""The success test without its margin: a candidate's first check (one replay; the margin only if it passes)."""
+
 MAX_ROBUST_REPLAYS = 64
 """Most replays per candidate a run takes."""
 
@@ -135,6 +138,11 @@ class RunConfig:
             from a candidate standing in every world into a region where every candidate fell (the catalogue's knees,
             seed 4: its best at 200 evaluations, every later generation's best 16-22 times worse); PSO keeps its bests by
             design, xNES ignores it.
+        stop_at_success: end the run at the first best candidate that passes the whole success test (checked, with
+            its margin, after each generation that improves a best that stands; :meth:`OptimizationRun.run`), so
+            the budget is a cap (the command line's and the web app's default, :class:`optim.request.RunRequest`);
+            False spends the whole budget (a grid's runs, and runs stored before the setting). Ignored with
+            ``all_servo_variants``, whose success needs every variant.
         all_servo_variants: replay every candidate on every servo variant of ``robot``
             (:func:`sim.robots.servo_variants_of`: the H25's ``derived`` and ``hulks``), the nominal world and the
             ``robust_replays`` - 1 perturbed ones on each, all in one batched call (per-simulation servo
@@ -172,6 +180,7 @@ class RunConfig:
     lift_weight: float = _DEFAULT_METHOD_FIELDS["lift_weight"]
     range_charge: bool = _DEFAULT_METHOD_FIELDS["range_charge"]
     elitist: bool = _DEFAULT_METHOD_FIELDS["elitist"]
+    stop_at_success: bool = False
 
     def __post_init__(self) -> None:
         if self.budget_evals is None and self.budget_sim_time is None:
@@ -200,6 +209,7 @@ class RunConfig:
             "foot_charge",
             "range_charge",
             "elitist",
+            "stop_at_success",
         ):
             if not isinstance(getattr(self, name), bool):
                 raise RunConfigError(f"{name} must be true or false, got {getattr(self, name)!r}")
@@ -326,7 +336,8 @@ class RunResult:
         captured_error, captured_fallen: the captured motion replayed directly.
         evaluations: evaluations spent.
         wall_s: wall time, s; sim_time: simulated time, s.
-        stopped: True when stopped before the budget.
+        stopped: True when stopped (:meth:`OptimizationRun.stop`) before the budget; a run that ends at its first
+            success (``RunConfig.stop_at_success``) is not.
         history: every generation's report.
         basis: the basis description (for export).
     """
@@ -505,6 +516,12 @@ class OptimizationRun:
         self._lock = threading.Lock()
         self._best: tuple[float, np.ndarray, int] | None = None  # (f, x, generation)
         self._history: list[GenerationReport] = []
+        self.first_success: tuple[int, float] | None = None
+        """(evaluations, wall s) at the first best that passed the whole success test (``stop_at_success``)."""
+        self.first_nominal_success: tuple[int, float] | None = None
+        """(evaluations, wall s) at the first best whose nominal replay passed the test (before its margin)."""
+        self.check_s = 0.0
+        """Wall s the run spent in those tests."""
 
     def stop(self) -> None:
         """Ask the run to stop after the generation in flight (thread-safe)."""
@@ -521,6 +538,37 @@ class OptimizationRun:
                 return None
             x = self._best[1].copy()
         return x, self.problem.motion_for(x, name=f"{self.motion.name} (best so far)")
+
+    def _passes(self, x: np.ndarray, t0: float, evals: int) -> bool:
+        """Whether the candidate ``x`` passes the whole success test: the nominal replay first, then (only if that
+        passes) the margin's perturbed worlds; records :attr:`first_nominal_success` and :attr:`first_success`
+        as (evaluations, wall s since ``t0``), and adds the test's own time to :attr:`check_s`."""
+        c0 = time.perf_counter()
+        try:
+            return self._passes_test(x, t0, evals)
+        finally:
+            self.check_s += time.perf_counter() - c0
+
+    def _passes_test(self, x: np.ndarray, t0: float, evals: int) -> bool:
+        prob = self.problem
+        base = getattr(prob, "base", prob)
+        motion = prob.motion_for(x)
+        feedback = prob.feedback_of(x) if hasattr(prob, "feedback_of") else None
+        common = dict(
+            engine=getattr(base, "engine", None),
+            fit=prob.model.traces(),
+            joints=getattr(base, "error_joints", self.config.joints),
+            feedback=feedback,
+        )
+        verdict = assess(self.motion, {"result": motion.angles}, criteria=_NOMINAL, **common).verdicts["result"]
+        if not verdict.success:
+            return False
+        if self.first_nominal_success is None:
+            self.first_nominal_success = (evals, time.perf_counter() - t0)
+        verdict = assess(self.motion, {"result": motion.angles}, margin_for=("result",), **common).verdicts["result"]
+        if verdict.success:
+            self.first_success = (evals, time.perf_counter() - t0)
+        return verdict.success
 
     def history(self) -> list[GenerationReport]:
         with self._lock:
@@ -569,6 +617,8 @@ class OptimizationRun:
                     generation_best=best_f,
                 )
             )
+        check = cfg.stop_at_success and not cfg.all_servo_variants
+        self.first_success, self.first_nominal_success, self.check_s = None, None, 0.0
         while evals < self.budget and not self._stop.is_set():
             X = opt.ask()
             ev = prob.evaluate(X)
@@ -577,7 +627,8 @@ class OptimizationRun:
             evals += len(X)
             gen += 1
             i = int(np.argmin(f))
-            if f[i] < best_f:
+            improved = bool(f[i] < best_f)
+            if improved:
                 best_f, best_x = float(f[i]), np.array(X[i])
                 best_terms = (float(ev.terms.torso[i]), float(ev.terms.joint[i]), bool(ev.terms.fallen[i]))
                 best_replay = ev.replay.candidate(i)
@@ -599,6 +650,8 @@ class OptimizationRun:
                 self._history.append(report)
             if on_generation is not None:
                 on_generation(report)
+            if check and improved and not best_terms[2] and self._passes(best_x, t0, evals):
+                break
         best_motion = prob.motion_for(
             best_x,
             name=self.motion.name,
@@ -657,7 +710,7 @@ class OptimizationRun:
             evaluations=evals,
             wall_s=time.perf_counter() - t0,
             sim_time=evals * ep,
-            stopped=evals < self.budget,
+            stopped=evals < self.budget and self.first_success is None,
             history=tuple(self.history()),
             basis=prob.model.description().as_dict(),
             params_table=prob.model.params_table(best_x[: prob.model.dim]),

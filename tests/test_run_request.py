@@ -4,6 +4,7 @@ the command line, the web app's settings, a grid spec and ``RunConfig()``."""
 from __future__ import annotations
 
 import dataclasses
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -122,7 +123,8 @@ def test_the_front_ends_agree_on_the_default_method_and_mapping(tmp_path):
     web = RunSettings()
     assert grid.methods == (DEFAULT_METHOD,) == ("ours",)
     assert method_of(RunConfig()) == method_of(cli.config()) == method_of(web.config()) == DEFAULT_METHOD
-    assert RunConfig() == cli.config() == web.config()
+    # the front ends end a run at its first success; a RunConfig made in Python (a grid's, a bench's) spends its budget
+    assert replace(RunConfig(), stop_at_success=True) == cli.config() == web.config()
     assert cli.sole_parallel is get_method(DEFAULT_METHOD).sole_parallel is True
     assert parse_command_line(["demo:kick", "--method", "paper"]).mapping().sole_parallel is False
     assert parse_command_line(["demo:kick", "--method", "paper", "--ankles", "sole-parallel"]).mapping().sole_parallel

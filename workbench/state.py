@@ -59,6 +59,7 @@ class RunSettings:
         arms: optimise the arm traces too (the 12 leg traces always).
         options: algorithm options, e.g. ``{"adaptation_sampling": True}`` for xNES.
         method: the named fitness and trace setting (:mod:`optim.methods`: ``ours``, ``paper``).
+        full_budget: spend the whole budget instead of ending at the first result that passes the success test.
     """
 
     values: Mapping[str, Any] = field(
@@ -67,6 +68,7 @@ class RunSettings:
     arms: bool = False
     options: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
     method: str = DEFAULT_METHOD
+    full_budget: bool = False
 
     @property
     def joints(self) -> tuple[str, ...]:
@@ -100,6 +102,7 @@ class RunSettings:
             source=source,
             method=self.method,
             arms=self.arms,
+            full_budget=self.full_budget,
             budget_evals=evals,
             budget_sim_time=sim_s,
             adaptation_sampling=None if adaptation is None or values["algorithm"] != "xnes" else bool(adaptation),

@@ -562,6 +562,8 @@ def grid_key(entry: MotionEntry, digest: str, config: RunConfig, robust: RobustS
         cfg.pop("robot")
     if not cfg.get("all_servo_variants"):  # added with the servo variants: keys of runs without it stay as they were
         cfg.pop("all_servo_variants", None)
+    if not cfg.get("stop_at_success"):  # added with the stop at the first success: a grid's runs spend their budget
+        cfg.pop("stop_at_success", None)
     motion: dict = {"sha256": digest, "name": entry.name, "start": entry.start, "end": entry.end}
     if entry.joint_map is not None:  # added with joint maps: keys of runs without one stay as they were
         motion["joint_map_sha256"] = _file_digest(entry.joint_map)
@@ -618,6 +620,7 @@ def _expand(
                             budget_sim_time=None if own else spec.budget_sim_time,
                             seed=seed,
                             all_servo_variants=every,
+                            full_budget=True,  # a grid compares what each budget reaches (the paper's tables)
                             algorithm_options=dict(spec.options.get(algo, {})),
                         )
                         cfg = request.config()

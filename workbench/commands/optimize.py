@@ -180,6 +180,7 @@ def run(args: argparse.Namespace) -> int:
         "wall_s": res.wall_s,
         "sim_time_s": res.sim_time,
         "stopped": res.stopped,
+        "ended_at_success": job.run.first_success is not None,
         "store": str(store.root),
         "method": config.method(),
         "robot": config.robot,
@@ -207,5 +208,10 @@ def run(args: argparse.Namespace) -> int:
             print(f"  plays with {res.best_motion.feedback.describe()}; the baselines are judged with it too")
         for line in success_lines(res.assessment):
             print("  " + line)
+        if job.run.first_success is not None:
+            print(
+                f"  ended at its first result that passes the success test ({res.evaluations} of {budget} evaluations;"
+                " --full-budget spends them all)"
+            )
         print(f"  {res.wall_s:.1f} s wall, {res.sim_time / 3600:.2f} h simulated; stored in {store.root}")
     return 0

@@ -82,6 +82,12 @@ class OptimizePanel:
         self.arms = gui.add_checkbox(
             "Optimize arms too", initial_value=False, hint="legs are always optimized (12 joints)"
         )
+        self.full_budget = gui.add_checkbox(
+            "Full budget",
+            initial_value=False,
+            hint="spend the whole budget; off: the run ends at its first result that passes the success test"
+            " (margin included), so the budget is a cap",
+        )
         self.start = gui.add_button("Start", icon=viser.Icon.PLAYER_PLAY, color="green")
         self.stop = gui.add_button("Stop", icon=viser.Icon.PLAYER_STOP, color="red", disabled=True)
         self.replay_best = gui.add_button(
@@ -106,7 +112,7 @@ class OptimizePanel:
             visible=False,
         )
         self.curve_updates = 0
-        for handle in (*self.widgets.values(), self.adaptation_sampling, self.method, self.arms):
+        for handle in (*self.widgets.values(), self.adaptation_sampling, self.method, self.arms, self.full_budget):
             handle.on_update(lambda _ev: state.set_settings(self.settings()))
         state.set_settings(self.settings())
 
@@ -148,6 +154,7 @@ class OptimizePanel:
             arms=bool(self.arms.value),
             options=MappingProxyType(options),
             method=str(self.method.value),
+            full_budget=bool(self.full_budget.value),
         )
 
     @property
@@ -271,7 +278,8 @@ class OptimizePanel:
             self.status.content = f"**failed** {rid}: {type(error).__name__}: {error}"
             self.state.post(f"Run {rid} failed: {error}", error=True)
         elif result is not None:
-            how = "stopped" if result.stopped else "finished"
+            ended = stored is not None and stored.run.first_success is not None
+            how = "stopped" if result.stopped else ("passed the success test" if ended else "finished")
             fell = "falls" if result.fallen else "stays up"
             self.status.content = (
                 f"**{how}** {rid} — {result.evaluations} evaluations in {result.wall_s:.1f} s; best error "

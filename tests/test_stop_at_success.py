@@ -1,0 +1,58 @@
+"""A run ends at its first result that passes the whole success test; ``--full-budget`` spends the budget."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import pytest
+
+
+def _leg_lift(mocap_dir):
+    from nao_workbench.mapping.retarget import MappingOptions, map_capture
+
+    return map_capture(
+        mocap_dir / "cmu/CMU_13_29.bvh", start=22.9, end=24.75, options=MappingOptions(sole_parallel=True)
+    )
+
+
+@pytest.mark.slow
+@pytest.mark.needs_shared
+def test_a_run_ends_at_its_first_success_and_the_full_budget_spends_it(mocap_dir, tmp_path):
+    """The paper's leg lift (the catalogue's ``leg``, seed 1) passes the test within its first generations: the run
+    ends there, unstopped, with the success it was stopped for; asked for the whole budget, the same run spends it."""
+    from nao_workbench.optim.request import RunRequest, parse_command_line
+    from nao_workbench.optim.run import OptimizationRun
+    from nao_workbench.optim.store import RunStore
+
+    m = _leg_lift(mocap_dir)
+    cfg = RunRequest("x.bvh", budget_evals=300, seed=1).config()
+    assert cfg.stop_at_success
+    run = OptimizationRun(m, cfg)
+    res = run.run()
+    assert run.first_success is not None and run.first_nominal_success is not None
+    assert res.evaluations == run.first_success[0] < 300
+    assert res.success and not res.stopped
+    assert run.first_nominal_success[0] <= run.first_success[0] and run.check_s > 0
+    store = RunStore(tmp_path / "runs")
+    rid = store.create_run(m, cfg)
+    store.finish_run(rid, res)
+    rec = store.get_run(rid)
+    assert rec.status == "finished" and rec.config.stop_at_success
+
+    full = parse_command_line(["x.bvh", "--budget", "150", "--seed", "1", "--full-budget"])
+    assert full.full_budget and "--full-budget" in full.argv()
+    whole = OptimizationRun(m, replace(full.config(), budget_evals=150))
+    res = whole.run()
+    assert res.evaluations == 150 and not res.stopped and whole.first_success is None
+
+
+def test_a_stored_run_from_before_the_setting_spent_its_whole_budget():
+    from nao_workbench.optim.request import RunRequest
+    from nao_workbench.optim.run import RunConfig, RunConfigError
+
+    stored = RunRequest("demo:kick").config().to_dict()
+    assert stored["stop_at_success"]
+    del stored["stop_at_success"]
+    assert not RunConfig.from_dict(stored).stop_at_success
+    with pytest.raises(RunConfigError, match="stop_at_success must be true or false"):
+        RunConfig(stop_at_success="yes")  # type: ignore[arg-type]
