@@ -28,17 +28,18 @@ traces themselves or a correction added to the captured traces.
   charged (``foot_charge``, :mod:`sim.foot_fitness`: phase by phase of the capture's contact schedule, a
   planted sole that slides or rises, a lifted one left low, each against the success test's own bound;
   without it the search kept the dancer's retiré up by sliding the stance foot 76-208 mm, 0 of 5 seeds
-  passing, ``docs/results/catalogue.md``);
-* ``ours-no-feet``: ``ours`` without ``foot_charge`` (the method until 2026-12-20);
-* ``ours-nominal``: ``ours`` with one nominal replay per candidate and no ``foot_charge`` (the method until
-  2026-12-19, kept so its runs and figures stay comparable);
-* ``ours-ranges``: ``ours`` with each moving leg joint's range and the trunk's lean charged too (``range_charge``,
-  :mod:`sim.range_fitness`: the success test's criteria 1 and 4d, 1.0 rad^2 per joint) and a short lift charged ten
-  times as much (``lift_weight`` 1.0 rad^2): every criterion of the test that the capture sets, in the fitness; its
-  weights set on the catalogue's retiré and both knee raises; and CMA-ES keeps its best candidate in the population
-  (``elitist``: every candidate is judged in the same worlds, and without it the search drifted away from a candidate
-  that stood in all of them); measured on the catalogue (``docs/results/catalogue.md``);
-* ``ours-feedback``: ``ours`` with gyro feedback on the ankles closed in every replay (:mod:`sim.feedback`),
+  passing, ``docs/results/catalogue.md``), a lifted phase left low charged 1.0 rad^2 (``lift_weight``), and
+  each moving leg joint's range and the trunk's lean charged too (``range_charge``, :mod:`sim.range_fitness`: the
+  success test's criteria 1 and 4d, 1.0 rad^2 per joint): every criterion of the test that the capture sets is in
+  the fitness, its weights set on the catalogue's retiré and both knee raises; and CMA-ES keeps its best candidate
+  in the population (``elitist``: every candidate is judged in the same worlds, and without it the search drifted
+  away from a candidate that stood in all of them). Measured on the catalogue (``docs/results/catalogue.md``);
+* ``ours-no-ranges``: ``ours`` with a short lift charged 0.1 rad^2, no charge for the ranges or the lean, and CMA-ES
+  not elitist (the method until 2026-12-25, kept so its runs and figures stay comparable);
+* ``ours-no-feet``: ``ours-no-ranges`` without ``foot_charge`` (the method until 2026-12-20);
+* ``ours-nominal``: ``ours-no-ranges`` with one nominal replay per candidate and no ``foot_charge`` (the method until
+  2026-12-19);
+* ``ours-feedback``: ``ours-no-ranges`` with gyro feedback on the ankles closed in every replay (:mod:`sim.feedback`),
   as real teams play keyframe motions: the result is a closed-loop motion (the angles and the law),
   reported apart from the open-loop ones; its exports carry the law in their metadata.
 """
@@ -91,68 +92,73 @@ class Method:
         }
 
 
+_PAPER = Method(
+    "paper",
+    sole_parallel=False,
+    early_stop=False,
+    fall_penalty=0.0,
+    residual=False,
+    fall_check=0.0,
+    command_lead=False,
+    keep_moving_leg=False,
+    description="the paper's protocol: ankles 0, full episodes, joint + torso error, basis traces",
+)
+_OURS_NO_RANGES = Method(
+    "ours-no-ranges",
+    sole_parallel=True,
+    early_stop=True,
+    fall_penalty=1.0,
+    residual=True,
+    fall_check=2.0,
+    command_lead=True,
+    keep_moving_leg=True,
+    robust_replays=8,
+    foot_charge=True,
+    description="the method until 2026-12-25: sole-parallel ankles, fallen candidates stopped and penalised,"
+    " correction to the captured traces, falls checked 2 s past the hold, commands ahead by the servo lag, the"
+    " swinging leg's hip and knee as captured, every candidate judged in 8 worlds (the nominal one and 7"
+    " perturbed by real-robot sizes), planted soles that slide or rise and lifted ones left low charged phase by"
+    " phase of the capture's contact schedule",
+)
 METHODS: dict[str, Method] = {
-    "paper": Method(
-        "paper",
-        sole_parallel=False,
-        early_stop=False,
-        fall_penalty=0.0,
-        residual=False,
-        fall_check=0.0,
-        command_lead=False,
-        keep_moving_leg=False,
-        description="the paper's protocol: ankles 0, full episodes, joint + torso error, basis traces",
-    ),
-    "ours": Method(
-        "ours",
-        sole_parallel=True,
-        early_stop=True,
-        fall_penalty=1.0,
-        residual=True,
-        fall_check=2.0,
-        command_lead=True,
-        keep_moving_leg=True,
-        robust_replays=8,
-        foot_charge=True,
+    "paper": _PAPER,
+    "ours": replace(
+        _OURS_NO_RANGES,
+        name="ours",
+        lift_weight=1.0,
+        range_charge=True,
+        elitist=True,
         description="sole-parallel ankles, fallen candidates stopped and penalised, correction to the captured"
-        " traces, falls checked 2 s past the hold, commands ahead by the servo lag, the"
-        " swinging leg's hip and knee as captured, every candidate judged in 8 worlds (the"
-        " nominal one and 7 perturbed by real-robot sizes), planted soles that slide or rise and lifted ones"
-        " left low charged phase by phase of the capture's contact schedule",
+        " traces, falls checked 2 s past the hold, commands ahead by the servo lag, the swinging leg's hip and knee"
+        " as captured, every candidate judged in 8 worlds (the nominal one and 7 perturbed by real-robot sizes),"
+        " what the feet, the moving leg joints' ranges and the trunk's lean keep of the capture charged against"
+        " the success test's bounds, the best candidate kept in CMA-ES's population",
+    ),
+    "ours-no-ranges": _OURS_NO_RANGES,
+    "ours-no-feet": replace(
+        _OURS_NO_RANGES,
+        name="ours-no-feet",
+        foot_charge=False,
+        description="ours without the charges for the feet, ranges or lean (the method until 2026-12-20, kept so its"
+        " runs and figures stay comparable)",
+    ),
+    "ours-nominal": replace(
+        _OURS_NO_RANGES,
+        name="ours-nominal",
+        robust_replays=0,
+        foot_charge=False,
+        description="ours with one nominal replay per candidate and no charge for the feet, ranges or lean (the"
+        " method until 2026-12-19)",
+    ),
+    "ours-feedback": replace(
+        _OURS_NO_RANGES,
+        name="ours-feedback",
+        feedback="tuned",
+        description="ours-no-ranges with a balance loop on the ankles and hips closed in the perturbed replays around"
+        " each candidate's nominal one (torso tilt and rate deviations; 8 gains searched beside the traces, from"
+        " sim.feedback.STARTING_FEEDBACK); the result plays with it (exports carry the law and its reference)",
     ),
 }
-METHODS["ours-nominal"] = replace(
-    METHODS["ours"],
-    name="ours-nominal",
-    robust_replays=0,
-    foot_charge=False,
-    description="ours with one nominal replay per candidate and no charge for the feet (the method until 2026-12-19)",
-)
-METHODS["ours-no-feet"] = replace(
-    METHODS["ours"],
-    name="ours-no-feet",
-    foot_charge=False,
-    description="ours without the charge for the feet (the method until 2026-12-20, kept so its runs and figures stay"
-    " comparable)",
-)
-METHODS["ours-ranges"] = replace(
-    METHODS["ours"],
-    name="ours-ranges",
-    lift_weight=1.0,
-    range_charge=True,
-    elitist=True,
-    description="ours with each moving leg joint's range and the trunk's lean charged too, a short lift charged ten"
-    " times as much (every criterion of the success test that the capture sets, in the fitness), and the best"
-    " candidate kept in CMA-ES's population",
-)
-METHODS["ours-feedback"] = replace(
-    METHODS["ours"],
-    name="ours-feedback",
-    feedback="tuned",
-    description="ours with a balance loop on the ankles and hips closed in the perturbed replays around each"
-    " candidate's nominal one (torso tilt and rate deviations; 8 gains searched beside the traces, from"
-    " sim.feedback.STARTING_FEEDBACK); the result plays with it (exports carry the law and its reference)",
-)
 METHOD_NAMES = tuple(METHODS)
 DEFAULT_METHOD = "ours"
 

@@ -67,8 +67,9 @@ def test_ours_charges_the_feet_and_a_run_stored_before_reads_as_ours_no_feet(ret
     assert ours.foot_charge and ours.method() == "ours"
     problem = OptimizationRun(m, replace(ours, robust_replays=0)).problem
     assert problem.foot_charge is not None and len(problem._foot_phases) == len(retire[2])
-    stored = ours.to_dict()
-    stored.pop("foot_charge")  # a record written before the field existed
+    stored = apply_method(ours, "ours-no-feet").to_dict()
+    for field in ("foot_charge", "lift_weight", "range_charge", "elitist"):
+        stored.pop(field)  # a record written before the fields existed
     assert RunConfig.from_dict(stored).method() == "ours-no-feet"
     with pytest.raises(WorkbenchError, match="foot_charge must be true or false"):
         RunConfig(foot_charge="yes")  # type: ignore[arg-type]

@@ -65,7 +65,7 @@ def test_the_problem_charges_a_frozen_leg_and_not_the_capture(mocap_dir):
     assert extra[1] > 0.5 * RangeCharge().weight * len(charged._moving_ranges), extra
 
 
-def test_ours_ranges_charges_the_ranges_and_a_run_stored_before_reads_as_ours(mocap_dir):
+def test_ours_charges_the_ranges_and_a_run_stored_before_reads_as_ours_no_ranges(mocap_dir):
     from dataclasses import replace
 
     from nao_workbench.mapping.retarget import MappingOptions, map_capture
@@ -73,16 +73,18 @@ def test_ours_ranges_charges_the_ranges_and_a_run_stored_before_reads_as_ours(mo
     from nao_workbench.optim.run import OptimizationRun, RunConfig, RunConfigError
 
     m = map_capture(mocap_dir / "cmu/05_14.bvh", start=2.3, end=3.4, options=MappingOptions(sole_parallel=True))
-    cfg = replace(apply_method(RunConfig(budget_evals=50, seed=1), "ours-ranges"), robust_replays=0)
-    problem = OptimizationRun(m, cfg).problem
+    ours = RunConfig(budget_evals=50, seed=1)
+    assert ours.method() == "ours" and ours.range_charge and ours.elitist
+    problem = OptimizationRun(m, replace(ours, robust_replays=0)).problem
     assert problem.range_charge is not None and problem._moving_ranges
     assert problem.foot_charge is not None and problem.foot_charge.lift_weight == 1.0
-    ours = RunConfig(budget_evals=50, seed=1)
-    assert not ours.range_charge and OptimizationRun(m, replace(ours, robust_replays=0)).problem.range_charge is None
-    stored = ours.to_dict()
-    del stored["range_charge"], stored["lift_weight"]  # a record written before the two settings
-    assert RunConfig.from_dict(stored).method() == "ours"
-    assert apply_method(ours, "ours-ranges").method() == "ours-ranges"
+    before = apply_method(ours, "ours-no-ranges")
+    assert (
+        not before.range_charge and OptimizationRun(m, replace(before, robust_replays=0)).problem.range_charge is None
+    )
+    stored = before.to_dict()
+    del stored["range_charge"], stored["lift_weight"], stored["elitist"]  # a record written before the settings
+    assert RunConfig.from_dict(stored).method() == "ours-no-ranges"
     with pytest.raises(RunConfigError, match="lift_weight must be within 0..100"):
         RunConfig(lift_weight=-1.0)
     with pytest.raises(RunConfigError, match="range_charge must be true or false"):
@@ -104,21 +106,21 @@ def test_a_lean_kept_costs_nothing_and_one_left_out_costs():
         RangeCharge(lean_share=1.5)
 
 
-def test_ours_ranges_keeps_the_best_candidate_in_cma_es_population():
+def test_ours_keeps_the_best_candidate_in_cma_es_population():
     """``elitist`` turns pycma's CMA_elitist on for CMA-ES (the user's own pycma setting wins); PSO and xNES get the
     options as given; a record stored before the setting reads as not elitist."""
     from nao_workbench.optim.methods import apply_method
     from nao_workbench.optim.optimizers import make_optimizer
     from nao_workbench.optim.run import RunConfig, optimizer_options
 
-    cfg = apply_method(RunConfig(budget_evals=50), "ours-ranges")
+    cfg = RunConfig(budget_evals=50)
     assert cfg.elitist and optimizer_options(cfg) == {"pycma_options": {"CMA_elitist": True}}
     es = make_optimizer("cmaes", np.zeros(4), 0.06, popsize=8, **optimizer_options(cfg)).es  # type: ignore[attr-defined]
     assert es.opts["CMA_elitist"] is True
     own = RunConfig(budget_evals=50, elitist=True, options={"pycma_options": {"CMA_elitist": "initial"}})
     assert optimizer_options(own) == {"pycma_options": {"CMA_elitist": "initial"}}
     assert optimizer_options(RunConfig(budget_evals=50, algorithm="pso", elitist=True)) == {}
-    assert not RunConfig(budget_evals=50).elitist
+    assert not apply_method(cfg, "ours-no-ranges").elitist
     stored = cfg.to_dict()
     del stored["elitist"]
     assert not RunConfig.from_dict(stored).elitist
