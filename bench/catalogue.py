@@ -13,8 +13,10 @@ Every finished run is appended to a JSON-lines file at once (``--out``), and a s
 so a stopped bench loses nothing and goes on where it stopped. Seeds are the outer loop: an interrupted bench has
 every motion's first seeds.
 
-Run: ``python bench/catalogue.py [--motions a,b] [--seeds 5] [--method ours] [--out docs/results/catalogue.jsonl]``;
-``python bench/catalogue.py --table`` prints the markdown table of ``--out`` (``docs/results/catalogue.md``).
+Run: ``python bench/catalogue.py [--motions a,b] [--seeds 5] [--method ours] [--out FILE]``; the default ``--out`` is
+``docs/results/catalogue-METHOD.jsonl``, one file per method, so a resumed bench never takes another method's runs for
+its own (a row names the method as it was called when it ran: ``docs/results/catalogue.md`` says which is which);
+``python bench/catalogue.py --table [--method M]`` prints the markdown table of that file (``docs/results/catalogue.md``).
 """
 
 from __future__ import annotations
@@ -34,7 +36,7 @@ sys.path.insert(0, str(ROOT))
 
 from bench.robust import baselines, run_once  # noqa: E402
 from nao_workbench.mapping.source import load_source  # noqa: E402
-from nao_workbench.optim.methods import DEFAULT_METHOD  # noqa: E402
+from nao_workbench.optim.methods import DEFAULT_METHOD, get_method  # noqa: E402
 from nao_workbench.optim.request import RunRequest  # noqa: E402
 from nao_workbench.sim.contacts import motion_feasibility  # noqa: E402
 from nao_workbench.sim.motion import Motion  # noqa: E402
@@ -179,9 +181,12 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=5)
     ap.add_argument("--first-seed", type=int, default=1)
     ap.add_argument("--method", default=DEFAULT_METHOD, help="the run's method (default: the command line's)")
-    ap.add_argument("--out", type=Path, default=ROOT / "docs" / "results" / "catalogue.jsonl")
+    ap.add_argument("--out", type=Path, default=None, help="default: docs/results/catalogue-METHOD.jsonl")
     ap.add_argument("--table", action="store_true", help="print the table of --out and stop")
     args = ap.parse_args()
+    get_method(args.method)  # an unknown method is an error listing the valid ones
+    if args.out is None:
+        args.out = ROOT / "docs" / "results" / f"catalogue-{args.method}.jsonl"
     if args.table:
         table(args.out)
         return
