@@ -150,7 +150,12 @@ def test_short_cmaes_run_streams_scrub_stays_responsive_and_stop(env):
     fill(page, "Population", 8, o.popsize)
     fill(page, "Parameters per trace N", 4, o.num_params)
     fill(page, "Budget (evaluations)", budget, o.budget)
-    wait_until(lambda: o.popsize.value == 8 and o.num_params.value == 4 and o.budget.value == budget, what="settings")
+    field(page, "Full budget").check()  # else the run would end at its first success, which the demo reaches
+    wait_until(
+        lambda: o.popsize.value == 8 and o.num_params.value == 4 and o.budget.value == budget and o.full_budget.value,
+        what="settings",
+    )
+    assert app.state.settings.config().stop_at_success is False
     _scrub_latency(page, app, 7)  # warm-up interaction
     other = env["ctx"].new_page()  # a second tab, closed mid-run
     other.goto(env["url"])

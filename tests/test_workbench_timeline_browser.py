@@ -441,8 +441,22 @@ def test_notifications_show_plain_text_inside_the_window(env):
     for k in range(notes.count()):
         text = notes.nth(k).inner_text()
         assert "**" not in text and "`" not in text, text
-        box = notes.nth(k).bounding_box()
+        box = _settled_box(notes.nth(k))  # a pop-up slides in from below the window: measure it where it stays
         assert box is not None and box["y"] >= 0 and box["y"] + box["height"] <= height, box
+
+
+def _settled_box(locator, timeout_s: float = 10.0) -> dict | None:
+    """The element's bounding box once two reads 0.3 s apart agree (its enter transition done), or the last read."""
+    import time
+
+    box, end = locator.bounding_box(), time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        time.sleep(0.3)
+        again = locator.bounding_box()
+        if again == box:
+            return box
+        box = again
+    return box
 
 
 def test_the_export_box_forgets_its_warning_once_the_run_is_relabelled(env):
