@@ -554,12 +554,12 @@ class OptimizationRun:
         base = getattr(prob, "base", prob)
         motion = prob.motion_for(x)
         feedback = prob.feedback_of(x) if hasattr(prob, "feedback_of") else None
-        common = dict(
-            engine=getattr(base, "engine", None),
-            fit=prob.model.traces(),
-            joints=getattr(base, "error_joints", self.config.joints),
-            feedback=feedback,
-        )
+        common: dict[str, Any] = {
+            "engine": getattr(base, "engine", None),
+            "fit": prob.model.traces(),
+            "joints": getattr(base, "error_joints", self.config.joints),
+            "feedback": feedback,
+        }
         verdict = assess(self.motion, {"result": motion.angles}, criteria=_NOMINAL, **common).verdicts["result"]
         if not verdict.success:
             return False
