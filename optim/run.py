@@ -22,7 +22,7 @@ from nao_workbench.optim.methods import DEFAULT_METHOD, get_method
 from nao_workbench.optim.optimizers import OptimizerName, make_optimizer, options_class
 from nao_workbench.optim.problem import StabilisationProblem
 from nao_workbench.optim.settings import MAX_BUDGET, RUN_SETTINGS, RunConfigError
-from nao_workbench.optim.success import BASELINES, SuccessCriteria, assess, perturbed_engine
+from nao_workbench.optim.success import BASELINES, Assessment, SuccessCriteria, Verdict, assess, perturbed_engine
 from nao_workbench.optim.swing_legs import swing_legs
 from nao_workbench.sim.feedback import FEEDBACK_MODES, STARTING_FEEDBACK, BalanceFeedback
 from nao_workbench.sim.foot_fitness import DEFAULT_FOOT_CHARGE
@@ -363,6 +363,8 @@ class RunResult:
     params_table: np.ndarray
     assessment: dict[str, Any] | None = None
     """The success test of the best motion beside the baselines (:func:`optim.success.assess`, as a dict)."""
+    ended_at_success: bool = False
+    """The run ended at its first result that passed the whole success test (``RunConfig.stop_at_success``)."""
 
     @property
     def success(self) -> bool | None:
@@ -522,6 +524,7 @@ class OptimizationRun:
         """(evaluations, wall s) at the first best whose nominal replay passed the test (before its margin)."""
         self.check_s = 0.0
         """Wall s the run spent in those tests."""
+        self._success_verdict: Verdict | None = None
 
     def stop(self) -> None:
         """Ask the run to stop after the generation in flight (thread-safe)."""
@@ -550,25 +553,33 @@ class OptimizationRun:
             self.check_s += time.perf_counter() - c0
 
     def _passes_test(self, x: np.ndarray, t0: float, evals: int) -> bool:
-        prob = self.problem
-        base = getattr(prob, "base", prob)
-        motion = prob.motion_for(x)
-        feedback = prob.feedback_of(x) if hasattr(prob, "feedback_of") else None
-        common: dict[str, Any] = {
-            "engine": getattr(base, "engine", None),
-            "fit": prob.model.traces(),
-            "joints": getattr(base, "error_joints", self.config.joints),
-            "feedback": feedback,
-        }
-        verdict = assess(self.motion, {"result": motion.angles}, criteria=_NOMINAL, **common).verdicts["result"]
+        motion = self.problem.motion_for(x)
+        feedback = self.problem.feedback_of(x) if hasattr(self.problem, "feedback_of") else None
+        verdict = self._assess(motion.angles, feedback, criteria=_NOMINAL).verdicts["result"]
         if not verdict.success:
             return False
         if self.first_nominal_success is None:
             self.first_nominal_success = (evals, time.perf_counter() - t0)
-        verdict = assess(self.motion, {"result": motion.angles}, margin_for=("result",), **common).verdicts["result"]
+        verdict = self._assess(motion.angles, feedback, margin_for=("result",)).verdicts["result"]
         if verdict.success:
             self.first_success = (evals, time.perf_counter() - t0)
+            self._success_verdict = verdict
         return verdict.success
+
+    def _assess(self, angles: np.ndarray, feedback: BalanceFeedback | None, **options: Any) -> Assessment:
+        """The success test of the result ``angles`` beside the baselines, on the run's engine and joints
+        (:func:`optim.success.assess`; ``options``: its criteria and margin arguments)."""
+        prob = self.problem
+        base = getattr(prob, "base", prob)
+        return assess(
+            self.motion,
+            {"result": angles},
+            engine=getattr(base, "engine", None),
+            fit=prob.model.traces(),
+            joints=getattr(base, "error_joints", self.config.joints),
+            feedback=feedback,
+            **options,
+        )
 
     def history(self) -> list[GenerationReport]:
         with self._lock:
@@ -619,6 +630,7 @@ class OptimizationRun:
             )
         check = cfg.stop_at_success and not cfg.all_servo_variants
         self.first_success, self.first_nominal_success, self.check_s = None, None, 0.0
+        self._success_verdict = None
         while evals < self.budget and not self._stop.is_set():
             X = opt.ask()
             ev = prob.evaluate(X)
@@ -670,15 +682,16 @@ class OptimizationRun:
         base_engine = getattr(base, "engine", None)
         joints = getattr(base, "error_joints", cfg.joints)
         feedback = prob.feedback_of(best_x) if hasattr(prob, "feedback_of") else None
-        assessment = assess(
-            self.motion,
-            {"result": best_motion.angles},
-            engine=base_engine,
-            fit=prob.model.traces(),
-            joints=joints,
+        passed = self._success_verdict  # the result's whole test, margin included, already replayed by _passes
+        judged = self._assess(
+            best_motion.angles,
+            feedback,
+            margin_for=BASELINES if passed is not None else None,
             margin_when_passing=BASELINES,  # a baseline that fails in the nominal world needs no margin
-            feedback=feedback,
-        ).as_dict()
+        )
+        if passed is not None:
+            judged = replace(judged, verdicts={**judged.verdicts, "result": passed})
+        assessment = judged.as_dict()
         if feedback is not None and base_engine is not None:  # for agents: what the law holds the robot to
             best_motion = with_feedback_reference(best_motion, base_engine)
         if cfg.all_servo_variants:
@@ -715,4 +728,5 @@ class OptimizationRun:
             basis=prob.model.description().as_dict(),
             params_table=prob.model.params_table(best_x[: prob.model.dim]),
             assessment=assessment,
+            ended_at_success=self.first_success is not None,
         )

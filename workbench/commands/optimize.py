@@ -180,7 +180,7 @@ def run(args: argparse.Namespace) -> int:
         "wall_s": res.wall_s,
         "sim_time_s": res.sim_time,
         "stopped": res.stopped,
-        "ended_at_success": job.run.first_success is not None,
+        "ended_at_success": res.ended_at_success,
         "store": str(store.root),
         "method": config.method(),
         "robot": config.robot,
@@ -208,7 +208,7 @@ def run(args: argparse.Namespace) -> int:
             print(f"  plays with {res.best_motion.feedback.describe()}; the baselines are judged with it too")
         for line in success_lines(res.assessment):
             print("  " + line)
-        if job.run.first_success is not None:
+        if res.ended_at_success:
             print(
                 f"  ended at its first result that passes the success test ({res.evaluations} of {budget} evaluations;"
                 " --full-budget spends them all)"

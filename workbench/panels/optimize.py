@@ -278,8 +278,9 @@ class OptimizePanel:
             self.status.content = f"**failed** {rid}: {type(error).__name__}: {error}"
             self.state.post(f"Run {rid} failed: {error}", error=True)
         elif result is not None:
-            ended = stored is not None and stored.run.first_success is not None
-            how = "stopped" if result.stopped else ("passed the success test" if ended else "finished")
+            how = (
+                "stopped" if result.stopped else ("passed the success test" if result.ended_at_success else "finished")
+            )
             fell = "falls" if result.fallen else "stays up"
             self.status.content = (
                 f"**{how}** {rid} — {result.evaluations} evaluations in {result.wall_s:.1f} s; best error "
