@@ -79,6 +79,7 @@ def run_once(
         "evals": None if run.first_success is None else run.first_success[0],
         "t1": None if run.first_nominal_success is None else run.first_nominal_success[1],
         "final_evals": res.evaluations,
+        "grown_at": res.grown_at,
         "wall": wall,
         "check_s": run.check_s,
         "success": bool(final["success"]),

@@ -33,7 +33,11 @@ traces themselves or a correction added to the captured traces.
   success test's criteria 1 and 4d, 1.0 rad^2 per joint): every criterion of the test that the capture sets is in
   the fitness, its weights set on the catalogue's retiré and both knee raises; and CMA-ES keeps its best candidate
   in the population (``elitist``: every candidate is judged in the same worlds, and without it the search drifted
-  away from a candidate that stood in all of them). Measured on the catalogue (``docs/results/catalogue.md``);
+  away from a candidate that stood in all of them); and once a best candidate passes the success test in its
+  nominal replay and fails its margin, every candidate is judged in 16 worlds from then on (``grow_worlds``: the 8
+  and 8 more drawn anew; :meth:`optim.run.OptimizationRun.run`), since such a best stands in the 8 worlds it was
+  searched in and not in others. Measured on the catalogue (``docs/results/catalogue.md``);
+* ``ours-fixed-worlds``: ``ours`` with its 8 worlds to the end (the method until the worlds grew, 2026-12-25);
 * ``ours-no-ranges``: ``ours`` with a short lift charged 0.1 rad^2, no charge for the ranges or the lean, and CMA-ES
   not elitist (the method until 2026-12-25, kept so its runs and figures stay comparable);
 * ``ours-no-feet``: ``ours-no-ranges`` without ``foot_charge`` (the method until 2026-12-20);
@@ -73,6 +77,7 @@ class Method:
     lift_weight: float = 0.1
     range_charge: bool = False
     elitist: bool = False
+    grow_worlds: int = 0
 
     def run_fields(self) -> dict[str, Any]:
         """The :class:`optim.run.RunConfig` fields this method sets (this module does not import it: run.py names its method)."""
@@ -89,6 +94,7 @@ class Method:
             "lift_weight": self.lift_weight,
             "range_charge": self.range_charge,
             "elitist": self.elitist,
+            "grow_worlds": self.grow_worlds,
         }
 
 
@@ -120,20 +126,29 @@ _OURS_NO_RANGES = Method(
     " perturbed by real-robot sizes), planted soles that slide or rise and lifted ones left low charged phase by"
     " phase of the capture's contact schedule",
 )
+_OURS_FIXED_WORLDS = replace(
+    _OURS_NO_RANGES,
+    name="ours-fixed-worlds",
+    lift_weight=1.0,
+    range_charge=True,
+    elitist=True,
+    description="ours judging every candidate in its 8 worlds to the end (the method from 2026-12-25 until the"
+    " worlds grew, kept so its runs and figures stay comparable)",
+)
 METHODS: dict[str, Method] = {
     "paper": _PAPER,
     "ours": replace(
-        _OURS_NO_RANGES,
+        _OURS_FIXED_WORLDS,
         name="ours",
-        lift_weight=1.0,
-        range_charge=True,
-        elitist=True,
+        grow_worlds=16,
         description="sole-parallel ankles, fallen candidates stopped and penalised, correction to the captured"
         " traces, falls checked 2 s past the hold, commands ahead by the servo lag, the swinging leg's hip and knee"
         " as captured, every candidate judged in 8 worlds (the nominal one and 7 perturbed by real-robot sizes),"
-        " what the feet, the moving leg joints' ranges and the trunk's lean keep of the capture charged against"
-        " the success test's bounds, the best candidate kept in CMA-ES's population",
+        " 16 once a best stands in its nominal replay and fails the margin, what the feet, the moving leg joints'"
+        " ranges and the trunk's lean keep of the capture charged against the success test's bounds, the best"
+        " candidate kept in CMA-ES's population",
     ),
+    "ours-fixed-worlds": _OURS_FIXED_WORLDS,
     "ours-no-ranges": _OURS_NO_RANGES,
     "ours-no-feet": replace(
         _OURS_NO_RANGES,

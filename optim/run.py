@@ -138,6 +138,12 @@ class RunConfig:
             from a candidate standing in every world into a region where every candidate fell (the catalogue's knees,
             seed 4: its best at 200 evaluations, every later generation's best 16-22 times worse); PSO keeps its bests by
             design, xNES ignores it.
+        grow_worlds: 0, or the worlds every candidate is judged in once a best candidate passes the success test in its
+            nominal replay and fails its margin (it stands in the ``robust_replays`` worlds it was searched in, not in
+            others): the run keeps its worlds, adds ``grow_worlds`` - ``robust_replays`` drawn anew (the same sizes,
+            another stream of the run's draw seed), judges its best again in all of them and goes on from it with a
+            fresh optimiser at the step size reached (:meth:`OptimizationRun.run`); once per run. No effect unless it
+            exceeds ``robust_replays`` >= 2, nor with ``all_servo_variants``.
         stop_at_success: end the run at the first best candidate that passes the whole success test (checked, with
             its margin, after each generation that improves a best that stands; :meth:`OptimizationRun.run`), so
             the budget is a cap (the command line's and the web app's default, :class:`optim.request.RunRequest`);
@@ -180,6 +186,7 @@ class RunConfig:
     lift_weight: float = _DEFAULT_METHOD_FIELDS["lift_weight"]
     range_charge: bool = _DEFAULT_METHOD_FIELDS["range_charge"]
     elitist: bool = _DEFAULT_METHOD_FIELDS["elitist"]
+    grow_worlds: int = _DEFAULT_METHOD_FIELDS["grow_worlds"]
     stop_at_success: bool = False
 
     def __post_init__(self) -> None:
@@ -233,6 +240,14 @@ class RunConfig:
         ):
             raise RunConfigError(
                 f"robust_replays must be an integer within 0..{MAX_ROBUST_REPLAYS}, got {self.robust_replays!r}"
+            )
+        if (
+            isinstance(self.grow_worlds, bool)
+            or not isinstance(self.grow_worlds, int)
+            or not (0 <= self.grow_worlds <= MAX_ROBUST_REPLAYS)
+        ):
+            raise RunConfigError(
+                f"grow_worlds must be an integer within 0..{MAX_ROBUST_REPLAYS} (0: off), got {self.grow_worlds!r}"
             )
         if self.feedback not in FEEDBACK_MODES:
             raise RunConfigError(f"feedback must be one of {', '.join(FEEDBACK_MODES)}; got {self.feedback!r}")
@@ -365,6 +380,8 @@ class RunResult:
     """The success test of the best motion beside the baselines (:func:`optim.success.assess`, as a dict)."""
     ended_at_success: bool = False
     """The run ended at its first result that passed the whole success test (``RunConfig.stop_at_success``)."""
+    grown_at: int | None = None
+    """Evaluations after which every candidate was judged in ``config.grow_worlds`` worlds (None: never grew)."""
 
     @property
     def success(self) -> bool | None:
@@ -456,6 +473,10 @@ class OptimizationRun:
         seed of their draws (default: the run's seed), ``resample`` draws them anew every generation."""
         self.motion = motion
         self.config = config
+        self._draw = (
+            perturbation or PerturbationConfig(),
+            config.seed if perturbation_seed is None else perturbation_seed,
+        )
         if engine is not None and engine.robot.name != config.robot:
             raise RunConfigError(
                 f"the replay engine simulates robot {engine.robot.name!r}, the run settings say robot {config.robot!r}"
@@ -524,7 +545,10 @@ class OptimizationRun:
         """(evaluations, wall s) at the first best whose nominal replay passed the test (before its margin)."""
         self.check_s = 0.0
         """Wall s the run spent in those tests."""
+        self.grown_at: tuple[int, float] | None = None
+        """(evaluations, wall s) when the run's worlds grew to ``config.grow_worlds``, or None."""
         self._success_verdict: Verdict | None = None
+        self._margin_failed = False
 
     def stop(self) -> None:
         """Ask the run to stop after the generation in flight (thread-safe)."""
@@ -564,7 +588,35 @@ class OptimizationRun:
         if verdict.success:
             self.first_success = (evals, time.perf_counter() - t0)
             self._success_verdict = verdict
+        self._margin_failed = not verdict.success
         return verdict.success
+
+    def _can_grow(self) -> bool:
+        """Whether the run's worlds can still grow (``config.grow_worlds``): not yet grown, on a problem whose
+        perturbed worlds are fewer."""
+        base = getattr(self.problem, "base", self.problem)
+        sets = getattr(base, "perturbations", None)
+        cfg = self.config
+        return (
+            bool(cfg.grow_worlds)
+            and not cfg.all_servo_variants
+            and self.grown_at is None
+            and sets is not None
+            and sets.size < cfg.grow_worlds
+        )
+
+    def _grow_worlds(self) -> None:
+        """Add ``config.grow_worlds`` - K worlds to the problem's K, drawn from the run's sizes with another stream
+        of its draw seed (never the success test's margin worlds, which come from their own seed)."""
+        base = getattr(self.problem, "base", self.problem)
+        sets = base.perturbations
+        assert sets is not None  # _can_grow
+        sizes, seed = self._draw
+        rng = np.random.default_rng([int(seed), 0x5EED, 2])
+        drawn = sample_perturbations(
+            sizes, self.config.grow_worlds - sets.size, self.motion.num_frames, base.engine.model.nbody, rng
+        )
+        base.perturbations = Perturbations.concat([sets, drawn])
 
     def _assess(self, angles: np.ndarray, feedback: BalanceFeedback | None, **options: Any) -> Assessment:
         """The success test of the result ``angles`` beside the baselines, on the run's engine and joints
@@ -609,7 +661,6 @@ class OptimizationRun:
         best_terms = (float(ref.terms.torso[2]), float(ref.terms.joint[2]), bool(ref.terms.fallen[2]))
         best_replay = ref.replay.candidate(2)
         evals, gen = 0, 0
-        ep = prob.episode_time
         with self._lock:
             self._best = (best_f, best_x.copy(), 0)
         if on_start is not None:
@@ -628,15 +679,22 @@ class OptimizationRun:
                     generation_best=best_f,
                 )
             )
-        check = cfg.stop_at_success and not cfg.all_servo_variants
-        self.first_success, self.first_nominal_success, self.check_s = None, None, 0.0
-        self._success_verdict = None
+        # the success test runs on every improving best that stands while the run may stop at a success or grow its
+        # worlds (a full-budget run: until its first success, or until the worlds grew)
+        check = (cfg.stop_at_success or self._can_grow()) and not cfg.all_servo_variants
+        self.first_success, self.first_nominal_success, self.check_s, self.grown_at = None, None, 0.0, None
+        self._success_verdict, self._margin_failed = None, False
+        ended_at_success = False
+        sim_time = 0.0
         while evals < self.budget and not self._stop.is_set():
+            if cfg.budget_sim_time is not None and sim_time >= cfg.budget_sim_time:
+                break  # a grown run's evaluations cost more simulated time than the budget's count assumed
             X = opt.ask()
             ev = prob.evaluate(X)
             f = ev.terms.total
             opt.tell(X, f)
             evals += len(X)
+            sim_time += len(X) * prob.episode_time
             gen += 1
             i = int(np.argmin(f))
             improved = bool(f[i] < best_f)
@@ -654,7 +712,7 @@ class OptimizationRun:
                 best_joint=best_terms[1],
                 best_fallen=best_terms[2],
                 wall_time=time.perf_counter() - t0,
-                sim_time=evals * ep,
+                sim_time=sim_time,
                 generation_best=float(f[i]),
             )
             with self._lock:
@@ -662,8 +720,34 @@ class OptimizationRun:
                 self._history.append(report)
             if on_generation is not None:
                 on_generation(report)
-            if check and improved and not best_terms[2] and self._passes(best_x, t0, evals):
-                break
+            if not (check and improved and not best_terms[2]):
+                continue
+            if self._passes(best_x, t0, evals):
+                if cfg.stop_at_success:
+                    ended_at_success = True
+                    break
+                check = False  # a full-budget run: its first success is recorded, its final best judged at the end
+            elif self._margin_failed and self._can_grow():
+                # the best stands in the worlds it was searched in and not in the margin's: more worlds, the best
+                # judged again in all of them, a fresh optimiser from it at the step size reached
+                self._grow_worlds()
+                self.grown_at = (evals, time.perf_counter() - t0)
+                again = prob.evaluate(best_x[None])
+                best_f = float(again.terms.total[0])
+                best_terms = (float(again.terms.torso[0]), float(again.terms.joint[0]), bool(again.terms.fallen[0]))
+                best_replay = again.replay.candidate(0)
+                with self._lock:
+                    self._best = (best_f, best_x.copy(), gen)
+                step = opt.step_size
+                opt = make_optimizer(
+                    cfg.algorithm,
+                    best_x,
+                    step if math.isfinite(step) and step > 0 else cfg.sigma0,
+                    popsize=cfg.popsize,
+                    seed=cfg.seed + 1,
+                    **optimizer_options(cfg),
+                )
+                check = cfg.stop_at_success
         best_motion = prob.motion_for(
             best_x,
             name=self.motion.name,
@@ -682,7 +766,8 @@ class OptimizationRun:
         base_engine = getattr(base, "engine", None)
         joints = getattr(base, "error_joints", cfg.joints)
         feedback = prob.feedback_of(best_x) if hasattr(prob, "feedback_of") else None
-        passed = self._success_verdict  # the result's whole test, margin included, already replayed by _passes
+        # the result's whole test, margin included, already replayed by _passes when the run ended there
+        passed = self._success_verdict if ended_at_success else None
         judged = self._assess(
             best_motion.angles,
             feedback,
@@ -722,11 +807,16 @@ class OptimizationRun:
             captured_fallen=captured_fallen,
             evaluations=evals,
             wall_s=time.perf_counter() - t0,
-            sim_time=evals * ep,
-            stopped=evals < self.budget and self.first_success is None,
+            sim_time=sim_time,
+            stopped=evals < self.budget and not ended_at_success and not self._budget_spent(sim_time),
             history=tuple(self.history()),
             basis=prob.model.description().as_dict(),
             params_table=prob.model.params_table(best_x[: prob.model.dim]),
             assessment=assessment,
-            ended_at_success=self.first_success is not None,
+            ended_at_success=ended_at_success,
+            grown_at=None if self.grown_at is None else self.grown_at[0],
         )
+
+    def _budget_spent(self, sim_time: float) -> bool:
+        """Whether a simulated-time budget is spent (a grown run can spend it before its evaluation count)."""
+        return self.config.budget_sim_time is not None and sim_time >= self.config.budget_sim_time

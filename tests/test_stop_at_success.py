@@ -19,7 +19,8 @@ def _leg_lift(mocap_dir):
 @pytest.mark.needs_shared
 def test_a_run_ends_at_its_first_success_and_the_full_budget_spends_it(mocap_dir, tmp_path):
     """The paper's leg lift (the catalogue's ``leg``, seed 1) passes the test within its first generations: the run
-    ends there, unstopped, with the success it was stopped for; asked for the whole budget, the same run spends it."""
+    ends there, unstopped, with the success it was stopped for; asked for the whole budget, the same run spends it
+    and records when it first passed."""
     from nao_workbench.optim.request import RunRequest, parse_command_line
     from nao_workbench.optim.run import OptimizationRun
     from nao_workbench.optim.store import RunStore
@@ -43,7 +44,10 @@ def test_a_run_ends_at_its_first_success_and_the_full_budget_spends_it(mocap_dir
     assert full.full_budget and "--full-budget" in full.argv()
     whole = OptimizationRun(m, replace(full.config(), budget_evals=150))
     res = whole.run()
-    assert res.evaluations == 150 and not res.stopped and whole.first_success is None
+    assert res.evaluations == 150 and not res.stopped and not res.ended_at_success
+    # it still tests its improving bests while its worlds may grow, until the first success, and judges its final best
+    assert whole.first_success is not None and whole.first_success[0] < 150
+    assert res.success is not None and res.assessment["verdicts"]["result"]["margin_replays"] == 50
 
 
 def test_a_stored_run_from_before_the_setting_spent_its_whole_budget():

@@ -181,6 +181,7 @@ def run(args: argparse.Namespace) -> int:
         "sim_time_s": res.sim_time,
         "stopped": res.stopped,
         "ended_at_success": res.ended_at_success,
+        "grown_at": res.grown_at,
         "store": str(store.root),
         "method": config.method(),
         "robot": config.robot,
@@ -208,6 +209,11 @@ def run(args: argparse.Namespace) -> int:
             print(f"  plays with {res.best_motion.feedback.describe()}; the baselines are judged with it too")
         for line in success_lines(res.assessment):
             print("  " + line)
+        if res.grown_at is not None:
+            print(
+                f"  every candidate judged in {config.grow_worlds} worlds after {res.grown_at} evaluations (a best"
+                " stood in its nominal replay and failed the margin)"
+            )
         if res.ended_at_success:
             print(
                 f"  ended at its first result that passes the success test ({res.evaluations} of {budget} evaluations;"

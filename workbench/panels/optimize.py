@@ -286,6 +286,11 @@ class OptimizePanel:
                 f"**{how}** {rid} — {result.evaluations} evaluations in {result.wall_s:.1f} s; best error "
                 f"{result.best_error:.4f} (initial fit {result.initial_error:.4f}, captured {result.captured_error:.4f}); "
                 f"best {fell}"
+                + (
+                    ""
+                    if result.grown_at is None
+                    else f"; judged in {result.config.grow_worlds} worlds after {result.grown_at} evaluations"
+                )
             )
         self.stop.disabled = True
         self.start.disabled = False
