@@ -133,6 +133,7 @@ def bench(names: list[str] | None, seeds: list[int], out: Path, method: str = DE
             r.update(motion=name, date=time.strftime("%Y-%m-%d %H:%M"), commit=_commit())
             _append(out, r)
             t = "-" if r["t"] is None else f"{r['t']:.1f} s / {r['evals']} evals"
+            t += "" if r.get("grown_at") is None else f" (worlds grew after {r['grown_at']} evals)"
             print(
                 f"  {name:14s} seed {seed}: success {'yes' if r['success'] else 'no '} margin {r['margin']:.0%},"
                 f" 100 other worlds: pass {r['held_pass']:.0%} stand {r['held_stand']:.0%}; first success {t};"
@@ -150,9 +151,10 @@ def table(out: Path) -> None:
             runs.setdefault(r["motion"], []).append(r)
     print(
         "| motion | cannot | runs | success | margin (mean) | 100 other worlds: pass / stand (mean) |"
-        " successes: least stand in 100 other worlds | median time to first success | baselines passing |"
+        " successes: least stand in 100 other worlds | median time to first success | worlds grew |"
+        " baselines passing |"
     )
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for e in entries():
         name = e["name"]
         i = info.get(name, {})
@@ -162,16 +164,18 @@ def table(out: Path) -> None:
         passing = "-" if base is None else (", ".join(k for k, (s, _m) in base.items() if s) or "none")
         if not rs:
             why = "not run (" + cannot + ")" if set(i.get("cannot", e["cannot"])) & set(NOT_RUN) else "not run yet"
-            print(f"| {name} | {cannot} | 0 | {why} | | | | | {passing} |")
+            print(f"| {name} | {cannot} | 0 | {why} | | | | | | {passing} |")
             continue
         wins = [r for r in rs if r["success"]]
         times = [r["t"] for r in wins if r["t"] is not None]
         med = f"{statistics.median(times):.0f} s" if times else "-"
         held = f"{statistics.mean(r['held_pass'] for r in rs):.0%} / {statistics.mean(r['held_stand'] for r in rs):.0%}"
+        # runs whose worlds grew (RunConfig.grow_worlds); "-": rows from before the setting
+        grew = f"{sum(r['grown_at'] is not None for r in rs)}/{len(rs)}" if all("grown_at" in r for r in rs) else "-"
         print(
             f"| {name} | {cannot} | {len(rs)} (seeds {','.join(str(r['seed']) for r in rs)}) | {len(wins)}/{len(rs)} |"
             f" {statistics.mean(r['margin'] for r in rs):.0%} | {held} |"
-            f" {format(min(r['held_stand'] for r in wins), '.0%') if wins else '-'} | {med} | {passing} |"
+            f" {format(min(r['held_stand'] for r in wins), '.0%') if wins else '-'} | {med} | {grew} | {passing} |"
         )
 
 

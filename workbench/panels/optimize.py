@@ -29,6 +29,16 @@ JS_SAFE_INT = 2**53 - 1
 """Largest integer a browser's number field holds exactly (larger bounds are left to the server's check)."""
 
 
+def _grown(at: int | None, worlds: int) -> str:
+    """The status's word on a run whose worlds grew (``RunConfig.grow_worlds``): its best error jumps there, as each
+    candidate is judged in more worlds from then on."""
+    return (
+        ""
+        if at is None
+        else f"; judged in {worlds} worlds since evaluation {at} (its best stood and failed the margin)"
+    )
+
+
 def _widget(gui: viser.GuiApi, s: Setting) -> Any:
     """The widget of one run setting: its label, default, range and help (as the hint)."""
     if s.kind == "choice":
@@ -269,6 +279,7 @@ class OptimizePanel:
             f"**{'stopping' if self._stopping else 'running'}** {rid} — generation {g.generation}, {g.evaluations} evaluations, best error {g.best:.4f} "
             f"(torso {g.best_torso:.4f}, joint {g.best_joint:.4f}{', falls' if g.best_fallen else ''}), "
             f"elapsed {time.perf_counter() - self._t0:.1f} s"
+            + (_grown(stored.run.grown_at[0], stored.run.config.grow_worlds) if stored and stored.run.grown_at else "")
         )
 
     def _on_done(self, result: RunResult | None, error: BaseException | None) -> None:
@@ -285,12 +296,7 @@ class OptimizePanel:
             self.status.content = (
                 f"**{how}** {rid} — {result.evaluations} evaluations in {result.wall_s:.1f} s; best error "
                 f"{result.best_error:.4f} (initial fit {result.initial_error:.4f}, captured {result.captured_error:.4f}); "
-                f"best {fell}"
-                + (
-                    ""
-                    if result.grown_at is None
-                    else f"; judged in {result.config.grow_worlds} worlds after {result.grown_at} evaluations"
-                )
+                f"best {fell}" + _grown(result.grown_at, result.config.grow_worlds)
             )
         self.stop.disabled = True
         self.start.disabled = False
