@@ -145,8 +145,8 @@ class RunConfig:
             fresh optimiser at the step size reached (:meth:`OptimizationRun.run`); once per run. No effect unless it
             exceeds ``robust_replays`` >= 2, nor with ``all_servo_variants``.
         stop_at_success: end the run at the first best candidate that passes the whole success test (checked, with
-            its margin, after each generation that improves a best that stands; :meth:`OptimizationRun.run`), so
-            the budget is a cap (the command line's and the web app's default, :class:`optim.request.RunRequest`);
+            its margin, on the start if it stands and after each generation that improves a best that stands;
+            :meth:`OptimizationRun.run`: a start that passes ends the run at 0 evaluations), so the budget is a cap (the command line's and the web app's default, :class:`optim.request.RunRequest`);
             False spends the whole budget (a grid's runs, and runs stored before the setting). Ignored with
             ``all_servo_variants``, whose success needs every variant.
         all_servo_variants: replay every candidate on every servo variant of ``robot``
@@ -686,9 +686,38 @@ class OptimizationRun:
         self._success_verdict, self._margin_failed = None, False
         ended_at_success = False
         sim_time = 0.0
-        while evals < self.budget and not self._stop.is_set():
-            if cfg.budget_sim_time is not None and sim_time >= cfg.budget_sim_time:
-                break  # a grown run's evaluations cost more simulated time than the budget's count assumed
+        pending = check and not best_terms[2]  # the start itself (the led capture for a residual run) may pass
+        while not self._stop.is_set():
+            if pending:
+                pending = False
+                if self._passes(best_x, t0, evals):
+                    if cfg.stop_at_success:
+                        ended_at_success = True
+                        break
+                    check = False  # a full-budget run: its first success is recorded, its final best judged at the end
+                elif self._margin_failed and self._can_grow():
+                    # the best stands in the worlds it was searched in and not in the margin's: more worlds, the best
+                    # judged again in all of them, a fresh optimiser from it at the step size reached
+                    self._grow_worlds()
+                    self.grown_at = (evals, time.perf_counter() - t0)
+                    again = prob.evaluate(best_x[None])
+                    best_f = float(again.terms.total[0])
+                    best_terms = (float(again.terms.torso[0]), float(again.terms.joint[0]), bool(again.terms.fallen[0]))
+                    best_replay = again.replay.candidate(0)
+                    with self._lock:
+                        self._best = (best_f, best_x.copy(), gen)
+                    step = opt.step_size
+                    opt = make_optimizer(
+                        cfg.algorithm,
+                        best_x,
+                        step if math.isfinite(step) and step > 0 else cfg.sigma0,
+                        popsize=cfg.popsize,
+                        seed=cfg.seed + 1,
+                        **optimizer_options(cfg),
+                    )
+                    check = cfg.stop_at_success
+            if evals >= self.budget or self._budget_spent(sim_time):
+                break  # (a grown run's evaluations cost more simulated time than the budget's count assumed)
             X = opt.ask()
             ev = prob.evaluate(X)
             f = ev.terms.total
@@ -720,34 +749,7 @@ class OptimizationRun:
                 self._history.append(report)
             if on_generation is not None:
                 on_generation(report)
-            if not (check and improved and not best_terms[2]):
-                continue
-            if self._passes(best_x, t0, evals):
-                if cfg.stop_at_success:
-                    ended_at_success = True
-                    break
-                check = False  # a full-budget run: its first success is recorded, its final best judged at the end
-            elif self._margin_failed and self._can_grow():
-                # the best stands in the worlds it was searched in and not in the margin's: more worlds, the best
-                # judged again in all of them, a fresh optimiser from it at the step size reached
-                self._grow_worlds()
-                self.grown_at = (evals, time.perf_counter() - t0)
-                again = prob.evaluate(best_x[None])
-                best_f = float(again.terms.total[0])
-                best_terms = (float(again.terms.torso[0]), float(again.terms.joint[0]), bool(again.terms.fallen[0]))
-                best_replay = again.replay.candidate(0)
-                with self._lock:
-                    self._best = (best_f, best_x.copy(), gen)
-                step = opt.step_size
-                opt = make_optimizer(
-                    cfg.algorithm,
-                    best_x,
-                    step if math.isfinite(step) and step > 0 else cfg.sigma0,
-                    popsize=cfg.popsize,
-                    seed=cfg.seed + 1,
-                    **optimizer_options(cfg),
-                )
-                check = cfg.stop_at_success
+            pending = check and improved and not best_terms[2]
         best_motion = prob.motion_for(
             best_x,
             name=self.motion.name,

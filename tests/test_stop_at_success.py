@@ -60,3 +60,29 @@ def test_a_stored_run_from_before_the_setting_spent_its_whole_budget():
     assert not RunConfig.from_dict(stored).stop_at_success
     with pytest.raises(RunConfigError, match="stop_at_success must be true or false"):
         RunConfig(stop_at_success="yes")  # type: ignore[arg-type]
+
+
+@pytest.mark.slow
+@pytest.mark.needs_shared
+def test_a_start_that_passes_ends_the_run_before_its_first_generation(mocap_dir, tmp_path):
+    """The paper's side lean (the catalogue's ``side``) needs no stabilising: its led capture, the start of the search,
+    passes the whole test, so the run ends there at 0 evaluations with it as the result (it spent 950 evaluations,
+    68 s, on seed 2 when only an improved best was tested), and the store keeps such a run."""
+    import numpy as np
+
+    from nao_workbench.mapping.retarget import MappingOptions, map_capture
+    from nao_workbench.optim.request import RunRequest
+    from nao_workbench.optim.run import OptimizationRun
+    from nao_workbench.optim.store import RunStore
+
+    m = map_capture(mocap_dir / "cmu/CMU_13_29.bvh", start=4.4, end=6.4, options=MappingOptions(sole_parallel=True))
+    cfg = RunRequest("x.bvh", seed=2).config()
+    run = OptimizationRun(m, cfg)
+    res = run.run()
+    assert res.ended_at_success and res.success and res.evaluations == 0 and run.first_success[0] == 0
+    assert np.array_equal(res.best_params, run.problem.x0()) and res.history == ()
+    assert res.assessment["verdicts"]["result"]["margin_share"] >= 0.96
+    store = RunStore(tmp_path / "runs")
+    rid = store.create_run(m, cfg)
+    store.finish_run(rid, res)
+    assert store.get_run(rid).status == "finished" and store.generations(rid) == []
