@@ -30,12 +30,14 @@ def add_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> ar
     return p
 
 
-def _progress(g: GenerationReport, budget: int, t0: float) -> None:
+def _progress(g: GenerationReport, budget: int, t0: float, worlds: int | None = None) -> None:
+    """One progress line; ``worlds``: the worlds each candidate is judged in once they grew (the best jumps there)."""
     frac = min(1.0, g.evaluations / budget)
     bar = "#" * int(30 * frac) + "." * (30 - int(30 * frac))
     sys.stderr.write(
         f"\r[{bar}] gen {g.generation:4d}  evals {g.evaluations:6d}/{budget}  best {g.best:.4f}"
         f"  {'FALLS' if g.best_fallen else 'stands'}  {time.perf_counter() - t0:6.1f} s"
+        + ("" if worlds is None else f"  in {worlds} worlds")
     )
     sys.stderr.flush()
 
@@ -144,8 +146,10 @@ def run(args: argparse.Namespace) -> int:
         box["res"], box["err"] = res, err
         done.set()
 
-    show = None if args.json else (lambda g: _progress(g, budget, t0))
-    job.execute_in_thread(show, on_done)
+    def show(g: GenerationReport) -> None:
+        _progress(g, budget, t0, config.grow_worlds if job.run.grown_at is not None else None)
+
+    job.execute_in_thread(None if args.json else show, on_done)
     try:
         while not done.wait(0.2):
             pass
