@@ -233,22 +233,10 @@ class RunConfig:
             and 0 <= self.fall_penalty <= 100
         ):
             raise RunConfigError(f"fall_penalty must be within 0..100 rad^2, got {self.fall_penalty!r}")
-        if (
-            isinstance(self.robust_replays, bool)
-            or not isinstance(self.robust_replays, int)
-            or not (0 <= self.robust_replays <= MAX_ROBUST_REPLAYS)
-        ):
-            raise RunConfigError(
-                f"robust_replays must be an integer within 0..{MAX_ROBUST_REPLAYS}, got {self.robust_replays!r}"
-            )
-        if (
-            isinstance(self.grow_worlds, bool)
-            or not isinstance(self.grow_worlds, int)
-            or not (0 <= self.grow_worlds <= MAX_ROBUST_REPLAYS)
-        ):
-            raise RunConfigError(
-                f"grow_worlds must be an integer within 0..{MAX_ROBUST_REPLAYS} (0: off), got {self.grow_worlds!r}"
-            )
+        for name, off in (("robust_replays", ""), ("grow_worlds", " (0: off)")):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or not (0 <= value <= MAX_ROBUST_REPLAYS):
+                raise RunConfigError(f"{name} must be an integer within 0..{MAX_ROBUST_REPLAYS}{off}, got {value!r}")
         if self.feedback not in FEEDBACK_MODES:
             raise RunConfigError(f"feedback must be one of {', '.join(FEEDBACK_MODES)}; got {self.feedback!r}")
         if self.feedback != "off" and (self.robust_replays < 2 or self.all_servo_variants):

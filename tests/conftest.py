@@ -73,6 +73,16 @@ def mocap_dir(pytestconfig: pytest.Config) -> Path:
     return require_shared(pytestconfig)
 
 
+@pytest.fixture
+def leg_lift(mocap_dir: Path):
+    """The paper's leg lift (the catalogue's ``leg``: CMU 13_29, 22.9-24.75 s), mapped as the command line maps it."""
+    from nao_workbench.mapping.retarget import MappingOptions, map_capture
+
+    return map_capture(
+        mocap_dir / "cmu/CMU_13_29.bvh", start=22.9, end=24.75, options=MappingOptions(sole_parallel=True)
+    )
+
+
 @pytest.fixture(autouse=True)
 def _needs_shared(request: pytest.FixtureRequest) -> None:
     if request.node.get_closest_marker("needs_shared"):

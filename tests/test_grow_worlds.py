@@ -8,24 +8,16 @@ import numpy as np
 import pytest
 
 
-def _leg_lift(mocap_dir):
-    from nao_workbench.mapping.retarget import MappingOptions, map_capture
-
-    return map_capture(
-        mocap_dir / "cmu/CMU_13_29.bvh", start=22.9, end=24.75, options=MappingOptions(sole_parallel=True)
-    )
-
-
 @pytest.mark.slow
 @pytest.mark.needs_shared
-def test_a_best_that_fails_the_margin_grows_the_worlds_once(mocap_dir, monkeypatch):
+def test_a_best_that_fails_the_margin_grows_the_worlds_once(leg_lift, monkeypatch):
     """The leg lift's first best that stands is taken as failing its margin: the run keeps its 8 worlds, adds 8 drawn
     anew (none of them the margin test's), judges its best again in the 16 and goes on from it, once."""
     from nao_workbench.optim.request import RunRequest
     from nao_workbench.optim.run import OptimizationRun
     from nao_workbench.optim.success import SuccessCriteria, margin_perturbations
 
-    m = _leg_lift(mocap_dir)
+    m = leg_lift
     cfg = replace(RunRequest("x.bvh", budget_evals=400, seed=1).config(), budget_evals=400)
     assert cfg.grow_worlds == 16 and cfg.robust_replays == 8 and cfg.stop_at_success
     run = OptimizationRun(m, cfg)

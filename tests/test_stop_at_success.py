@@ -7,17 +7,9 @@ from dataclasses import replace
 import pytest
 
 
-def _leg_lift(mocap_dir):
-    from nao_workbench.mapping.retarget import MappingOptions, map_capture
-
-    return map_capture(
-        mocap_dir / "cmu/CMU_13_29.bvh", start=22.9, end=24.75, options=MappingOptions(sole_parallel=True)
-    )
-
-
 @pytest.mark.slow
 @pytest.mark.needs_shared
-def test_a_run_ends_at_its_first_success_and_the_full_budget_spends_it(mocap_dir, tmp_path):
+def test_a_run_ends_at_its_first_success_and_the_full_budget_spends_it(leg_lift, tmp_path):
     """The paper's leg lift (the catalogue's ``leg``, seed 1) passes the test within its first generations: the run
     ends there, unstopped, with the success it was stopped for; asked for the whole budget, the same run spends it
     and records when it first passed."""
@@ -25,7 +17,7 @@ def test_a_run_ends_at_its_first_success_and_the_full_budget_spends_it(mocap_dir
     from nao_workbench.optim.run import OptimizationRun
     from nao_workbench.optim.store import RunStore
 
-    m = _leg_lift(mocap_dir)
+    m = leg_lift
     cfg = RunRequest("x.bvh", budget_evals=300, seed=1).config()
     assert cfg.stop_at_success
     run = OptimizationRun(m, cfg)
