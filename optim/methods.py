@@ -38,7 +38,7 @@ traces themselves or a correction added to the captured traces.
   and 8 more drawn anew; :meth:`optim.run.OptimizationRun.run`), since such a best stands in the 8 worlds it was
   searched in and not in others. Measured on the catalogue (``docs/results/catalogue.md``);
 * ``ours-fixed-worlds``: ``ours`` with its 8 worlds to the end (the method until the worlds grew, 2026-12-25);
-* ``ours-no-ranges``: ``ours`` with a short lift charged 0.1 rad^2, no charge for the ranges or the lean, and CMA-ES
+* ``ours-no-ranges``: ``ours-fixed-worlds`` with a short lift charged 0.1 rad^2, no charge for the ranges or the lean, and CMA-ES
   not elitist (the method until 2026-12-25, kept so its runs and figures stay comparable);
 * ``ours-no-feet``: ``ours-no-ranges`` without ``foot_charge`` (the method until 2026-12-20);
 * ``ours-nominal``: ``ours-no-ranges`` with one nominal replay per candidate and no ``foot_charge`` (the method until

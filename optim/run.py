@@ -146,9 +146,10 @@ class RunConfig:
             exceeds ``robust_replays`` >= 2, nor with ``all_servo_variants``.
         stop_at_success: end the run at the first best candidate that passes the whole success test (checked, with
             its margin, on the start if it stands and after each generation that improves a best that stands;
-            :meth:`OptimizationRun.run`: a start that passes ends the run at 0 evaluations), so the budget is a cap (the command line's and the web app's default, :class:`optim.request.RunRequest`);
-            False spends the whole budget (a grid's runs, and runs stored before the setting). Ignored with
-            ``all_servo_variants``, whose success needs every variant.
+            :meth:`OptimizationRun.run`: a start that passes ends the run at 0 evaluations), so the budget is a cap
+            (the command line's and the web app's default, :class:`optim.request.RunRequest`); False spends the
+            whole budget (a grid's runs, and runs stored before the setting). Ignored with ``all_servo_variants``,
+            whose success needs every variant.
         all_servo_variants: replay every candidate on every servo variant of ``robot``
             (:func:`sim.robots.servo_variants_of`: the H25's ``derived`` and ``hulks``), the nominal world and the
             ``robust_replays`` - 1 perturbed ones on each, all in one batched call (per-simulation servo
