@@ -581,9 +581,11 @@ def test_overlaid_learning_curves_are_drawn_as_they_are(env):
             top : top + height + 1, left : left + width + 1
         ]  # the plot area
         seen.append(np.nonzero(np.abs(img - colour).sum(axis=2) < 60))
-        return len(seen[-1][0]) > 10
+        # drawn, and settled: the same pixels in two screenshots in a row (a loaded machine caught one frame of the
+        # plot mid-update in a full run, with the run's colour spanning 139 x 91 px, and the next passed)
+        return len(seen[-1][0]) > 10 and len(seen) >= 2 and all(np.array_equal(a, b) for a, b in zip(*seen[-2:]))
 
-    wait_until(drawn, what="the one-generation run drawn in the plot")
+    wait_until(drawn, what="the one-generation run drawn in the plot, in two screenshots alike")
     ys, xs = seen[-1]
     assert np.ptp(ys) < 30 and np.ptp(xs) < 30, f"the one-generation run spans {np.ptp(xs)} x {np.ptp(ys)} px: a line"
 
