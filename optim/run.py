@@ -13,14 +13,14 @@ import threading
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field, fields, replace
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
 from nao_workbench.optim.basis import BasisKind, BasisSpec
 from nao_workbench.optim.methods import DEFAULT_METHOD, get_method
 from nao_workbench.optim.optimizers import OptimizerName, make_optimizer, options_class
-from nao_workbench.optim.problem import StabilisationProblem
+from nao_workbench.optim.problem import Evaluation, StabilisationProblem
 from nao_workbench.optim.settings import MAX_BUDGET, RUN_SETTINGS, RunConfigError
 from nao_workbench.optim.success import BASELINES, Assessment, SuccessCriteria, Verdict, assess, perturbed_engine
 from nao_workbench.optim.swing_legs import swing_legs
@@ -52,6 +52,10 @@ __all__ = [
 
 _DEFAULT_METHOD_FIELDS: dict[str, Any] = get_method(DEFAULT_METHOD).run_fields()
 _PAPER_METHOD_FIELDS: dict[str, Any] = get_method("paper").run_fields()
+
+TestOutcome = Literal["passes", "fails the margin", "fails"]
+"""What :meth:`OptimizationRun._passes` found: the whole test passed, the nominal replay passed and the margin failed,
+or the nominal replay failed."""
 
 _NOMINAL = SuccessCriteria(margin_replays=0)
 """The success test without its margin: a candidate's first check (one replay; the margin only if it passes)."""
@@ -473,7 +477,7 @@ class OptimizationRun:
         if problem is None:
             engine = engine or ReplayEngine(robot=config.robot)
             sets = None
-            draw_seed = config.seed if perturbation_seed is None else perturbation_seed
+            draw_seed = self._draw[1]
             if config.robust_replays > 1 or config.all_servo_variants:
                 engine = perturbed_engine(engine)  # the same robot, protocol, model and threads (kept for reuse)
                 sets = robust_perturbations(
@@ -537,7 +541,6 @@ class OptimizationRun:
         self.grown_at: tuple[int, float] | None = None
         """(evaluations, wall s) when the run's worlds grew to ``config.grow_worlds``, or None."""
         self._success_verdict: Verdict | None = None
-        self._margin_failed = False
 
     def stop(self) -> None:
         """Ask the run to stop after the generation in flight (thread-safe)."""
@@ -555,30 +558,30 @@ class OptimizationRun:
             x = self._best[1].copy()
         return x, self.problem.motion_for(x, name=f"{self.motion.name} (best so far)")
 
-    def _passes(self, x: np.ndarray, t0: float, evals: int) -> bool:
-        """Whether the candidate ``x`` passes the whole success test: the nominal replay first, then (only if that
-        passes) the margin's perturbed worlds; records :attr:`first_nominal_success` and :attr:`first_success`
-        as (evaluations, wall s since ``t0``), and adds the test's own time to :attr:`check_s`."""
+    def _passes(self, x: np.ndarray, t0: float, evals: int) -> TestOutcome:
+        """The whole success test of the candidate ``x``: the nominal replay first, then (only if that passes) the
+        margin's perturbed worlds; records :attr:`first_nominal_success` and :attr:`first_success` as (evaluations,
+        wall s since ``t0``), and adds the test's own time to :attr:`check_s`."""
         c0 = time.perf_counter()
         try:
             return self._passes_test(x, t0, evals)
         finally:
             self.check_s += time.perf_counter() - c0
 
-    def _passes_test(self, x: np.ndarray, t0: float, evals: int) -> bool:
+    def _passes_test(self, x: np.ndarray, t0: float, evals: int) -> TestOutcome:
         motion = self.problem.motion_for(x)
         feedback = self.problem.feedback_of(x) if hasattr(self.problem, "feedback_of") else None
         verdict = self._assess(motion.angles, feedback, criteria=_NOMINAL).verdicts["result"]
         if not verdict.success:
-            return False
+            return "fails"
         if self.first_nominal_success is None:
             self.first_nominal_success = (evals, time.perf_counter() - t0)
         verdict = self._assess(motion.angles, feedback, margin_for=("result",)).verdicts["result"]
-        if verdict.success:
-            self.first_success = (evals, time.perf_counter() - t0)
-            self._success_verdict = verdict
-        self._margin_failed = not verdict.success
-        return verdict.success
+        if not verdict.success:
+            return "fails the margin"
+        self.first_success = (evals, time.perf_counter() - t0)
+        self._success_verdict = verdict
+        return "passes"
 
     def _can_grow(self) -> bool:
         """Whether the run's worlds can still grow (``config.grow_worlds``): not yet grown, on a problem whose
@@ -594,9 +597,10 @@ class OptimizationRun:
             and sets.size < cfg.grow_worlds
         )
 
-    def _grow_worlds(self) -> None:
+    def _grow_worlds(self, best: np.ndarray, evals: int, t0: float) -> Evaluation:
         """Add ``config.grow_worlds`` - K worlds to the problem's K, drawn from the run's sizes with another stream
-        of its draw seed (never the success test's margin worlds, which come from their own seed)."""
+        of its draw seed (never the success test's margin worlds, which come from their own seed); records
+        :attr:`grown_at` and returns the evaluation of ``best`` in all of them."""
         base = getattr(self.problem, "base", self.problem)
         sets = base.perturbations
         assert sets is not None  # _can_grow
@@ -606,6 +610,8 @@ class OptimizationRun:
             sizes, self.config.grow_worlds - sets.size, self.motion.num_frames, base.engine.model.nbody, rng
         )
         base.perturbations = Perturbations.concat([sets, drawn])
+        self.grown_at = (evals, time.perf_counter() - t0)
+        return self.problem.evaluate(best[None])
 
     def _assess(self, angles: np.ndarray, feedback: BalanceFeedback | None, **options: Any) -> Assessment:
         """The success test of the result ``angles`` beside the baselines, on the run's engine and joints
@@ -672,24 +678,23 @@ class OptimizationRun:
         # worlds (a full-budget run: until its first success, or until the worlds grew)
         check = (cfg.stop_at_success or self._can_grow()) and not cfg.all_servo_variants
         self.first_success, self.first_nominal_success, self.check_s, self.grown_at = None, None, 0.0, None
-        self._success_verdict, self._margin_failed = None, False
+        self._success_verdict = None
         ended_at_success = False
         sim_time = 0.0
         pending = check and not best_terms[2]  # the start itself (the led capture for a residual run) may pass
         while not self._stop.is_set():
             if pending:
                 pending = False
-                if self._passes(best_x, t0, evals):
+                outcome = self._passes(best_x, t0, evals)
+                if outcome == "passes":
                     if cfg.stop_at_success:
                         ended_at_success = True
                         break
                     check = False  # a full-budget run: its first success is recorded, its final best judged at the end
-                elif self._margin_failed and self._can_grow():
+                elif outcome == "fails the margin" and self._can_grow():
                     # the best stands in the worlds it was searched in and not in the margin's: more worlds, the best
                     # judged again in all of them, a fresh optimiser from it at the step size reached
-                    self._grow_worlds()
-                    self.grown_at = (evals, time.perf_counter() - t0)
-                    again = prob.evaluate(best_x[None])
+                    again = self._grow_worlds(best_x, evals, t0)
                     best_f = float(again.terms.total[0])
                     best_terms = (float(again.terms.torso[0]), float(again.terms.joint[0]), bool(again.terms.fallen[0]))
                     best_replay = again.replay.candidate(0)

@@ -29,8 +29,7 @@ def test_a_best_that_fails_the_margin_grows_the_worlds_once(leg_lift, monkeypatc
     def first_fails_its_margin(self, x, t0, evals):
         calls.append(evals)
         if len(calls) == 1:
-            self._margin_failed = True
-            return False
+            return "fails the margin"
         return real(self, x, t0, evals)
 
     monkeypatch.setattr(OptimizationRun, "_passes_test", first_fails_its_margin)
