@@ -1,6 +1,7 @@
 """Captures stabilised on the league's Booster T1 / K1 (``optim/league/``) and proven on the real RCSSServerMJ.
 
-Fast: the episode equals what the exported agent plays, the perturbed and early-stopped replay, bad input.
+Fast: the episode equals what the exported agent plays, the perturbed and early-stopped replay, bad input; a run
+ends at its first result that passes the whole test (its start, or a best found by the search), or spends its budget.
 ``slow``: ``nao-workbench league optimize`` on the catalogue's leg lift (CMU 13_29 22.9-24.75 s) on the T1 with a
 small budget improves on the fit, judges the baselines, writes its folder; ``league verify`` plays it on the
 server (skips with the set-up line without the server's venv) and states the sim-to-sim gap; ``league export``.
@@ -9,15 +10,18 @@ server (skips with the set-up line without the server's venv) and states the sim
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
+import nao_workbench.optim.league.run as league_run
 from nao_workbench.export.league import agent_trajectory, league_motion, read_league_motion
+from nao_workbench.mapping.booster import BoosterMotion
 from nao_workbench.optim.league.episode import LeagueEpisodeCfg, episode_commands, episode_window
 from nao_workbench.optim.league.problem import LeagueProblemCfg
 from nao_workbench.optim.league.result import RESULT_JSON, read_result
-from nao_workbench.optim.league.run import LeagueRunCfg
+from nao_workbench.optim.league.run import LeagueRunCfg, run_league
 from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.sim.league_server import SETUP_COMMAND, ServerNotInstalled, server_environment
 from nao_workbench.sim.pd_replay import PDPerturbations, PDReplayEngine, booster, stand_trajectory
@@ -31,6 +35,54 @@ def t1() -> PDReplayEngine:
     engine = PDReplayEngine("booster-t1", nthread=2)
     yield engine
     engine.close()
+
+
+def _slow_squat(robot: str, frames: int = 60) -> BoosterMotion:
+    """Both knees bent 0.7 rad from the stand pose and back (hips and ankles -0.35 rad), torso upright: a motion the
+    Booster replays open loop and keeps (its captured start passes the whole test)."""
+    layout = PDReplayEngine(robot, nthread=1).layout
+    q = np.repeat(np.asarray(booster(robot).stand_pose, dtype=float)[None], frames, axis=0)
+    s = 0.5 - 0.5 * np.cos(np.linspace(0.0, 2.0 * np.pi, frames))
+    for side in "lr":
+        for digit, amount in (("1", -0.35), ("4", 0.7), ("5", -0.35)):
+            q[:, layout.actuators.index(side + "le" + digit)] += amount * s
+    return BoosterMotion(robot, q, layout.actuators, layout.joints, 50.0, np.zeros((frames, 2)), {}, {})
+
+
+def test_a_run_ends_at_its_first_success_or_spends_its_budget(t1, tmp_path, monkeypatch):
+    motion = _slow_squat("booster-t1")
+    cfg = LeagueRunCfg(problem=LeagueProblemCfg(worlds=2), evals=8, popsize=4, seed=1)
+    # the captured squat passes as it is: the start is the result, at 0 evaluations, as on the Nao
+    res = run_league(motion, cfg, engine=t1, out=tmp_path / "start")
+    assert res.ended_at_success and res.evals == 0 and res.verdict is not None and res.verdict.success
+    assert (
+        res.first_success is not None and res.first_success["evals"] == 0 and res.first_success["margin_share"] >= 0.96
+    )
+    assert res.first_nominal_success is not None and res.first_nominal_success["evals"] == 0
+    assert np.array_equal(res.commands, read_result(tmp_path / "start")[1]["commands"])  # written with the run
+    assert not res.baselines["stand_still"].success and res.baselines["captured"].success  # judged beside it
+    # the whole budget when asked: the first success is still recorded, the best is no worse than the start
+    full = run_league(
+        motion, LeagueRunCfg(problem=LeagueProblemCfg(worlds=2), evals=8, popsize=4, stop_at_success=False), engine=t1
+    )
+    assert not full.ended_at_success and full.evals == 8 and full.first_success["evals"] == 0
+    assert full.cost <= res.cost + 1e-12
+    # a start that fails the test (here: judged so): the search's first best that passes ends the run
+    real, calls = league_run.judge_commands, []
+
+    def start_fails(problem, commands, criteria):
+        out = real(problem, commands, criteria)
+        calls.append(sum(c.shape[0] for c in commands.values()))
+        if len(calls) == 1:
+            out["result"] = replace(out["result"], success=False, nominal_success=False)
+        return out
+
+    monkeypatch.setattr(league_run, "judge_commands", start_fails)
+    found = run_league(motion, replace(cfg, sigma0=0.005), engine=t1)  # (at 0.06 the T1 falls off this squat)
+    assert found.ended_at_success and found.evals == 4 and found.first_success["evals"] == 4
+    assert found.first_nominal_success["evals"] == 4 and found.verdict.success and len(calls) == 3  # start, best, final
+    with pytest.raises(WorkbenchError, match="stop_at_success must be true or false"):
+        LeagueRunCfg(stop_at_success="yes")
 
 
 def test_episode_is_what_the_exported_agent_plays():
@@ -120,6 +172,7 @@ def test_leg_lift_on_the_t1_improves_on_the_fit_and_is_verified_on_the_server(mo
     out = tmp_path / "run"
     argv = ["league", "optimize", str(mocap_dir / path), "--robot", "booster-t1", "--start", str(start)]
     argv += ["--end", str(end), "--evals", "100", "--worlds", "2", "--seed", "1", "--out", str(out), "--json"]
+    argv += ["--full-budget"]
     code = main(argv)
     report = json.loads(capsys.readouterr().out)
     assert code == (0 if report["verdict"]["success"] else 1)

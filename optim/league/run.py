@@ -6,9 +6,12 @@ population 50, sigma0 0.06, started at the fit's parameters, i.e. at the capture
 evaluations, then judges the best candidate and the baselines (:func:`optim.league.verdict.judge_commands`).
 With ``out`` every generation's best is written to the run folder (:mod:`optim.league.result`).
 
-**Time to the first success**: the evaluations and wall time until a candidate's nominal replay first passed
-criteria 1-3 of the success test (stands through hold + 2 s, kept ratio, moving-leg ranges); the margin
-test (criterion 4) is judged on the final result only.
+**The success test during the search**, as the Nao's run does it (:class:`optim.run.OptimizationRun`): each best
+so far whose nominal replay passes criteria 1-3 (stands through hold + 2 s, kept ratio, moving-leg ranges) is judged
+in the margin's 50 worlds too (criterion 4); the first that passes the whole test is the run's **first success**
+(evaluations, wall time), and the run ends there unless ``stop_at_success`` is off. The first candidate whose nominal
+replay passes 1-3 is recorded beside it (``first_nominal_success``). CMA-ES is elitist by default, as in ``ours``:
+every candidate is judged in the same worlds, so the best so far stays in the population.
 """
 
 from __future__ import annotations
@@ -53,6 +56,9 @@ class LeagueRunCfg:
         popsize: candidates per generation.
         sigma0: initial step size, rad (the basis parameters' unit).
         seed: the optimiser's seed and the run's perturbed worlds'.
+        elitist: CMA-ES keeps the best candidate so far in its population (pycma's ``CMA_elitist``; other
+            algorithms ignore it).
+        stop_at_success: end the run at its first result that passes the whole success test, margin included.
     """
 
     problem: LeagueProblemCfg = field(default_factory=LeagueProblemCfg)
@@ -61,6 +67,8 @@ class LeagueRunCfg:
     popsize: int = 50
     sigma0: float = 0.06
     seed: int = 1
+    elitist: bool = True
+    stop_at_success: bool = True
 
     def __post_init__(self) -> None:
         if self.algorithm not in OPTIMIZER_NAMES:
@@ -71,6 +79,9 @@ class LeagueRunCfg:
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < low:
                 raise WorkbenchError(f"LeagueRunCfg.{name} must be an integer >= {low}, got {v!r}")
+        for name in ("elitist", "stop_at_success"):
+            if not isinstance(getattr(self, name), bool):
+                raise WorkbenchError(f"LeagueRunCfg.{name} must be true or false, got {getattr(self, name)!r}")
         s = self.sigma0
         if isinstance(s, bool) or not isinstance(s, (int, float)) or not (math.isfinite(s) and s > 0):
             raise WorkbenchError(f"LeagueRunCfg.sigma0 must be a number > 0 rad, got {s!r}")
@@ -100,7 +111,10 @@ class LeagueResult:
         baselines: each baseline judged.
         evals: evaluations spent.
         wall_s: wall time, s.
-        first_success: ``{"evals", "wall_s"}`` of the first candidate passing criteria 1-3 nominally, or None.
+        first_success: ``{"evals", "wall_s", "margin_share"}`` of the first best that passed the whole success test
+            (margin included), or None.
+        first_nominal_success: ``{"evals", "wall_s"}`` of the first candidate passing criteria 1-3 nominally, or None.
+        ended_at_success: the run ended at its first success (``stop_at_success``).
         history: per generation.
         folder: the run folder, or None.
         meta: what ``result.json`` holds.
@@ -114,6 +128,8 @@ class LeagueResult:
     evals: int
     wall_s: float
     first_success: dict[str, float] | None
+    first_nominal_success: dict[str, float] | None
+    ended_at_success: bool
     history: tuple[Generation, ...]
     folder: Path | None
     meta: dict[str, Any]
@@ -155,6 +171,8 @@ def run_league(
             "popsize": cfg.popsize,
             "sigma0": cfg.sigma0,
             "seed": cfg.seed,
+            "elitist": cfg.elitist,
+            "stop_at_success": cfg.stop_at_success,
         },
         "criteria": criteria.as_dict(),
         "actuators": list(motion.actuators),
@@ -173,6 +191,9 @@ def run_league(
     best_x, best_cost = x0, math.inf
     history: list[Generation] = []
     first: dict[str, float] | None = None
+    first_nominal: dict[str, float] | None = None
+    ended_at_success = False
+    check_s = 0.0
     evals = 0
 
     def arrays() -> dict[str, np.ndarray]:
@@ -194,6 +215,9 @@ def run_league(
             wall_s=round(time.monotonic() - t0, 3),
             best_cost=None if not math.isfinite(best_cost) else best_cost,
             first_success=first,
+            first_nominal_success=first_nominal,
+            ended_at_success=ended_at_success,
+            check_s=round(check_s, 3),
             history=[vars(g) for g in history],
             **extra,
         )
@@ -201,16 +225,35 @@ def run_league(
             write_result(folder, meta, arrays())
 
     save("running")
-    opt = make_optimizer(cfg.algorithm, x0, cfg.sigma0, popsize=cfg.popsize, seed=cfg.seed)
+    options = {"pycma_options": {"CMA_elitist": True}} if cfg.elitist and cfg.algorithm == "cmaes" else {}
+    opt = make_optimizer(cfg.algorithm, x0, cfg.sigma0, popsize=cfg.popsize, seed=cfg.seed, **options)
     status = "done"
+
+    def passes_whole_test(x: np.ndarray) -> bool:
+        """Judge ``x`` by the whole test (nominal replay and margin worlds); records the first success."""
+        nonlocal first, first_nominal, check_s
+        c0 = time.monotonic()
+        judged = judge_commands(problem, {"result": problem.commands(x[None])[0]}, criteria)["result"]
+        check_s += time.monotonic() - c0
+        if judged.nominal_success and first_nominal is None:
+            first_nominal = {"evals": evals, "wall_s": round(time.monotonic() - t0, 3)}
+        if judged.success and first is None:
+            first = {"evals": evals, "wall_s": round(time.monotonic() - t0, 3), "margin_share": judged.margin_share}
+        return judged.success
+
     try:
-        while evals < cfg.evals and not opt.stop():
+        # the start (the capture, led) may pass already: then it is the result, at 0 evaluations
+        if passes_whole_test(x0):
+            best_cost = float(problem.evaluate(x0[None])[0][0])
+            ended_at_success = cfg.stop_at_success
+        while evals < cfg.evals and not opt.stop() and not ended_at_success:
             X = opt.ask()
             cost, nominal = problem.evaluate(X)
             opt.tell(X, cost)
             evals += X.shape[0]
             i = int(np.argmin(cost))
-            if cost[i] < best_cost:
+            improved = bool(cost[i] < best_cost)
+            if improved:
                 best_x, best_cost = np.array(X[i]), float(cost[i])
             passed = (
                 ~nominal.fallen
@@ -218,8 +261,10 @@ def run_league(
                 & np.all(nominal.kept_range >= criteria.min_range_ratio, axis=1)
             )
             wall = time.monotonic() - t0
-            if first is None and passed.any():
-                first = {"evals": evals, "wall_s": round(wall, 3)}
+            if first_nominal is None and passed.any():
+                first_nominal = {"evals": evals, "wall_s": round(wall, 3)}
+            if first is None and improved and passed[i]:
+                passes_whole_test(best_x)  # the new best passes 1-3 nominally: the margin's worlds too
             g = Generation(
                 evals, float(cost.min()), float(np.mean(cost)), float(np.mean(~nominal.fallen)), round(wall, 3)
             )
@@ -227,6 +272,9 @@ def run_league(
             save("running")
             if progress is not None:
                 progress(g)
+            if first is not None and cfg.stop_at_success:
+                ended_at_success = True
+                break
     except KeyboardInterrupt:
         status = "interrupted"
     save("judging" if status == "done" else status)
@@ -244,6 +292,8 @@ def run_league(
         evals=evals,
         wall_s=float(meta["wall_s"]),
         first_success=first,
+        first_nominal_success=first_nominal,
+        ended_at_success=ended_at_success,
         history=tuple(history),
         folder=folder,
         meta=dict(meta),

@@ -1,7 +1,7 @@
 """``nao-workbench league``: motions for the league's Booster T1 / K1, stabilised here and proven on RCSSServerMJ.
 
 * ``league optimize CAPTURE --robot booster-t1|booster-k1 [--start S --end S] [--evals N --seed K --worlds K
-  --out DIR] [--json]``: map the capture to the robot (:func:`mapping.booster.map_to_booster`), stabilise it
+  --full-budget --out DIR] [--json]``: map the capture to the robot (:func:`mapping.booster.map_to_booster`), stabilise it
   (:func:`optim.league.run.run_league`), write the run folder; exit 0 on success, 1 if the result fails the test;
 * ``league verify RESULT_DIR [--json]``: play the result on the real server, beside our replay
   (:func:`optim.league.verify.verify_result`); exit 0 when the server's robot stands, 1 when it falls;
@@ -53,6 +53,11 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     o.add_argument("--popsize", type=int, default=50, help="candidates per generation (default 50)")
     o.add_argument("--sigma0", type=float, default=0.06, help="initial step size, rad (default 0.06)")
     o.add_argument("--algo", default="cmaes", choices=OPTIMIZER_NAMES, help="optimiser (default cmaes)")
+    o.add_argument(
+        "--full-budget",
+        action="store_true",
+        help="spend the whole budget (default: end at the first result that passes the success test, margin included)",
+    )
     o.add_argument("--out", type=Path, default=None, metavar="DIR", help="run folder (default league-runs/NAME)")
     o.add_argument("--json", action="store_true", help="print one JSON object instead of the summary")
     v = sub.add_parser("verify", help="play a result on the real RCSSServerMJ beside our replay")
@@ -92,6 +97,7 @@ def _optimize(args: argparse.Namespace) -> int:
         popsize=args.popsize,
         sigma0=args.sigma0,
         seed=args.seed,
+        stop_at_success=not args.full_budget,
     )
     out = args.out or Path("league-runs") / f"{path.stem}-{args.robot}-s{args.seed}"
 
@@ -105,9 +111,10 @@ def _optimize(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps({"folder": str(out), **{k: meta[k] for k in meta if k not in ("history",)}}))
     else:
-        print(
-            f"{out}: {motion.robot}, {result.evals} evals in {result.wall_s:.0f} s; first success: {result.first_success}"
-        )
+        first = result.first_success
+        when = "none" if first is None else f"after {first['evals']} evals, {first['wall_s']:.0f} s"
+        ended = " (ended there)" if result.ended_at_success else ""
+        print(f"{out}: {motion.robot}, {result.evals} evals in {result.wall_s:.0f} s; first success: {when}{ended}")
         print(_row("result", meta["verdict"]))
         for name, v in meta["baselines"].items():
             print(_row(name, v))
