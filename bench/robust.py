@@ -80,6 +80,7 @@ def run_once(
         "t1": None if run.first_nominal_success is None else run.first_nominal_success[1],
         "final_evals": res.evaluations,
         "grown_at": res.grown_at,
+        "restarted_at": list(res.restarted_at),
         "wall": wall,
         "check_s": run.check_s,
         "success": bool(final["success"]),

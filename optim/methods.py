@@ -78,6 +78,7 @@ class Method:
     range_charge: bool = False
     elitist: bool = False
     grow_worlds: int = 0
+    restart_after: int = 0
 
     def run_fields(self) -> dict[str, Any]:
         """The :class:`optim.run.RunConfig` fields this method sets (this module does not import it: run.py names its method)."""
@@ -95,6 +96,7 @@ class Method:
             "range_charge": self.range_charge,
             "elitist": self.elitist,
             "grow_worlds": self.grow_worlds,
+            "restart_after": self.restart_after,
         }
 
 

@@ -62,6 +62,8 @@ _NOMINAL = SuccessCriteria(margin_replays=0)
 
 MAX_ROBUST_REPLAYS = 64
 """Most replays per candidate a run takes."""
+MAX_RESTART_AFTER = 1000
+"""Most generations ``RunConfig.restart_after`` takes."""
 
 
 def robust_perturbations(
@@ -148,6 +150,11 @@ class RunConfig:
             another stream of the run's draw seed), judges its best again in all of them and goes on from it with a
             fresh optimiser at the step size reached (:meth:`OptimizationRun.run`); once per run. No effect unless it
             exceeds ``robust_replays`` >= 2, nor with ``all_servo_variants``.
+        restart_after: 0, or the generations the search may go on while its best candidate so far falls in every one of
+            its ``robust_replays`` worlds (one replay: in its nominal world): then the optimiser starts again from the
+            run's start at ``sigma0`` with another seed, the best so far kept (:meth:`OptimizationRun.run`; counted
+            anew after each restart, so a run restarts at most ``budget // (popsize x restart_after)`` times). A run
+            whose best stands somewhere by then is never touched.
         stop_at_success: end the run at the first best candidate that passes the whole success test (checked, with
             its margin, on the start if it stands and after each generation that improves a best that stands;
             :meth:`OptimizationRun.run`: a start that passes ends the run at 0 evaluations), so the budget is a cap
@@ -192,6 +199,7 @@ class RunConfig:
     range_charge: bool = _DEFAULT_METHOD_FIELDS["range_charge"]
     elitist: bool = _DEFAULT_METHOD_FIELDS["elitist"]
     grow_worlds: int = _DEFAULT_METHOD_FIELDS["grow_worlds"]
+    restart_after: int = _DEFAULT_METHOD_FIELDS["restart_after"]
     stop_at_success: bool = False
 
     def __post_init__(self) -> None:
@@ -242,6 +250,11 @@ class RunConfig:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or not (0 <= value <= MAX_ROBUST_REPLAYS):
                 raise RunConfigError(f"{name} must be an integer within 0..{MAX_ROBUST_REPLAYS}{off}, got {value!r}")
+        r = self.restart_after
+        if isinstance(r, bool) or not isinstance(r, int) or not (0 <= r <= MAX_RESTART_AFTER):
+            raise RunConfigError(
+                f"restart_after must be an integer within 0..{MAX_RESTART_AFTER} generations (0: off), got {r!r}"
+            )
         if self.feedback not in FEEDBACK_MODES:
             raise RunConfigError(f"feedback must be one of {', '.join(FEEDBACK_MODES)}; got {self.feedback!r}")
         if self.feedback != "off" and (self.robust_replays < 2 or self.all_servo_variants):
@@ -375,12 +388,20 @@ class RunResult:
     """The run ended at its first result that passed the whole success test (``RunConfig.stop_at_success``)."""
     grown_at: int | None = None
     """Evaluations after which every candidate was judged in ``config.grow_worlds`` worlds (None: never grew)."""
+    restarted_at: tuple[int, ...] = ()
+    """Evaluations at which the search started again from the run's start (``RunConfig.restart_after``)."""
 
     @property
     def success(self) -> bool | None:
         """The best motion passes the success test (None without an assessment); a run on all servo variants
         (``RunConfig.all_servo_variants``) passes it on each variant."""
         return assessment_success(self.assessment)
+
+
+def _stands_somewhere(terms: Any, i: int) -> bool:
+    """Whether candidate ``i`` of fitness ``terms`` stood in at least one of its worlds (one world: that one)."""
+    share = getattr(terms, "fallen_share", None)
+    return bool(share[i] < 1.0) if share is not None else not bool(terms.fallen[i])
 
 
 def optimizer_options(config: RunConfig) -> dict[str, Any]:
@@ -540,6 +561,8 @@ class OptimizationRun:
         """Wall s the run spent in those tests."""
         self.grown_at: tuple[int, float] | None = None
         """(evaluations, wall s) when the run's worlds grew to ``config.grow_worlds``, or None."""
+        self.restarted_at: list[tuple[int, float]] = []
+        """(evaluations, wall s) of each restart of the search from the run's start (``config.restart_after``)."""
         self._success_verdict: Verdict | None = None
 
     def stop(self) -> None:
@@ -655,7 +678,8 @@ class OptimizationRun:
         best_f, best_x = float(ref.terms.total[2]), x0.copy()
         best_terms = (float(ref.terms.torso[2]), float(ref.terms.joint[2]), bool(ref.terms.fallen[2]))
         best_replay = ref.replay.candidate(2)
-        evals, gen = 0, 0
+        best_stands_somewhere = _stands_somewhere(ref.terms, 2)
+        evals, gen, gen_started = 0, 0, 0
         with self._lock:
             self._best = (best_f, best_x.copy(), 0)
         if on_start is not None:
@@ -678,6 +702,7 @@ class OptimizationRun:
         # worlds (a full-budget run: until its first success, or until the worlds grew)
         check = (cfg.stop_at_success or self._can_grow()) and not cfg.all_servo_variants
         self.first_success, self.first_nominal_success, self.check_s, self.grown_at = None, None, 0.0, None
+        self.restarted_at = []
         self._success_verdict = None
         ended_at_success = False
         sim_time = 0.0
@@ -698,6 +723,7 @@ class OptimizationRun:
                     best_f = float(again.terms.total[0])
                     best_terms = (float(again.terms.torso[0]), float(again.terms.joint[0]), bool(again.terms.fallen[0]))
                     best_replay = again.replay.candidate(0)
+                    best_stands_somewhere = _stands_somewhere(again.terms, 0)
                     with self._lock:
                         self._best = (best_f, best_x.copy(), gen)
                     step = opt.step_size
@@ -725,6 +751,7 @@ class OptimizationRun:
                 best_f, best_x = float(f[i]), np.array(X[i])
                 best_terms = (float(ev.terms.torso[i]), float(ev.terms.joint[i]), bool(ev.terms.fallen[i]))
                 best_replay = ev.replay.candidate(i)
+                best_stands_somewhere = _stands_somewhere(ev.terms, i)
             report = GenerationReport(
                 generation=gen,
                 evaluations=evals,
@@ -744,6 +771,19 @@ class OptimizationRun:
             if on_generation is not None:
                 on_generation(report)
             pending = check and improved and not best_terms[2]
+            restart = cfg.restart_after and gen - gen_started >= cfg.restart_after and evals < self.budget
+            if restart and not best_stands_somewhere:
+                # the best so far still falls in every world: the search starts again from the start, another seed
+                self.restarted_at.append((evals, time.perf_counter() - t0))
+                gen_started = gen
+                opt = make_optimizer(
+                    cfg.algorithm,
+                    x0,
+                    cfg.sigma0,
+                    popsize=cfg.popsize,
+                    seed=cfg.seed + 1000 * len(self.restarted_at),
+                    **optimizer_options(cfg),
+                )
         best_motion = prob.motion_for(
             best_x,
             name=self.motion.name,
@@ -811,6 +851,7 @@ class OptimizationRun:
             assessment=assessment,
             ended_at_success=ended_at_success,
             grown_at=None if self.grown_at is None else self.grown_at[0],
+            restarted_at=tuple(e for e, _ in self.restarted_at),
         )
 
     def _budget_spent(self, sim_time: float) -> bool:
