@@ -58,17 +58,26 @@ class RangeCharge:
         out = np.zeros(replay.batch_size)
         if self.weight == 0.0:
             return out
-        for name, captured in ranges.items():
-            if "Ankle" in name or not captured > 0:
-                continue
+        judged = [(n, c) for n, c in ranges.items() if "Ankle" not in n and c > 0]
+        ratios = np.zeros((replay.batch_size, len(judged)))
+        for k, (name, captured) in enumerate(judged):
             a = replay.joint_angles[:, :, joint_index(name)]
-            ratio = (np.nanmax(a, axis=1) - np.nanmin(a, axis=1)) / captured
-            short = np.maximum(self.range_share - np.nan_to_num(ratio, nan=0.0), 0.0) / self.range_share
-            out += short**2
-        if lean_peak >= LEAN_MIN and self.lean_share > 0:
+            ratios[:, k] = (np.nanmax(a, axis=1) - np.nanmin(a, axis=1)) / captured
+        lean_ratio = None
+        if lean_peak >= LEAN_MIN:
             lean = torso_lean(replay.torso_rpy[:, :, 0], replay.torso_rpy[:, :, 1])
-            ratio = np.nan_to_num(np.nanmax(lean, axis=1), nan=0.0) / lean_peak
-            out += (np.maximum(self.lean_share - ratio, 0.0) / self.lean_share) ** 2
+            lean_ratio = np.nanmax(lean, axis=1) / lean_peak
+        return self.charge_ratios(ratios, lean_ratio)
+
+    def charge_ratios(self, range_ratios: np.ndarray, lean_ratio: np.ndarray | None = None) -> np.ndarray:
+        """(B,) the charge from the kept shares themselves: ``range_ratios`` (B, J), each judged joint's replayed range
+        over its captured one; ``lean_ratio`` (B,), the replayed peak lean over the captured one (None: no lean
+        judged). NaN counts as nothing kept."""
+        r = np.nan_to_num(np.asarray(range_ratios, dtype=float), nan=0.0)
+        out = ((np.maximum(self.range_share - r, 0.0) / self.range_share) ** 2).sum(axis=1)
+        if lean_ratio is not None and self.lean_share > 0:
+            lean = np.nan_to_num(np.asarray(lean_ratio, dtype=float), nan=0.0)
+            out = out + (np.maximum(self.lean_share - lean, 0.0) / self.lean_share) ** 2
         return self.weight * out
 
 

@@ -22,6 +22,7 @@ from nao_workbench.optim.league.episode import LeagueEpisodeCfg, episode_command
 from nao_workbench.optim.league.problem import LeagueProblemCfg
 from nao_workbench.optim.league.result import RESULT_JSON, read_result
 from nao_workbench.optim.league.run import LeagueRunCfg, run_league
+from nao_workbench.optim.league.verdict import DEFAULT_CRITERIA
 from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.sim.league_server import SETUP_COMMAND, ServerNotInstalled, server_environment
 from nao_workbench.sim.pd_replay import PDPerturbations, PDReplayEngine, booster, stand_trajectory
@@ -61,6 +62,11 @@ def test_a_run_ends_at_its_first_success_or_spends_its_budget(t1, tmp_path, monk
     assert res.first_nominal_success is not None and res.first_nominal_success["evals"] == 0
     assert np.array_equal(res.commands, read_result(tmp_path / "start")[1]["commands"])  # written with the run
     assert not res.baselines["stand_still"].success and res.baselines["captured"].success  # judged beside it
+    # both knees move 40 deg and both hips 0.35 rad (just over 20 deg; the ankles are the mapping's, not judged): their
+    # ranges are judged on either leg, as on the Nao, so holding frame 0 fails on them whatever its kept ratio
+    assert res.meta["moving_joints"] == ["lle1", "lle4", "rle1", "rle4"] and res.meta["moving_leg"] is None
+    held = res.baselines["hold_frame0"]
+    assert not held.success and max(held.kept_range.values()) < 0.65 and res.verdict.kept_lean is None
     # the whole budget when asked: the first success is still recorded, the best is no worse than the start
     full = run_league(
         motion, LeagueRunCfg(problem=LeagueProblemCfg(worlds=2), evals=8, popsize=4, stop_at_success=False), engine=t1
@@ -83,6 +89,28 @@ def test_a_run_ends_at_its_first_success_or_spends_its_budget(t1, tmp_path, monk
     assert found.first_nominal_success["evals"] == 4 and found.verdict.success and len(calls) == 3  # start, best, final
     with pytest.raises(WorkbenchError, match="stop_at_success must be true or false"):
         LeagueRunCfg(stop_at_success="yes")
+
+
+def test_a_captured_lean_is_judged_and_charged(t1):
+    from nao_workbench.optim.league.problem import LeagueProblem
+    from nao_workbench.optim.league.verdict import baseline_commands, judge_commands
+    from nao_workbench.sim.range_fitness import RangeCharge
+
+    squat = _slow_squat("booster-t1", frames=40)
+    leaning = replace(squat, torso=np.column_stack([np.zeros(40), np.linspace(0.0, 0.3, 40)]))  # pitch to 17 deg
+    problem = LeagueProblem(leaning, LeagueProblemCfg(worlds=1), engine=t1)
+    assert problem.features.lean_peak == pytest.approx(0.3)
+    judged = judge_commands(problem, baseline_commands(problem), replace(DEFAULT_CRITERIA, margin_replays=0))
+    # the robot replays the squat upright: it keeps under half of the captured lean, and fails on it alone
+    captured = judged["captured"]
+    assert captured.stands and captured.kept_lean < 0.5 and min(captured.kept_range.values()) > 0.65
+    assert not captured.nominal_success
+    # the search is charged for it: the same commands cost more with the charge than without
+    plain = LeagueProblem(leaning, LeagueProblemCfg(worlds=1, range_charge=None), engine=t1)
+    x0 = problem.x0()[None]
+    charged, free = problem.evaluate(x0)[0][0], plain.evaluate(x0)[0][0]
+    lean = captured.kept_lean
+    assert charged - free == pytest.approx(RangeCharge().charge_ratios(np.ones((1, 2)), np.array([lean]))[0], rel=1e-6)
 
 
 def test_episode_is_what_the_exported_agent_plays():

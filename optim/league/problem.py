@@ -17,14 +17,16 @@ The project's method (``ours``, :mod:`optim.methods`) on the league's robots, ev
 * **fitness** per replay: torso error (roll, pitch against the capture's torso target) + joint error (the 12
   leg joints) over motion + hold, rad^2; a fallen replay is stopped at its fall, charged the torso error of a
   robot lying down (:data:`sim.fitness.FALLEN_TORSO_ERROR`) from there and ``fall_penalty`` per share of the
-  cycles from the fall to the end of the fall check; per candidate the mean over its K replays plus
+  cycles from the fall to the end of the fall check, plus (``range_charge``, as ``ours`` on the Nao) the charge for
+  each judged leg joint's captured range and the trunk's captured lean it does not keep
+  (:class:`sim.range_fitness.RangeCharge`); per candidate the mean over its K replays plus
   :data:`optim.problem.FALL_RATE_COST` x the share that fell.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
@@ -35,7 +37,7 @@ from nao_workbench.optim.league.episode import EpisodeWindow, LeagueEpisodeCfg, 
 from nao_workbench.optim.problem import FALL_RATE_COST, led_angles
 from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.sim.fitness import DIVERGED_PENALTY, FALLEN_TORSO_ERROR, hold_extend
-from nao_workbench.sim.metrics import MOVING_JOINT_RANGE, SWING_MIN_HEIGHT
+from nao_workbench.sim.metrics import LEAN_MIN, MOVING_JOINT_RANGE, SWING_MIN_HEIGHT, torso_lean
 from nao_workbench.sim.motion import SKELETON_JOINTS
 from nao_workbench.sim.orientation import rpy_from_quat
 from nao_workbench.sim.pd_replay import (
@@ -48,6 +50,7 @@ from nao_workbench.sim.pd_replay import (
     sample_pd_perturbations,
 )
 from nao_workbench.sim.perturb import PerturbationConfig
+from nao_workbench.sim.range_fitness import DEFAULT_RANGE_CHARGE, RangeCharge
 
 __all__ = [
     "LEG_PREFIXES",
@@ -64,6 +67,8 @@ LEG_PREFIXES: tuple[str, ...] = ("lle", "rle")
 """Actuator name prefixes of the left and right leg (``lle1`` ... ``rle6``)."""
 MOVING_LEG_JOINTS: tuple[str, ...] = ("1", "2", "4")
 """The moving leg's hip pitch, hip roll and knee, by the digit after the prefix (``rle1``, ``rle2``, ``rle4``)."""
+RANGE_JUDGED_JOINTS: tuple[str, ...] = ("1", "2", "3", "4")
+"""Hip pitch, hip roll, hip yaw and knee, by digit: a leg's joints whose captured ranges the success test judges."""
 _WORLD_SEED = 0x1EA6E  # mixed with the run's seed: the run's K - 1 perturbed worlds
 
 
@@ -81,6 +86,8 @@ class LeagueProblemCfg:
         command_lead: s the commands run ahead of the capture; None: the robot's ``command_lead``.
         episode: the replay protocol.
         perturbation: the sizes of the perturbed worlds.
+        range_charge: charge each replay for the judged leg joints' ranges and the trunk's lean it does not keep
+            (:class:`sim.range_fitness.RangeCharge`, as ``ours`` on the Nao; None: not charged).
     """
 
     basis: str = "sigmoid"
@@ -92,6 +99,7 @@ class LeagueProblemCfg:
     command_lead: float | None = None
     episode: LeagueEpisodeCfg = field(default_factory=LeagueEpisodeCfg)
     perturbation: PerturbationConfig = field(default_factory=PerturbationConfig)
+    range_charge: RangeCharge | None = DEFAULT_RANGE_CHARGE
 
     def __post_init__(self) -> None:
         BasisSpec(self.basis, self.num_params)  # type: ignore[arg-type]  # an unknown kind or N: BasisError naming it
@@ -125,9 +133,11 @@ class MotionFeatures:
         moving_leg: ``"left"``, ``"right"`` or None: the leg whose ankle rises at least
             :data:`sim.metrics.SWING_MIN_HEIGHT` above the other's (the robot posed as captured, torso upright).
         swing_peak: that lift, m.
-        moving_joints: the moving leg's hip pitch, hip roll and knee whose captured range exceeds
-            :data:`sim.metrics.MOVING_JOINT_RANGE` (the joints the success test judges), actuator names.
+        moving_joints: every hip pitch, hip roll, hip yaw and knee, on either leg, whose captured range exceeds
+            :data:`sim.metrics.MOVING_JOINT_RANGE` (20 deg): the joints whose ranges the success test judges, as on
+            the Nao (the ankles are the mapping's sole-parallel ones, not the capture's), actuator names.
         ranges: their captured ranges, rad.
+        lean_peak: the capture's peak torso lean (angle of its up axis from the vertical, from the torso target), rad.
     """
 
     leg_columns: tuple[int, ...]
@@ -135,6 +145,7 @@ class MotionFeatures:
     swing_peak: float
     moving_joints: tuple[str, ...]
     ranges: dict[str, float]
+    lean_peak: float = 0.0
 
 
 def motion_features(motion: BoosterMotion) -> MotionFeatures:
@@ -149,14 +160,15 @@ def motion_features(motion: BoosterMotion) -> MotionFeatures:
     moving = ("left", "right")[side] if peak >= SWING_MIN_HEIGHT else None
     joints: tuple[str, ...] = ()
     ranges: dict[str, float] = {}
-    if moving is not None:
-        for digit in MOVING_LEG_JOINTS:
-            name = LEG_PREFIXES[side] + digit
+    for prefix in LEG_PREFIXES:
+        for digit in RANGE_JUDGED_JOINTS:
+            name = prefix + digit
             r = float(np.ptp(motion.joint(name)))
             if r > MOVING_JOINT_RANGE:
                 joints += (name,)
                 ranges[name] = r
-    return MotionFeatures(legs, moving, peak if moving else 0.0, joints, ranges)
+    lean = float(torso_lean(motion.torso[:, 0], motion.torso[:, 1]).max())
+    return MotionFeatures(legs, moving, peak if moving else 0.0, joints, ranges, lean)
 
 
 @dataclass(frozen=True, eq=False)
@@ -169,7 +181,9 @@ class ReplayScores:
         joint: joint error over the 12 leg joints, motion + hold.
         fallen: fell anywhere in the episode (ramp to the end of the fall check) or diverged.
         fall_time: s from the motion's start to the fall (negative: before it), NaN if none.
-        kept_range: (B, J) share of each judged moving-leg joint's captured range the replay keeps.
+        kept_range: (B, J) share of each judged leg joint's captured range the replay keeps (over the motion).
+        kept_lean: (B,) the replay's peak torso lean over the motion and hold / the capture's peak; NaN when the
+            capture leans less than :data:`sim.metrics.LEAN_MIN` (10 deg: not judged).
     """
 
     total: np.ndarray
@@ -178,6 +192,11 @@ class ReplayScores:
     fallen: np.ndarray
     fall_time: np.ndarray
     kept_range: np.ndarray
+    kept_lean: np.ndarray
+
+    def take(self, rows: np.ndarray) -> "ReplayScores":
+        """The scores of replays ``rows``."""
+        return ReplayScores(*(getattr(self, f.name)[rows] for f in fields(self)))
 
 
 def score_replays(
@@ -188,11 +207,13 @@ def score_replays(
     *,
     fall_penalty: float = 0.0,
     stopped: bool = True,
+    range_charge: RangeCharge | None = None,
 ) -> ReplayScores:
     """Score replays of the episode (:func:`optim.league.episode.episode_commands`) against the capture.
 
     ``stopped``: the fallen replays were stopped at the fall, so each frame from there is charged
     :data:`sim.fitness.FALLEN_TORSO_ERROR` for the torso (their joints repeat the state at the fall).
+    ``range_charge``: add the ranges' and the lean's charge (:class:`sim.range_fitness.RangeCharge`) to ``total``.
     """
     w = window.scored
     F = window.scored_frames
@@ -210,15 +231,21 @@ def score_replays(
     after = window.cycles - window.motion_start
     share = (after - np.clip(cycle - window.motion_start, 0, after)) / after
     total = je + te + np.where(fallen, fall_penalty * share, 0.0)
-    diverged = (trace.diverged if trace.diverged is not None else np.zeros_like(fallen)) | ~np.isfinite(total)
-    total = np.where(diverged, DIVERGED_PENALTY, total)
     m = window.motion
     kept = np.ones((fallen.shape[0], len(features.moving_joints)))
     for j, name in enumerate(features.moving_joints):
         col = motion.actuators.index(name)
         kept[:, j] = np.ptp(trace.joint_angles[:, m, col], axis=1) / features.ranges[name]
+    lean = np.full(fallen.shape[0], np.nan)
+    if features.lean_peak >= LEAN_MIN:
+        rp_all = rpy_from_quat(trace.torso_quat[:, w])
+        lean = torso_lean(rp_all[..., 0], rp_all[..., 1]).max(axis=1) / features.lean_peak
+    if range_charge is not None:
+        total = total + range_charge.charge_ratios(kept, None if np.isnan(lean).all() else lean)
+    diverged = (trace.diverged if trace.diverged is not None else np.zeros_like(fallen)) | ~np.isfinite(total)
+    total = np.where(diverged, DIVERGED_PENALTY, total)
     fall_time = np.where(fallen, (cycle - window.motion_start + 1) * AGENT_CYCLE, np.nan)
-    return ReplayScores(total, te, je, fallen | diverged, fall_time, kept)
+    return ReplayScores(total, te, je, fallen | diverged, fall_time, kept, lean)
 
 
 class LeagueProblem:
@@ -324,18 +351,17 @@ class LeagueProblem:
         c = np.asarray(commands, dtype=float)
         P, K = c.shape[0], self.worlds.size
         trace = self.replay(np.repeat(c, K, axis=0), self.worlds.take(np.tile(np.arange(K), P)))
-        s = score_replays(trace, self.motion, self.window, self.features, fall_penalty=self.cfg.fall_penalty)
+        s = score_replays(
+            trace,
+            self.motion,
+            self.window,
+            self.features,
+            fall_penalty=self.cfg.fall_penalty,
+            range_charge=self.cfg.range_charge,
+        )
         fell = s.fallen.reshape(P, K)
         cost = s.total.reshape(P, K).mean(axis=1) + self.cfg.fall_rate_cost * fell.mean(axis=1)
-        nominal = np.arange(P) * K
-        return cost, ReplayScores(
-            s.total[nominal],
-            s.torso[nominal],
-            s.joint[nominal],
-            s.fallen[nominal],
-            s.fall_time[nominal],
-            s.kept_range[nominal],
-        )
+        return cost, s.take(np.arange(P) * K)
 
     def evaluate(self, population: np.ndarray) -> tuple[np.ndarray, ReplayScores]:
         """Costs (P,) of (P, dim) parameter vectors, and their nominal replays' scores."""

@@ -24,6 +24,7 @@ from nao_workbench.sim.files.atomic import atomic_write_bytes
 from nao_workbench.sim.files.bounded_npz import load_npz
 from nao_workbench.sim.pd_replay import BOOSTER_NAMES, booster_layout, load_booster_model
 from nao_workbench.sim.perturb import PerturbationConfig
+from nao_workbench.sim.range_fitness import RangeCharge
 
 __all__ = [
     "RESULT_FORMAT",
@@ -108,6 +109,8 @@ def problem_cfg_from_dict(d: dict[str, Any]) -> LeagueProblemCfg:
     d = dict(d)
     d["episode"] = LeagueEpisodeCfg(**d["episode"])
     d["perturbation"] = PerturbationConfig.from_dict(d["perturbation"])
+    charge = d.get("range_charge")  # a result written before the charge ran without it
+    d["range_charge"] = None if charge is None else RangeCharge(**charge)
     return LeagueProblemCfg(**d)
 
 

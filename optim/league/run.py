@@ -35,6 +35,7 @@ from nao_workbench.optim.league.verdict import (
     LeagueVerdict,
     baseline_commands,
     judge_commands,
+    passes_nominal,
 )
 from nao_workbench.optim.optimizers.base import OPTIMIZER_NAMES
 from nao_workbench.optim.optimizers.registry import make_optimizer
@@ -255,11 +256,7 @@ def run_league(
             improved = bool(cost[i] < best_cost)
             if improved:
                 best_x, best_cost = np.array(X[i]), float(cost[i])
-            passed = (
-                ~nominal.fallen
-                & (nominal.joint / max(still_joint, 1e-12) <= criteria.max_kept_ratio)
-                & np.all(nominal.kept_range >= criteria.min_range_ratio, axis=1)
-            )
+            passed = passes_nominal(nominal, still_joint, criteria)
             wall = time.monotonic() - t0
             if first_nominal is None and passed.any():
                 first_nominal = {"evals": evals, "wall_s": round(wall, 3)}

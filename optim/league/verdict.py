@@ -7,13 +7,15 @@ Booster replay measures. A replay **succeeds** when
    fall check (:mod:`optim.league.episode`; the fall criteria are the robot's,
    :attr:`sim.pd_replay.BoosterRobot.fall_min_height` and ``fall_max_tilt``);
 2. its **kept ratio** (leg joint error / the stand-still baseline's, nominal world) is at most 0.35;
-3. the moving leg still moves: each of its hip pitch, hip roll and knee that moves more than 20 deg in the
-   capture keeps at least 65 % of its captured range;
+3. the motion follows the capture, on either leg and the trunk, as on the Nao (:mod:`optim.success` 3a, 3d):
+   every hip pitch, hip roll, hip yaw and knee that moves more than 20 deg in the capture keeps at least 65 % of its
+   captured range (over the motion), and a captured peak torso lean of 10 deg or more keeps at least half of it
+   (over the motion and hold);
 4. **with a margin**: of 50 perturbed worlds (the real-robot sizes, one fixed set drawn from
    ``margin_seed`` for every result and baseline, never a run's own worlds), at least 96 % pass 1-3.
 
-The Nao's lift, slide, lean, MPJPE and flight checks need its contact and skeleton metrics, which are not
-built for the Boosters: they are not judged here (the joint and range checks carry the motion).
+Not judged on the Boosters yet: the Nao's world-frame foot checks (a lifted phase lifts, planted feet stay planted),
+torso error and MPJPE bounds, and flight; they need the contact schedule in the Booster's world frame.
 
 Baselines (:data:`LEAGUE_BASELINES`): ``stand_still`` (legs, head and waist at the stand pose, arms as
 captured), ``hold_frame0`` (every joint at the captured frame 0), ``fit`` (the least-squares basis fit of
@@ -39,6 +41,7 @@ __all__ = [
     "baseline_commands",
     "margin_worlds",
     "judge_commands",
+    "passes_nominal",
 ]
 
 LEAGUE_BASELINES: tuple[str, ...] = ("stand_still", "hold_frame0", "fit", "captured")
@@ -58,7 +61,8 @@ class LeagueVerdict:
         joint_error: leg joint error over motion + hold.
         torso_error: torso (roll, pitch) error over motion + hold.
         kept_ratio: joint_error / stand-still's.
-        kept_range: share of each judged moving-leg joint's captured range kept, by actuator.
+        kept_range: share of each judged leg joint's captured range kept, by actuator.
+        kept_lean: share of the captured peak torso lean kept (None: the capture leans less than 10 deg).
         nominal_success: criteria 1-3 in the nominal world.
         margin_share: share of the perturbed worlds passing 1-3 (NaN without a margin test).
         margin_replays: perturbed worlds replayed.
@@ -72,6 +76,7 @@ class LeagueVerdict:
     torso_error: float
     kept_ratio: float
     kept_range: dict[str, float]
+    kept_lean: float | None
     nominal_success: bool
     margin_share: float
     margin_replays: int
@@ -104,10 +109,12 @@ def margin_worlds(problem: LeagueProblem, criteria: SuccessCriteria = DEFAULT_CR
     return problem.draw_worlds(criteria.margin_replays, np.random.default_rng(criteria.margin_seed))
 
 
-def _passes(s: ReplayScores, still_joint: float, criteria: SuccessCriteria) -> tuple[np.ndarray, np.ndarray]:
+def passes_nominal(s: ReplayScores, still_joint: float, criteria: SuccessCriteria = DEFAULT_CRITERIA) -> np.ndarray:
+    """(B,) criteria 1-3 of each scored replay; ``still_joint``: the stand-still baseline's joint error (rad^2)."""
     kept = s.joint / max(still_joint, 1e-12)
     ranges = np.all(s.kept_range >= criteria.min_range_ratio, axis=1)
-    return ~s.fallen & (kept <= criteria.max_kept_ratio) & ranges, kept
+    lean = np.isnan(s.kept_lean) | (s.kept_lean >= criteria.min_lean_ratio)
+    return ~s.fallen & (kept <= criteria.max_kept_ratio) & ranges & lean
 
 
 def judge_commands(
@@ -134,7 +141,7 @@ def judge_commands(
         trace, problem.motion, problem.window, problem.features, fall_penalty=problem.cfg.fall_penalty, stopped=False
     )
     still = float(s.joint[names.index("stand_still")])
-    ok, kept = _passes(s, still, criteria)
+    ok, kept = passes_nominal(s, still, criteria), s.joint / max(still, 1e-12)
     out: dict[str, LeagueVerdict] = {}
     for i, name in enumerate(names):
         margin = ok[R + i * M : R + (i + 1) * M] if M else np.zeros(0, bool)
@@ -148,6 +155,7 @@ def judge_commands(
             torso_error=float(s.torso[i]),
             kept_ratio=float(kept[i]),
             kept_range={j: float(v) for j, v in zip(problem.features.moving_joints, s.kept_range[i])},
+            kept_lean=None if np.isnan(s.kept_lean[i]) else float(s.kept_lean[i]),
             nominal_success=bool(ok[i]),
             margin_share=share,
             margin_replays=M,
