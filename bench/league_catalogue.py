@@ -65,6 +65,7 @@ def bench(
     cat = feasible(names)
     have = {(r["robot"], r["motion"], r.get("seed")) for r in _rows(out)}
     engines = {r: PDReplayEngine(r) for r in robots}
+    commit = _commit()  # the code this process runs (a commit made while it runs is not it)
     print(f"{time.strftime('%Y-%m-%d %H:%M')}, {len(cat)} motions x {robots} -> {out}", flush=True)
     motions: dict[tuple[str, str], BoosterMotion] = {}
     for robot in robots:
@@ -129,7 +130,7 @@ def bench(
                         "agree": report["agree"],
                         "gap": report["gap"]["episode"],
                     }
-                row.update(date=time.strftime("%Y-%m-%d %H:%M"), commit=_commit())
+                row.update(date=time.strftime("%Y-%m-%d %H:%M"), commit=commit)
                 _append(out, row)
                 first = res.first_success
                 t = "-" if first is None else f"{first['wall_s']:.0f} s / {first['evals']} evals"
