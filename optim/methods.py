@@ -36,8 +36,13 @@ traces themselves or a correction added to the captured traces.
   away from a candidate that stood in all of them); and once a best candidate passes the success test in its
   nominal replay and fails its margin, every candidate is judged in 16 worlds from then on (``grow_worlds``: the 8
   and 8 more drawn anew; :meth:`optim.run.OptimizationRun.run`), since such a best stands in the 8 worlds it was
-  searched in and not in others. Measured on the catalogue (``docs/results/catalogue.md``);
-* ``ours-fixed-worlds``: ``ours`` with its 8 worlds to the end (the method until the worlds grew, 2026-12-25);
+  searched in and not in others; and when the best candidate so far has fallen in every one of its worlds for 15
+  generations in a row, the search starts again from the capture with another seed (``restart_after``; the catalogue's
+  knees in turn, seed 2, fell everywhere for 60 generations with 8 worlds drawn from one seed and CMA-ES from the same
+  seed, and passed with either changed: the best of every other catalogue run stood somewhere by its 11th generation).
+  Measured on the catalogue (``docs/results/catalogue.md``);
+* ``ours-no-restart``: ``ours`` without the restarts (the method until 2026-12-25's restarts);
+* ``ours-fixed-worlds``: ``ours-no-restart`` with its 8 worlds to the end (the method until the worlds grew, 2026-12-25);
 * ``ours-no-ranges``: ``ours-fixed-worlds`` with a short lift charged 0.1 rad^2, no charge for the ranges or the lean, and CMA-ES
   not elitist (the method until 2026-12-25, kept so its runs and figures stay comparable);
 * ``ours-no-feet``: ``ours-no-ranges`` without ``foot_charge`` (the method until 2026-12-20);
@@ -137,19 +142,28 @@ _OURS_FIXED_WORLDS = replace(
     description="ours judging every candidate in its 8 worlds to the end (the method from 2026-12-25 until the"
     " worlds grew, kept so its runs and figures stay comparable)",
 )
+_OURS_NO_RESTART = replace(
+    _OURS_FIXED_WORLDS,
+    name="ours-no-restart",
+    grow_worlds=16,
+    description="ours without its restarts (the method from the worlds' growth until the restarts, 2026-12-25, kept so"
+    " its runs and figures stay comparable)",
+)
 METHODS: dict[str, Method] = {
     "paper": _PAPER,
     "ours": replace(
-        _OURS_FIXED_WORLDS,
+        _OURS_NO_RESTART,
         name="ours",
-        grow_worlds=16,
+        restart_after=15,
         description="sole-parallel ankles, fallen candidates stopped and penalised, correction to the captured"
         " traces, falls checked 2 s past the hold, commands ahead by the servo lag, the swinging leg's hip and knee"
         " as captured, every candidate judged in 8 worlds (the nominal one and 7 perturbed by real-robot sizes),"
         " 16 once a best stands in its nominal replay and fails the margin, what the feet, the moving leg joints'"
         " ranges and the trunk's lean keep of the capture charged against the success test's bounds, the best"
-        " candidate kept in CMA-ES's population",
+        " candidate kept in CMA-ES's population, the search started again from the capture with another seed when its"
+        " best has fallen in every world for 15 generations in a row",
     ),
+    "ours-no-restart": _OURS_NO_RESTART,
     "ours-fixed-worlds": _OURS_FIXED_WORLDS,
     "ours-no-ranges": _OURS_NO_RANGES,
     "ours-no-feet": replace(

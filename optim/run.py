@@ -150,11 +150,12 @@ class RunConfig:
             another stream of the run's draw seed), judges its best again in all of them and goes on from it with a
             fresh optimiser at the step size reached (:meth:`OptimizationRun.run`); once per run. No effect unless it
             exceeds ``robust_replays`` >= 2, nor with ``all_servo_variants``.
-        restart_after: 0, or the generations the search may go on while its best candidate so far falls in every one of
-            its ``robust_replays`` worlds (one replay: in its nominal world): then the optimiser starts again from the
-            run's start at ``sigma0`` with another seed, the best so far kept (:meth:`OptimizationRun.run`; counted
-            anew after each restart, so a run restarts at most ``budget // (popsize x restart_after)`` times). A run
-            whose best stands somewhere by then is never touched.
+        restart_after: 0, or the generations in a row the search may go on while its best candidate so far falls in
+            every one of its ``robust_replays`` worlds (one replay: in its nominal world): then the optimiser starts
+            again from the run's start at ``sigma0`` with another seed, the best so far kept
+            (:meth:`OptimizationRun.run`; counted anew after each restart, so a run restarts at most
+            ``budget // (popsize x restart_after)`` times). A run whose best never falls everywhere that long is never
+            touched: it runs as without the setting.
         stop_at_success: end the run at the first best candidate that passes the whole success test (checked, with
             its margin, on the start if it stands and after each generation that improves a best that stands;
             :meth:`OptimizationRun.run`: a start that passes ends the run at 0 evaluations), so the budget is a cap
@@ -679,7 +680,7 @@ class OptimizationRun:
         best_terms = (float(ref.terms.torso[2]), float(ref.terms.joint[2]), bool(ref.terms.fallen[2]))
         best_replay = ref.replay.candidate(2)
         best_stands_somewhere = _stands_somewhere(ref.terms, 2)
-        evals, gen, gen_started = 0, 0, 0
+        evals, gen, falling_for = 0, 0, 0  # falling_for: generations in a row the best so far fell in every world
         with self._lock:
             self._best = (best_f, best_x.copy(), 0)
         if on_start is not None:
@@ -771,11 +772,12 @@ class OptimizationRun:
             if on_generation is not None:
                 on_generation(report)
             pending = check and improved and not best_terms[2]
-            restart = cfg.restart_after and gen - gen_started >= cfg.restart_after and evals < self.budget
-            if restart and not best_stands_somewhere:
-                # the best so far still falls in every world: the search starts again from the start, another seed
+            falling_for = 0 if best_stands_somewhere else falling_for + 1
+            if cfg.restart_after and falling_for >= cfg.restart_after and evals < self.budget:
+                # the best so far has fallen in every world for restart_after generations: the search starts again
+                # from the start with another seed (the best so far is kept)
                 self.restarted_at.append((evals, time.perf_counter() - t0))
-                gen_started = gen
+                falling_for = 0
                 opt = make_optimizer(
                     cfg.algorithm,
                     x0,

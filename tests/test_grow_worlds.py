@@ -57,7 +57,7 @@ def test_the_worlds_grow_only_when_set_and_fewer():
 
     assert get_method("ours").grow_worlds == 16 and get_method("ours-fixed-worlds").grow_worlds == 0
     stored = RunConfig().to_dict()
-    del stored["grow_worlds"]  # a record of the method before the worlds grew reads as it ran
+    del stored["grow_worlds"], stored["restart_after"]  # a record of the method before the worlds grew reads as it ran
     assert RunConfig.from_dict(stored).method() == "ours-fixed-worlds"
     for bad in (-1, 65, True, 2.5):
         with pytest.raises(RunConfigError, match=r"grow_worlds must be an integer within 0\.\.64"):

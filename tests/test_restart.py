@@ -43,6 +43,10 @@ def test_restart_after_is_checked_and_stored_records_read_without_it():
     for bad in (-1, 1001, True, 2.5):
         with pytest.raises(RunConfigError, match=r"restart_after must be an integer within 0\.\.1000 generations"):
             RunConfig(restart_after=bad)  # type: ignore[arg-type]
-    stored = RunConfig(restart_after=20).to_dict()
-    del stored["restart_after"]  # a record from before the restarts ran without them
-    assert RunConfig.from_dict(stored).restart_after == 0
+    from nao_workbench.optim.methods import get_method
+
+    assert RunConfig().restart_after == get_method("ours").restart_after == 15
+    assert get_method("ours-no-restart").restart_after == 0 and RunConfig().method() == "ours"
+    stored = RunConfig().to_dict()
+    del stored["restart_after"]  # a record from before the restarts ran without them, and reads as that method
+    assert RunConfig.from_dict(stored).restart_after == 0 and RunConfig.from_dict(stored).method() == "ours-no-restart"

@@ -186,6 +186,7 @@ def run(args: argparse.Namespace) -> int:
         "stopped": res.stopped,
         "ended_at_success": res.ended_at_success,
         "grown_at": res.grown_at,
+        "restarted_at": list(res.restarted_at),
         "store": str(store.root),
         "method": config.method(),
         "robot": config.robot,
@@ -217,6 +218,12 @@ def run(args: argparse.Namespace) -> int:
             print(
                 f"  every candidate judged in {config.grow_worlds} worlds after {res.grown_at} evaluations (a best"
                 " stood in its nominal replay and failed the margin)"
+            )
+        if res.restarted_at:
+            at = ", ".join(str(e) for e in res.restarted_at)
+            print(
+                f"  the search started again from its start after {at} evaluations (its best still fell in every world"
+                f" after {config.restart_after} generations)"
             )
         if res.ended_at_success:
             print(

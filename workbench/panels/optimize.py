@@ -39,6 +39,13 @@ def _grown(at: int | None, worlds: int) -> str:
     )
 
 
+def _restarted(at: list[int] | tuple[int, ...]) -> str:
+    """The status's word on a search that started again from its start (``RunConfig.restart_after``)."""
+    if not at:
+        return ""
+    return f"; the search started again at evaluation {', '.join(str(e) for e in at)} (its best fell in every world)"
+
+
 def _widget(gui: viser.GuiApi, s: Setting) -> Any:
     """The widget of one run setting: its label, default, range and help (as the hint)."""
     if s.kind == "choice":
@@ -280,6 +287,7 @@ class OptimizePanel:
             f"(torso {g.best_torso:.4f}, joint {g.best_joint:.4f}{', falls' if g.best_fallen else ''}), "
             f"elapsed {time.perf_counter() - self._t0:.1f} s"
             + (_grown(stored.run.grown_at[0], stored.run.config.grow_worlds) if stored and stored.run.grown_at else "")
+            + (_restarted([e for e, _ in stored.run.restarted_at]) if stored else "")
         )
 
     def _on_done(self, result: RunResult | None, error: BaseException | None) -> None:
@@ -296,7 +304,7 @@ class OptimizePanel:
             self.status.content = (
                 f"**{how}** {rid} — {result.evaluations} evaluations in {result.wall_s:.1f} s; best error "
                 f"{result.best_error:.4f} (initial fit {result.initial_error:.4f}, captured {result.captured_error:.4f}); "
-                f"best {fell}" + _grown(result.grown_at, result.config.grow_worlds)
+                f"best {fell}" + _grown(result.grown_at, result.config.grow_worlds) + _restarted(result.restarted_at)
             )
         self.stop.disabled = True
         self.start.disabled = False
