@@ -7,7 +7,7 @@ evaluations, then judges the best candidate and the baselines (:func:`optim.leag
 With ``out`` every generation's best is written to the run folder (:mod:`optim.league.result`).
 
 **The success test during the search**, as the Nao's run does it (:class:`optim.run.OptimizationRun`): each best
-so far whose nominal replay passes criteria 1-3 (stands through hold + 2 s, kept ratio, moving-leg ranges) is judged
+so far whose nominal replay passes criteria 1-3 (stands through hold + 2 s, kept ratio, leg ranges and lean) is judged
 in the margin's 50 worlds too (criterion 4); the first that passes the whole test is the run's **first success**
 (evaluations, wall time), and the run ends there unless ``stop_at_success`` is off. The first candidate whose nominal
 replay passes 1-3 is recorded beside it (``first_nominal_success``). CMA-ES is elitist by default, as in ``ours``:
