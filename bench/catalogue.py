@@ -134,6 +134,7 @@ def bench(names: list[str] | None, seeds: list[int], out: Path, method: str = DE
             _append(out, r)
             t = "-" if r["t"] is None else f"{r['t']:.1f} s / {r['evals']} evals"
             t += "" if r.get("grown_at") is None else f" (worlds grew after {r['grown_at']} evals)"
+            t += "" if not r.get("restarted_at") else f" (restarted after {r['restarted_at']} evals)"
             print(
                 f"  {name:14s} seed {seed}: success {'yes' if r['success'] else 'no '} margin {r['margin']:.0%},"
                 f" 100 other worlds: pass {r['held_pass']:.0%} stand {r['held_stand']:.0%}; first success {t};"
@@ -151,10 +152,10 @@ def table(out: Path) -> None:
             runs.setdefault(r["motion"], []).append(r)
     print(
         "| motion | cannot | runs | success | margin (mean) | 100 other worlds: pass / stand (mean) |"
-        " successes: least stand in 100 other worlds | median time to first success | worlds grew |"
+        " successes: least stand in 100 other worlds | median time to first success | worlds grew | restarted |"
         " baselines passing |"
     )
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for e in entries():
         name = e["name"]
         i = info.get(name, {})
@@ -164,7 +165,7 @@ def table(out: Path) -> None:
         passing = "-" if base is None else (", ".join(k for k, (s, _m) in base.items() if s) or "none")
         if not rs:
             why = "not run (" + cannot + ")" if set(i.get("cannot", e["cannot"])) & set(NOT_RUN) else "not run yet"
-            print(f"| {name} | {cannot} | 0 | {why} | | | | | | {passing} |")
+            print(f"| {name} | {cannot} | 0 | {why} | | | | | | | {passing} |")
             continue
         wins = [r for r in rs if r["success"]]
         times = [r["t"] for r in wins if r["t"] is not None]
@@ -172,10 +173,13 @@ def table(out: Path) -> None:
         held = f"{statistics.mean(r['held_pass'] for r in rs):.0%} / {statistics.mean(r['held_stand'] for r in rs):.0%}"
         # runs whose worlds grew (RunConfig.grow_worlds); "-": rows from before the setting
         grew = f"{sum(r['grown_at'] is not None for r in rs)}/{len(rs)}" if all("grown_at" in r for r in rs) else "-"
+        # runs that restarted (RunConfig.restart_after); a carried row is a run checked to be the same without them
+        known = all("restarted_at" in r or "carried" in r for r in rs)
+        restarted = f"{sum(bool(r.get('restarted_at')) for r in rs)}/{len(rs)}" if known else "-"
         print(
             f"| {name} | {cannot} | {len(rs)} (seeds {','.join(str(r['seed']) for r in rs)}) | {len(wins)}/{len(rs)} |"
             f" {statistics.mean(r['margin'] for r in rs):.0%} | {held} |"
-            f" {format(min(r['held_stand'] for r in wins), '.0%') if wins else '-'} | {med} | {grew} | {passing} |"
+            f" {format(min(r['held_stand'] for r in wins), '.0%') if wins else '-'} | {med} | {grew} | {restarted} | {passing} |"
         )
 
 

@@ -39,7 +39,8 @@ traces themselves or a correction added to the captured traces.
   searched in and not in others; and when the best candidate so far has fallen in every one of its worlds for 15
   generations in a row, the search starts again from the capture with another seed (``restart_after``; the catalogue's
   knees in turn, seed 2, fell everywhere for 60 generations with 8 worlds drawn from one seed and CMA-ES from the same
-  seed, and passed with either changed: the best of every other catalogue run stood somewhere by its 11th generation).
+  seed, and passed with either changed; set on the catalogue: the best of every other catalogue run stood somewhere by
+  its 11th generation but the knees' seed 5, at its 15th).
   Measured on the catalogue (``docs/results/catalogue.md``);
 * ``ours-no-restart``: ``ours`` without the restarts (the method until 2026-12-25's restarts);
 * ``ours-fixed-worlds``: ``ours-no-restart`` with its 8 worlds to the end (the method until the worlds grew, 2026-12-25);
