@@ -226,7 +226,9 @@ def run_league(
             write_result(folder, meta, arrays())
 
     save("running")
-    options = {"pycma_options": {"CMA_elitist": True}} if cfg.elitist and cfg.algorithm == "cmaes" else {}
+    options: dict[str, Any] = (
+        {"pycma_options": {"CMA_elitist": True}} if cfg.elitist and cfg.algorithm == "cmaes" else {}
+    )
     opt = make_optimizer(cfg.algorithm, x0, cfg.sigma0, popsize=cfg.popsize, seed=cfg.seed, **options)
     status = "done"
 
