@@ -166,8 +166,9 @@ def table(out: Path) -> str:
         joint = f"{statistics.median(r['joint'] for r in rs):.4f}" if rs else "-"
         first = f"{statistics.median(times):.0f} s" if times else "-"
         server = f"{sum(r['server']['stands'] for r in served)}/{len(served)}" if served else "-"
+        done = f"{len(ok)}/{len(rs)}" if rs else "not run yet"
         lines.append(
-            f"| {key[0]} | {key[1]} | {len(rs)} | {len(ok)}/{len(rs)} | {margin} | {joint} | {first} | {server}"
+            f"| {key[0]} | {key[1]} | {len(rs)} | {done} | {margin} | {joint} | {first} | {server}"
             f" | {', '.join(passing) or 'none'} |"
         )
     return "\n".join(lines)
