@@ -20,6 +20,7 @@ import numpy as np
 from nao_workbench.optim.basis import BasisKind, BasisSpec
 from nao_workbench.optim.methods import DEFAULT_METHOD, get_method
 from nao_workbench.optim.optimizers import OptimizerName, make_optimizer, options_class
+from nao_workbench.optim.optimizers.registry import elitist_options
 from nao_workbench.optim.problem import Evaluation, StabilisationProblem
 from nao_workbench.optim.settings import MAX_BUDGET, RUN_SETTINGS, RunConfigError
 from nao_workbench.optim.success import BASELINES, Assessment, SuccessCriteria, Verdict, assess, perturbed_engine
@@ -408,10 +409,7 @@ def _stands_somewhere(terms: Any, i: int) -> bool:
 def optimizer_options(config: RunConfig) -> dict[str, Any]:
     """The options :func:`optim.optimizers.make_optimizer` gets for ``config``: its ``options``, with pycma's
     ``CMA_elitist`` on for an elitist CMA-ES run (unless the options set it)."""
-    options = dict(config.options)
-    if config.elitist and config.algorithm == "cmaes":
-        options["pycma_options"] = {"CMA_elitist": True, **options.get("pycma_options", {})}
-    return options
+    return elitist_options(config.algorithm, config.options) if config.elitist else dict(config.options)
 
 
 def assessment_success(assessment: dict[str, Any] | None) -> bool | None:
@@ -673,9 +671,13 @@ class OptimizationRun:
         ref = prob.evaluate_targets(np.stack([self.motion.angles, prob.model.traces(), start]))
         captured_error, captured_fallen = float(ref.terms.total[0]), bool(ref.terms.fallen[0])
         initial_error, initial_fallen = float(ref.terms.total[1]), bool(ref.terms.fallen[1])
-        opt = make_optimizer(
-            cfg.algorithm, x0, cfg.sigma0, popsize=cfg.popsize, seed=cfg.seed, **optimizer_options(cfg)
-        )
+        options = optimizer_options(cfg)
+
+        def optimizer(start: np.ndarray, sigma: float, seed: int) -> Any:
+            """The run's optimiser from ``start`` at ``sigma`` (the first, after a growth or a restart)."""
+            return make_optimizer(cfg.algorithm, start, sigma, popsize=cfg.popsize, seed=seed, **options)
+
+        opt = optimizer(x0, cfg.sigma0, cfg.seed)
         best_f, best_x = float(ref.terms.total[2]), x0.copy()
         best_terms = (float(ref.terms.torso[2]), float(ref.terms.joint[2]), bool(ref.terms.fallen[2]))
         best_replay = ref.replay.candidate(2)
@@ -728,14 +730,7 @@ class OptimizationRun:
                     with self._lock:
                         self._best = (best_f, best_x.copy(), gen)
                     step = opt.step_size
-                    opt = make_optimizer(
-                        cfg.algorithm,
-                        best_x,
-                        step if math.isfinite(step) and step > 0 else cfg.sigma0,
-                        popsize=cfg.popsize,
-                        seed=cfg.seed + 1,
-                        **optimizer_options(cfg),
-                    )
+                    opt = optimizer(best_x, step if math.isfinite(step) and step > 0 else cfg.sigma0, cfg.seed + 1)
                     check = cfg.stop_at_success
             if evals >= self.budget or self._budget_spent(sim_time):
                 break  # (a grown run's evaluations cost more simulated time than the budget's count assumed)
@@ -778,14 +773,7 @@ class OptimizationRun:
                 # from the start with another seed (the best so far is kept)
                 self.restarted_at.append((evals, time.perf_counter() - t0))
                 falling_for = 0
-                opt = make_optimizer(
-                    cfg.algorithm,
-                    x0,
-                    cfg.sigma0,
-                    popsize=cfg.popsize,
-                    seed=cfg.seed + 1000 * len(self.restarted_at),
-                    **optimizer_options(cfg),
-                )
+                opt = optimizer(x0, cfg.sigma0, cfg.seed + 1000 * len(self.restarted_at))
         best_motion = prob.motion_for(
             best_x,
             name=self.motion.name,

@@ -38,7 +38,7 @@ from nao_workbench.optim.league.verdict import (
     passes_nominal,
 )
 from nao_workbench.optim.optimizers.base import OPTIMIZER_NAMES
-from nao_workbench.optim.optimizers.registry import make_optimizer
+from nao_workbench.optim.optimizers.registry import elitist_options, make_optimizer
 from nao_workbench.optim.success import SuccessCriteria
 from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.sim.pd_replay import PDReplayEngine
@@ -226,9 +226,7 @@ def run_league(
             write_result(folder, meta, arrays())
 
     save("running")
-    options: dict[str, Any] = (
-        {"pycma_options": {"CMA_elitist": True}} if cfg.elitist and cfg.algorithm == "cmaes" else {}
-    )
+    options = elitist_options(cfg.algorithm) if cfg.elitist else {}
     opt = make_optimizer(cfg.algorithm, x0, cfg.sigma0, popsize=cfg.popsize, seed=cfg.seed, **options)
     status = "done"
 

@@ -120,31 +120,32 @@ def passes_nominal(s: ReplayScores, still_joint: float, criteria: SuccessCriteri
 def judge_commands(
     problem: LeagueProblem, commands: dict[str, np.ndarray], criteria: SuccessCriteria = DEFAULT_CRITERIA
 ) -> dict[str, LeagueVerdict]:
-    """Judge (T, n) motion commands by name (and the stand-still baseline, the kept ratio's reference).
+    """Judge (T, n) motion commands by name.
 
-    One batched call replays every entry in the nominal world and in the margin test's worlds.
+    One batched call replays every entry in the nominal world and in the margin test's worlds; the stand-still
+    baseline (the kept ratio's reference) is replayed nominally beside them when it is not one of the entries.
     """
-    named = dict(commands)
-    named.setdefault("stand_still", baseline_commands(problem)["stand_still"])
-    names = list(named)
-    c = np.stack([np.clip(named[k], problem.lower, problem.upper) for k in names])
+    names = list(commands)
+    extra = [] if "stand_still" in commands else [baseline_commands(problem)["stand_still"]]
+    c = np.stack([np.clip(commands[k], problem.lower, problem.upper) for k in names] + extra)
     R, M = len(names), criteria.margin_replays
     m = problem.robot.num_actuated
-    nominal = PDPerturbations.none(R, problem.engine.model.nbody, m)
+    nominal = PDPerturbations.none(R + len(extra), problem.engine.model.nbody, m)
     rows = [nominal]
     if M:
         rows.append(margin_worlds(problem, criteria).take(np.tile(np.arange(M), R)))
     worlds = PDPerturbations.concat(rows)
     # replayed to the end, fallen or not (as the server plays them): errors as ``league verify`` measures them
-    trace = problem.replay(np.concatenate([c, np.repeat(c, M, axis=0)]), worlds, stop=False)
+    trace = problem.replay(np.concatenate([c, np.repeat(c[:R], M, axis=0)]), worlds, stop=False)
     s = score_replays(
         trace, problem.motion, problem.window, problem.features, fall_penalty=problem.cfg.fall_penalty, stopped=False
     )
-    still = float(s.joint[names.index("stand_still")])
+    R0 = R + len(extra)  # where the margin's replays start
+    still = float(s.joint[names.index("stand_still") if not extra else R])
     ok, kept = passes_nominal(s, still, criteria), s.joint / max(still, 1e-12)
     out: dict[str, LeagueVerdict] = {}
     for i, name in enumerate(names):
-        margin = ok[R + i * M : R + (i + 1) * M] if M else np.zeros(0, bool)
+        margin = ok[R0 + i * M : R0 + (i + 1) * M] if M else np.zeros(0, bool)
         share = float(margin.mean()) if M else math.nan
         ft = float(s.fall_time[i])
         out[name] = LeagueVerdict(

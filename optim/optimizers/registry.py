@@ -13,7 +13,17 @@ from nao_workbench.optim.optimizers.cmaes import CMAES, CMAESCfg
 from nao_workbench.optim.optimizers.pso import PSO, PSOCfg
 from nao_workbench.optim.optimizers.xnes import XNES, XNESCfg
 
-__all__ = ["make_optimizer", "options_class"]
+__all__ = ["make_optimizer", "options_class", "elitist_options"]
+
+
+def elitist_options(algorithm: str, options: dict[str, Any] | None = None) -> dict[str, Any]:
+    """``options`` (the algorithm's option fields) with pycma's ``CMA_elitist`` on for CMA-ES (unless the options set
+    it): the best candidate so far stays in the population. PSO keeps its bests by design, xNES has no such option:
+    their options are returned as they are."""
+    out = dict(options or {})
+    if algorithm == "cmaes":
+        out["pycma_options"] = {"CMA_elitist": True, **out.get("pycma_options", {})}
+    return out
 
 
 def options_class(name: str) -> type:
