@@ -197,9 +197,10 @@ def test_bad_input_is_a_clear_error(tmp_path, capsys):
 @pytest.mark.slow
 def test_leg_lift_on_the_t1_improves_on_the_fit_and_is_verified_on_the_server(mocap_dir, tmp_path, capsys):
     path, start, end = LEG_LIFT
-    out = tmp_path / "run"
+    store = tmp_path / "store"  # no --out: the run goes to the store's league/, where runs and report find it
+    out = store / "league" / "CMU_13_29-22.9-24.75-booster-t1-s1"
     argv = ["league", "optimize", str(mocap_dir / path), "--robot", "booster-t1", "--start", str(start)]
-    argv += ["--end", str(end), "--evals", "100", "--worlds", "2", "--seed", "1", "--out", str(out), "--json"]
+    argv += ["--end", str(end), "--evals", "100", "--worlds", "2", "--seed", "1", "--store", str(store), "--json"]
     argv += ["--full-budget"]
     code = main(argv)
     report = json.loads(capsys.readouterr().out)
@@ -236,6 +237,10 @@ def test_leg_lift_on_the_t1_improves_on_the_fit_and_is_verified_on_the_server(mo
     assert gap["height_max_m"] <= 0.002 and gap["joint_max_rad"] <= np.radians(0.02)
     assert abs(proof["on_server"]["joint_error"] - proof["our_replay"]["joint_error"]) < 1e-4
     assert json.loads((out / "verify.json").read_text())["gap"] == proof["gap"]
+    capsys.readouterr()
+    assert main(["runs", "--store", str(store), "--json"]) == 0  # the server's verdict is listed with the run
+    (row,) = json.loads(capsys.readouterr().out)
+    assert row["server_stands"] == proof["on_server"]["stands"] and row["server_agrees"] is True
     print(
         f"sim-to-sim gap: height {gap['height_max_m'] * 1000:.2f} mm, joints {np.degrees(gap['joint_max_rad']):.4f} deg"
     )

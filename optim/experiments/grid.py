@@ -27,7 +27,10 @@ Spec (every key is checked; see ``examples/grid-small.toml``)::
 
     methods = ["ours", "paper"]     # optional named settings (optim.methods); default ["ours"], as everywhere
     robots = ["simspark", "nao-h25"]  # optional robot profiles (sim.robots), a grid dimension; default ["simspark"];
-                                    # ROBOT:VARIANT for a servo variant ("nao-h25:hulks", "nao-h25:my-robot.toml")
+                                    # ROBOT:VARIANT for a servo variant ("nao-h25:hulks", "nao-h25:my-robot.toml");
+                                    # "booster-t1", "booster-k1": league runs (optim.experiments.league_grid; bases,
+                                    # N, algorithms, seeds, popsize, sigma0 and budget.evals apply, methods, robust
+                                    # and all_servo_variants are the Nao's)
     all_servo_variants = true       # optional: every candidate on every servo variant (RunConfig.all_servo_variants);
                                     # [false, true] makes it a grid dimension; default false
     models = [["polynomial", 5], ["sigmoid", 8]]   # optional instead of bases x num_params: (basis, N) pairs
@@ -62,6 +65,7 @@ from nao_workbench.optim.settings import RUN_SETTINGS
 from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.sim.files.limits import MAX_TOML_BYTES, MAX_TOML_DEPTH, read_bounded
 from nao_workbench.sim.motion import Motion
+from nao_workbench.sim.pd_replay import BOOSTER_NAMES
 from nao_workbench.sim.perturb import PerturbationConfig
 from nao_workbench.sim.robots import DEFAULT_ROBOT
 
@@ -116,9 +120,21 @@ class GridSpec:
     pairs: tuple[tuple[str, int], ...] | None = None
     """(basis, N) pairs from ``models`` (None: every basis with every N)."""
     robots: tuple[str, ...] = (DEFAULT_ROBOT,)
-    """Robot profiles every run is repeated on (each motion mapped to each robot); ``NAME:VARIANT`` for a servo variant."""
+    """Robot profiles every run is repeated on (each motion mapped to each robot); ``NAME:VARIANT`` for a servo variant;
+    a league robot (``booster-t1``, ``booster-k1``) runs ``league optimize``'s search instead
+    (:mod:`optim.experiments.league_grid`)."""
     all_servo_variants: tuple[bool, ...] = (False,)
     """``RunConfig.all_servo_variants`` of the runs (both values: a grid dimension)."""
+
+    @property
+    def nao_robots(self) -> tuple[str, ...]:
+        """The Nao profiles of :attr:`robots` (their runs go to the run store)."""
+        return tuple(r for r in self.robots if r not in BOOSTER_NAMES)
+
+    @property
+    def league_robots(self) -> tuple[str, ...]:
+        """The league robots of :attr:`robots` (their runs are league run folders in the store's ``league/``)."""
+        return tuple(r for r in self.robots if r in BOOSTER_NAMES)
 
     @property
     def models(self) -> tuple[tuple[str, int], ...]:
@@ -127,16 +143,10 @@ class GridSpec:
 
     @property
     def size(self) -> int:
-        """Number of runs."""
-        return (
-            len(self.motions)
-            * len(self.models)
-            * len(self.algorithms)
-            * len(self.seeds)
-            * len(self.methods)
-            * len(self.robots)
-            * len(self.all_servo_variants)
-        )
+        """Number of runs (a league robot's: one per motion, model, algorithm and seed)."""
+        per_robot = len(self.motions) * len(self.models) * len(self.algorithms) * len(self.seeds)
+        nao = per_robot * len(self.methods) * len(self.nao_robots) * len(self.all_servo_variants)
+        return nao + per_robot * len(self.league_robots)
 
 
 @dataclass(frozen=True, eq=False)
@@ -352,9 +362,9 @@ def parse_grid(doc: dict[str, Any], *, file: str = "grid.toml", base_dir: Path |
     methods = _list(err, doc, "methods", "str", METHOD_NAMES) if "methods" in doc else [DEFAULT_METHOD]
     robots = _list(err, doc, "robots", "str") if "robots" in doc else [DEFAULT_ROBOT]
     for i, r in enumerate(robots):
-        if (problem := RUN_SETTINGS["robot"].problem(r)) is not None:
-            err.add(f"robots[{i}]", problem)
-    robots = [r for r in robots if RUN_SETTINGS["robot"].problem(r) is None]
+        if r not in BOOSTER_NAMES and (problem := RUN_SETTINGS["robot"].problem(r)) is not None:
+            err.add(f"robots[{i}]", f"{problem} (or a league robot: {', '.join(BOOSTER_NAMES)})")
+    robots = [r for r in robots if r in BOOSTER_NAMES or RUN_SETTINGS["robot"].problem(r) is None]
     every = doc.get("all_servo_variants", False)
     every = every if isinstance(every, list) else [every]
     if not every or not all(isinstance(x, bool) for x in every) or len(set(every)) != len(every):
@@ -383,6 +393,8 @@ def parse_grid(doc: dict[str, Any], *, file: str = "grid.toml", base_dir: Path |
             evals = _setting(err, "budget.evals", "budget_evals", budget["evals"])
         else:
             sim_time = _setting(err, "budget.sim_time", "budget_sim_time", budget["sim_time"])
+            if any(r in BOOSTER_NAMES for r in robots):
+                err.add("budget.sim_time", f"league robots ({', '.join(BOOSTER_NAMES)}) take a budget in evals")
     options: dict[str, dict[str, Any]] = {}
     opts = doc.get("options", {})
     if not isinstance(opts, dict):
@@ -575,7 +587,8 @@ _PAPER_RUN_FIELDS = get_method("paper").run_fields()
 
 
 def expand_grid(spec: GridSpec, motions: list[tuple[MotionEntry, Motion, str]] | None = None) -> list[GridTask]:
-    """Every run of the grid (method-, robot-, then motion-major order), as validated :class:`RunConfig` settings.
+    """Every Nao run of the grid (method-, robot-, then motion-major order), as validated :class:`RunConfig` settings
+    (the league robots' runs: :func:`optim.experiments.league_grid.expand_league_grid`).
 
     ``motions`` (already loaded) applies to a grid of one method and one robot; otherwise each
     method's motions are mapped with its own mapping settings (:attr:`optim.methods.Method.sole_parallel`)
@@ -584,8 +597,8 @@ def expand_grid(spec: GridSpec, motions: list[tuple[MotionEntry, Motion, str]] |
     tasks: list[GridTask] = []
     for name in spec.methods:
         method = get_method(name)
-        for robot in spec.robots:
-            one = motions is not None and len(spec.methods) == 1 and len(spec.robots) == 1
+        for robot in spec.nao_robots:
+            one = motions is not None and len(spec.methods) == 1 and len(spec.nao_robots) == 1
             loaded = motions if one and motions is not None else load_motions(spec, method=name, robot=robot)
             tasks += _expand(spec, loaded, method, robot)
     return tasks

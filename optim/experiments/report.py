@@ -16,7 +16,7 @@ import csv
 import json
 import math
 import re
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -25,7 +25,9 @@ import numpy as np
 
 from nao_workbench.optim.experiments.cross_robot import stored_cross_checks
 from nao_workbench.optim.experiments.grid_index import GridIndex
+from nao_workbench.optim.experiments.league_table import LEAGUE_COLUMNS, league_markdown, league_rows
 from nao_workbench.optim.experiments.robustness import stored_assessments
+from nao_workbench.optim.league.listing import league_dir, list_league_runs
 from nao_workbench.optim.store import RunRecord, RunStore
 from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.sim.robots import DEFAULT_ROBOT
@@ -182,6 +184,8 @@ class ReportFiles:
     table: Path
     json: Path
     figures: tuple[Path, ...]
+    league: Path | None = None
+    """``league.csv``, where there are league runs."""
 
 
 def _robust_label(meta: dict | None) -> str:
@@ -500,27 +504,51 @@ def _markdown(rows: list[GroupRow], figs: dict[tuple[str, str, int, str], list[P
     return "\n".join(lines) + "\n"
 
 
-def write_report(store: RunStore, out_dir: str | Path, *, robot: str | None = None) -> ReportFiles:
+def _cell(v: object) -> object:
+    if v is None:
+        return ""
+    if isinstance(v, float):
+        return f"{v:.6g}"
+    return " ".join(map(str, v)) if isinstance(v, tuple) else v
+
+
+def _write_csv(path: Path, columns: Sequence[str], rows: Iterable[Any]) -> None:
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(columns)
+        for r in rows:
+            w.writerow([_cell(v) for v in asdict(r).values()])
+
+
+def write_report(
+    store: RunStore, out_dir: str | Path, *, robot: str | None = None, league: Sequence[str | Path] | None = None
+) -> ReportFiles:
     """Write ``summary.md``, ``table.csv``, ``summary.json`` and the curve figures into ``out_dir``
-    (``robot``: only the runs stabilised on that robot profile; default all, grouped by robot)."""
+    (``robot``: only the runs stabilised on that robot profile; default all, grouped by robot). League runs
+    (Booster T1 / K1) found under ``league`` (default: the store's ``league/`` folder) get their own section and
+    ``league.csv``."""
     out = Path(out_dir)
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as e:
         raise WorkbenchError(f"{out}: cannot create the report folder: {e.strerror or e}") from None
     rows = [r for r in table_rows(store) if robot is None or r.robot == robot]
-    if not rows:
+    records, problems = list_league_runs(*(league if league is not None else [league_dir(store.root)]))
+    lrows = league_rows(records, robot=robot)
+    if not rows and not lrows:
         on = "" if robot is None else f" on robot {robot}"
         raise WorkbenchError(f"no finished runs{on} in the store {store.root}; nothing to report")
     figs = {k: _plot(k, c, out) for k, c in learning_curves(store, robot=robot).items()}
     table = out / "table.csv"
-    with open(table, "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(COLUMNS)
-        for r in rows:
-            w.writerow(["" if v is None else (f"{v:.6g}" if isinstance(v, float) else v) for v in asdict(r).values()])
+    _write_csv(table, COLUMNS, rows)
+    league_csv = out / "league.csv"
+    if lrows:
+        _write_csv(league_csv, LEAGUE_COLUMNS, lrows)
+    else:
+        league_csv.unlink(missing_ok=True)  # a former report's, not this one's
     summary = out / "summary.md"
-    summary.write_text(_markdown(rows, figs, store), encoding="utf-8")
+    text = _markdown(rows, figs, store) if rows else "# Experiment report\n\n"
+    summary.write_text(text + "\n".join(league_markdown(lrows, problems)), encoding="utf-8")
     js = out / "summary.json"
 
     def clean(v: object) -> object:
@@ -530,9 +558,10 @@ def write_report(store: RunStore, out_dir: str | Path, *, robot: str | None = No
         json.dumps(
             {
                 "rows": [{k: clean(v) for k, v in asdict(r).items()} for r in rows],
+                "league": [{k: clean(v) for k, v in asdict(r).items()} for r in lrows],
                 "figures": [str(p.name) for ps in figs.values() for p in ps],
             },
             indent=1,
         )
     )
-    return ReportFiles(summary, table, js, tuple(p for ps in figs.values() for p in ps))
+    return ReportFiles(summary, table, js, tuple(p for ps in figs.values() for p in ps), league_csv if lrows else None)

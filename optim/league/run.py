@@ -17,6 +17,8 @@ every candidate is judged in the same worlds, so the best so far stays in the po
 from __future__ import annotations
 
 import math
+import os
+import socket
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -145,10 +147,12 @@ def run_league(
     criteria: SuccessCriteria = DEFAULT_CRITERIA,
     progress: Callable[[Generation], None] | None = None,
     source: dict[str, Any] | None = None,
+    name: str | None = None,
 ) -> LeagueResult:
     """Stabilise ``motion`` (the module docstring); ``out``: the run folder (created; files replaced atomically).
 
-    ``source``: JSON facts about where the motion came from (file, segment), stored with the run. A Ctrl-C
+    ``source``: JSON facts about where the motion came from (file, segment), stored with the run; ``name``: the
+    motion's name in listings and reports (default: the folder's, or the source file's, name). A Ctrl-C
     stops the search (the generation in flight is dropped) and the best so far is judged and written.
     """
     t0 = time.monotonic()
@@ -162,6 +166,9 @@ def run_league(
     still_joint = float(score_replays(still, motion, problem.window, problem.features).joint[0])
     meta: dict[str, Any] = {
         "status": "running",
+        "motion_name": name or (folder.name if folder is not None else Path(motion.source).stem),
+        "pid": os.getpid(),
+        "host": socket.gethostname(),
         "robot": motion.robot,
         "source": motion.source,
         "segment": source or {},

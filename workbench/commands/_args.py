@@ -11,6 +11,7 @@ from nao_workbench.optim.settings import RUN_SETTINGS
 
 __all__ = [
     "add_request_arguments",
+    "any_robot_argument",
     "add_robot_argument",
     "add_source_arguments",
     "add_store_argument",
@@ -28,6 +29,20 @@ def add_robot_argument(p: argparse.ArgumentParser, what: str) -> None:
         choices=s.choices,
         help=f"{what}: {s.describe_range()} (default {s.default}, the paper's robot)",
     )
+
+
+def any_robot_argument(text: str) -> str:
+    """A ``--robot`` value that may also be a league robot: a Nao profile (``NAME[:VARIANT]``) or ``booster-t1`` /
+    ``booster-k1``; argparse's error lists both kinds."""
+    from nao_workbench.optim.request import robot_argument
+    from nao_workbench.sim.pd_replay import BOOSTER_NAMES
+
+    if text in BOOSTER_NAMES:
+        return text
+    try:
+        return robot_argument(text)
+    except argparse.ArgumentTypeError as e:
+        raise argparse.ArgumentTypeError(f"{e} (or a league robot: {', '.join(BOOSTER_NAMES)})") from None
 
 
 def add_store_argument(p: argparse.ArgumentParser) -> None:

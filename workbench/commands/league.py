@@ -1,8 +1,9 @@
 """``nao-workbench league``: motions for the league's Booster T1 / K1, stabilised here and proven on RCSSServerMJ.
 
 * ``league optimize CAPTURE --robot booster-t1|booster-k1 [--start S --end S] [--evals N --seed K --worlds K
-  --full-budget --out DIR] [--json]``: map the capture to the robot (:func:`mapping.booster.map_to_booster`), stabilise it
-  (:func:`optim.league.run.run_league`), write the run folder; exit 0 on success, 1 if the result fails the test;
+  --full-budget --name NAME --store DIR --out DIR --force] [--json]``: map the capture to the robot (:func:`mapping.booster.map_to_booster`), stabilise it
+  (:func:`optim.league.run.run_league`), write the run folder (by default in the run store's ``league/``, where
+  ``runs`` and ``report`` find it); exit 0 on success, 1 if the result fails the test;
 * ``league verify RESULT_DIR [--json]``: play the result on the real server, beside our replay
   (:func:`optim.league.verify.verify_result`); exit 0 when the server's robot stands, 1 when it falls;
 * ``league export RESULT_DIR OUT [--force]``: the motion file and agent script (:func:`export.league.export_league`)
@@ -23,14 +24,17 @@ from nao_workbench.mapping.retarget import load_segment
 from nao_workbench.mapping.rigs import read_joint_map
 from nao_workbench.mapping.source import is_motion_file
 from nao_workbench.optim.league.episode import LeagueEpisodeCfg
+from nao_workbench.optim.league.listing import default_run_name, league_dir
 from nao_workbench.optim.league.problem import LeagueProblemCfg
-from nao_workbench.optim.league.result import problem_cfg_from_dict, read_result
+from nao_workbench.optim.league.result import RESULT_JSON, problem_cfg_from_dict, read_result
 from nao_workbench.optim.league.run import Generation, LeagueRunCfg, run_league
 from nao_workbench.optim.league.verify import verify_result
 from nao_workbench.optim.optimizers.base import OPTIMIZER_NAMES
 from nao_workbench.optim.request import add_capture_arguments
+from nao_workbench.optim.store import default_store_dir
 from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.sim.pd_replay import BOOSTER_NAMES
+from nao_workbench.workbench.commands._args import add_store_argument
 
 __all__ = ["add_parser", "run"]
 
@@ -58,7 +62,16 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         action="store_true",
         help="spend the whole budget (default: end at the first result that passes the success test, margin included)",
     )
-    o.add_argument("--out", type=Path, default=None, metavar="DIR", help="run folder (default league-runs/NAME)")
+    o.add_argument("--name", default=None, help="the motion's name in listings and reports (default: the file's stem)")
+    add_store_argument(o)
+    o.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        metavar="DIR",
+        help="run folder (default: the store's league/NAME[-START-END]-ROBOT-sSEED, listed by 'runs' and 'report')",
+    )
+    o.add_argument("--force", action="store_true", help="replace a finished run in the run folder")
     o.add_argument("--json", action="store_true", help="print one JSON object instead of the summary")
     v = sub.add_parser("verify", help="play a result on the real RCSSServerMJ beside our replay")
     v.add_argument("result", type=Path, metavar="RESULT_DIR", help="a folder written by 'league optimize'")
@@ -99,14 +112,21 @@ def _optimize(args: argparse.Namespace) -> int:
         seed=args.seed,
         stop_at_success=not args.full_budget,
     )
-    out = args.out or Path("league-runs") / f"{path.stem}-{args.robot}-s{args.seed}"
+    name = args.name or path.stem
+    out = args.out or league_dir(args.store or default_store_dir()) / default_run_name(
+        name, args.robot, args.seed, args.start, args.end
+    )
+    if not args.force and (out / RESULT_JSON).exists():
+        raise WorkbenchError(
+            f"{out}: holds a league run already; give another --out or --name, or --force to replace it"
+        )
 
     def progress(g: Generation) -> None:
         if not args.json:
             print(f"  {g.evals:>6} evals  best {g.best:.4f}  stood {g.stood:.0%}  {g.wall_s:.0f} s", file=sys.stderr)
 
     segment = {"path": str(path), "start": args.start, "end": args.end}
-    result = run_league(motion, cfg, out=out, progress=progress, source=segment)
+    result = run_league(motion, cfg, out=out, progress=progress, source=segment, name=name)
     meta = result.meta
     if args.json:
         print(json.dumps({"folder": str(out), **{k: meta[k] for k in meta if k not in ("history",)}}))

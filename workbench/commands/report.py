@@ -6,9 +6,10 @@ import argparse
 from pathlib import Path
 
 from nao_workbench.optim.experiments.report import write_report
-from nao_workbench.optim.request import robot_argument
+from nao_workbench.optim.league.listing import league_dir
 from nao_workbench.optim.store import RunStore
-from nao_workbench.workbench.commands._args import add_store_argument
+from nao_workbench.sim.pd_replay import BOOSTER_NAMES
+from nao_workbench.workbench.commands._args import add_store_argument, any_robot_argument
 
 
 def add_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> argparse.ArgumentParser:
@@ -22,14 +23,27 @@ def add_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> ar
     p.add_argument(
         "--robot",
         default=None,
-        type=robot_argument,
+        type=any_robot_argument,
         metavar="ROBOT[:VARIANT]",
-        help="only the runs stabilised on this robot profile (default: every robot, grouped by robot)",
+        help="only the runs stabilised on this robot (a Nao profile or "
+        f"{', '.join(BOOSTER_NAMES)}; default: every robot, grouped by robot)",
+    )
+    p.add_argument(
+        "--league",
+        type=Path,
+        action="append",
+        default=None,
+        metavar="DIR",
+        help="a folder of league run folders to report beside the store's own league/ (repeatable)",
     )
     return p
 
 
 def run(args: argparse.Namespace) -> int:
-    files = write_report(RunStore(args.store), args.output, robot=args.robot)
-    print(f"report: {files.summary} ({len(files.figures) // 2} learning-curve figures, table {files.table.name})")
+    store = RunStore(args.store)
+    files = write_report(store, args.output, robot=args.robot, league=[league_dir(store.root), *(args.league or [])])
+    league = "" if files.league is None else f" and {files.league.name}"
+    print(
+        f"report: {files.summary} ({len(files.figures) // 2} learning-curve figures, table {files.table.name}{league})"
+    )
     return 0

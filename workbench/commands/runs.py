@@ -1,10 +1,12 @@
-"""``nao-workbench runs``: list the run store."""
+"""``nao-workbench runs``: list the run store: the Nao's runs, and the league runs in its ``league/`` folder."""
 
 from __future__ import annotations
 
 import argparse
 import json
+import sys
 
+from nao_workbench.optim.league.listing import LeagueRunRecord, league_dir, list_league_runs
 from nao_workbench.optim.store import RunStore
 from nao_workbench.workbench.commands._args import add_store_argument
 
@@ -19,6 +21,9 @@ def add_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> ar
 def run(args: argparse.Namespace) -> int:
     store = RunStore(args.store)
     runs = store.list_runs()
+    league, problems = list_league_runs(league_dir(store.root))
+    for p in problems:
+        print(f"warning: {p}", file=sys.stderr)
     if args.json:
         keep = (
             "id",
@@ -42,6 +47,7 @@ def run(args: argparse.Namespace) -> int:
         for r in runs:
             d = {k: getattr(r, k) for k in keep}
             d.update(
+                kind="nao",
                 basis=r.config.basis,
                 num_params=r.config.num_params,
                 seed=r.config.seed,
@@ -49,10 +55,15 @@ def run(args: argparse.Namespace) -> int:
                 robot=r.config.robot,
             )
             rows.append(d)
+        rows += [{"kind": "league", **lr.as_dict()} for lr in league]
         print(json.dumps(rows))
         return 0
-    if not runs:
+    if not runs and not league:
         print(f"no runs in {store.root}")
+        return 0
+    if league:
+        _print_league(league)
+    if not runs:
         return 0
     print(
         f"{'run id':24s} {'status':11s} {'motion':18s} {'basis':10s} {'N':>2s} {'algo':8s} {'seed':>4s} {'evals':>6s} "
@@ -68,3 +79,23 @@ def run(args: argparse.Namespace) -> int:
             f"{r.variant:8s} {r.config.seed:4d} {r.evaluations:6d} {err:>8s} {fl:6s} {kept:>5s} {ok:7s} {r.config.robot:8s} {r.label or '-'}"
         )
     return 0
+
+
+def _yes(v: bool | None) -> str:
+    return "-" if v is None else ("yes" if v else "no")
+
+
+def _print_league(runs: list[LeagueRunRecord]) -> None:
+    print(
+        f"{'league run':34s} {'status':11s} {'robot':10s} {'motion':18s} {'seed':>4s} {'evals':>6s} {'joint':>7s} "
+        f"{'stands':6s} {'margin':>6s} {'success':7s} server"
+    )
+    for r in runs:
+        joint = "-" if r.joint_error is None else f"{r.joint_error:.4f}"
+        margin = "-" if r.margin is None else f"{r.margin:.0%}"
+        server = "-" if r.server_stands is None else ("stands" if r.server_stands else "falls")
+        print(
+            f"{r.id[:34]:34s} {r.status:11s} {r.robot:10s} {r.motion_name[:18]:18s} {r.seed:4d} {r.evals:6d} "
+            f"{joint:>7s} {_yes(r.stands):6s} {margin:>6s} {_yes(r.success):7s} {server}"
+        )
+    print()
