@@ -5,7 +5,8 @@ For each robot (``booster-t1``, ``booster-k1``) and each entry of ``examples/cat
 runs on the Nao (no flight, spin or walk), the capture is mapped to the robot (:func:`mapping.booster.map_to_booster`)
 and stabilised as ``nao-workbench league optimize FILE --robot R --start S --end E --seed K`` does
 (:func:`optim.league.run.run_league`: sigmoid 8, elitist CMA-ES, population 50, sigma0 0.06, 3000 evaluations x 8
-worlds, ending at the first result that passes the whole success test, margin included). The baselines (stand-still,
+worlds, 16 once a best passes nominally and fails the margin, a restart after 15 generations whose best falls in every
+world, ending at the first result that passes the whole success test, margin included). The baselines (stand-still,
 hold-frame-0, the fit, the captured motion) are judged by the same test, once per robot and motion. With
 ``--verify`` every result is played on the real RCSSServerMJ (:func:`optim.league.verify.verify_result`): stands or
 falls there, and the gap to our replay.
@@ -115,6 +116,8 @@ def bench(
                     "kept_range": v.get("kept_range"),
                     "first_success": res.first_success,
                     "first_nominal_success": res.first_nominal_success,
+                    "grown_at": res.grown_at,
+                    "restarted_at": list(res.restarted_at),
                     "evals": res.evals,
                     "wall": res.wall_s,
                     "folder": str(folder),
@@ -153,8 +156,8 @@ def table(out: Path) -> str:
             runs.setdefault((r["robot"], r["motion"]), []).append(r)
     lines = [
         "| robot | motion | seeds | success | margin (mean) | joint error (median, rad^2) | median time to first success"
-        " | stands on the server | baselines passing |",
-        "|---|---|---|---|---|---|---|---|---|",
+        " | worlds grew | restarted | stands on the server | baselines passing |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for key in sorted(set(base) | set(runs)):
         rs = runs.get(key, [])
@@ -167,8 +170,11 @@ def table(out: Path) -> str:
         first = f"{statistics.median(times):.0f} s" if times else "-"
         server = f"{sum(r['server']['stands'] for r in served)}/{len(served)}" if served else "-"
         done = f"{len(ok)}/{len(rs)}" if rs else "not run yet"
+        # rows written before the league run grew its worlds and restarted have neither key
+        grew = f"{sum(bool(r.get('grown_at')) for r in rs)}/{len(rs)}" if rs and "grown_at" in rs[0] else "-"
+        again = f"{sum(bool(r.get('restarted_at')) for r in rs)}/{len(rs)}" if rs and "restarted_at" in rs[0] else "-"
         lines.append(
-            f"| {key[0]} | {key[1]} | {len(rs)} | {done} | {margin} | {joint} | {first} | {server}"
+            f"| {key[0]} | {key[1]} | {len(rs)} | {done} | {margin} | {joint} | {first} | {grew} | {again} | {server}"
             f" | {', '.join(passing) or 'none'} |"
         )
     return "\n".join(lines)

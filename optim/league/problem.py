@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, fields
+from typing import NamedTuple
 
 import numpy as np
 
@@ -59,6 +60,7 @@ __all__ = [
     "MotionFeatures",
     "motion_features",
     "ReplayScores",
+    "LeagueEvaluation",
     "score_replays",
     "LeagueProblem",
 ]
@@ -248,6 +250,15 @@ def score_replays(
     return ReplayScores(total, te, je, fallen | diverged, fall_time, kept, lean)
 
 
+class LeagueEvaluation(NamedTuple):
+    """A population judged in the problem's worlds: ``cost`` (P,) rad^2, ``nominal`` the nominal replays' scores,
+    ``stood`` (P,) the share of the K worlds in which each candidate stood."""
+
+    cost: np.ndarray
+    nominal: ReplayScores
+    stood: np.ndarray
+
+
 class LeagueProblem:
     """A :class:`mapping.booster.BoosterMotion`, its basis model and the batched replays that judge candidates.
 
@@ -296,6 +307,7 @@ class LeagueProblem:
         layout = self.engine.layout
         self.lower, self.upper = layout.lower, layout.upper
         m = load_booster_model(self.robot)
+        self.seed = int(seed)
         rng = np.random.default_rng([int(seed), _WORLD_SEED])
         nominal = PDPerturbations.none(1, m.nbody, self.robot.num_actuated)
         drawn = self.draw_worlds(cfg.worlds - 1, rng) if cfg.worlds > 1 else None
@@ -326,6 +338,15 @@ class LeagueProblem:
             push_window=(self.window.motion_start, self.window.motion_start + self.motion.num_frames - 1),
         )
 
+    def grow_worlds(self, total: int) -> None:
+        """Judge every candidate in ``total`` worlds from now on: the run's K and ``total`` - K more, drawn from the
+        same sizes with another stream of the run's seed (never the success test's margin worlds)."""
+        extra = total - self.worlds.size
+        if extra <= 0:
+            raise WorkbenchError(f"grow_worlds: {total} worlds is not more than the {self.worlds.size} judged now")
+        rng = np.random.default_rng([self.seed, _WORLD_SEED, 2])
+        self.worlds = PDPerturbations.concat([self.worlds, self.draw_worlds(extra, rng)])
+
     def commands(self, population: np.ndarray) -> np.ndarray:
         """(P, T, n) commanded motion frames of (P, dim) parameter vectors, rad, within the joint ranges."""
         pop = np.atleast_2d(np.asarray(population, dtype=float))
@@ -346,8 +367,8 @@ class LeagueProblem:
         targets = episode_commands(self.cfg.episode, self.robot, commands)
         return self.engine.replay(targets, perturbations=worlds, stop_fallen=stop)
 
-    def evaluate_commands(self, commands: np.ndarray) -> tuple[np.ndarray, ReplayScores]:
-        """Costs (P,) of (P, T, n) commands in the K worlds, and the nominal replays' scores."""
+    def evaluate_commands(self, commands: np.ndarray) -> "LeagueEvaluation":
+        """Costs (P,) of (P, T, n) commands in the K worlds, the nominal replays' scores, the share that stood."""
         c = np.asarray(commands, dtype=float)
         P, K = c.shape[0], self.worlds.size
         trace = self.replay(np.repeat(c, K, axis=0), self.worlds.take(np.tile(np.arange(K), P)))
@@ -361,8 +382,8 @@ class LeagueProblem:
         )
         fell = s.fallen.reshape(P, K)
         cost = s.total.reshape(P, K).mean(axis=1) + self.cfg.fall_rate_cost * fell.mean(axis=1)
-        return cost, s.take(np.arange(P) * K)
+        return LeagueEvaluation(cost, s.take(np.arange(P) * K), 1.0 - fell.mean(axis=1))
 
-    def evaluate(self, population: np.ndarray) -> tuple[np.ndarray, ReplayScores]:
-        """Costs (P,) of (P, dim) parameter vectors, and their nominal replays' scores."""
+    def evaluate(self, population: np.ndarray) -> "LeagueEvaluation":
+        """Costs (P,) of (P, dim) parameter vectors, their nominal replays' scores, the share of worlds that stood."""
         return self.evaluate_commands(self.commands(population))

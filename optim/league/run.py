@@ -12,6 +12,11 @@ in the margin's 50 worlds too (criterion 4); the first that passes the whole tes
 (evaluations, wall time), and the run ends there unless ``stop_at_success`` is off. The first candidate whose nominal
 replay passes 1-3 is recorded beside it (``first_nominal_success``). CMA-ES is elitist by default, as in ``ours``:
 every candidate is judged in the same worlds, so the best so far stays in the population.
+
+**Worlds that grow, and restarts**, as ``ours`` on the Nao: when a best passes 1-3 nominally and fails the margin, the
+run judges every candidate in ``grow_worlds`` (16) worlds from then on (``grown_at``); when the best so far has fallen in
+every world for ``restart_after`` (15) generations in a row, the search starts again from the capture with another seed
+(``restarted_at``), the best so far kept.
 """
 
 from __future__ import annotations
@@ -41,6 +46,7 @@ from nao_workbench.optim.league.verdict import (
 )
 from nao_workbench.optim.optimizers.base import OPTIMIZER_NAMES
 from nao_workbench.optim.optimizers.registry import elitist_options, make_optimizer
+from nao_workbench.optim.run import MAX_RESTART_AFTER
 from nao_workbench.optim.success import SuccessCriteria
 from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.sim.pd_replay import PDReplayEngine
@@ -62,6 +68,13 @@ class LeagueRunCfg:
         elitist: CMA-ES keeps the best candidate so far in its population (pycma's ``CMA_elitist``; other
             algorithms ignore it).
         stop_at_success: end the run at its first result that passes the whole success test, margin included.
+        grow_worlds: 0, or the worlds every candidate is judged in once a best candidate passes criteria 1-3 in its
+            nominal replay and fails the margin (it stands in the run's worlds and not in others): ``grow_worlds`` -
+            ``problem.worlds`` more are drawn, the best is judged again in all of them and the search goes on from it
+            at the step size reached, as ``ours`` does on the Nao (``RunConfig.grow_worlds``; once per run).
+        restart_after: 0, or the generations in a row the search may go on while its best so far falls in every one
+            of its worlds; then it starts again from the capture at ``sigma0`` with seed ``seed + 1000 k`` (the best so
+            far is kept), as ``ours`` does on the Nao (``RunConfig.restart_after``).
     """
 
     problem: LeagueProblemCfg = field(default_factory=LeagueProblemCfg)
@@ -72,6 +85,8 @@ class LeagueRunCfg:
     seed: int = 1
     elitist: bool = True
     stop_at_success: bool = True
+    grow_worlds: int = 16
+    restart_after: int = 15
 
     def __post_init__(self) -> None:
         if self.algorithm not in OPTIMIZER_NAMES:
@@ -82,6 +97,18 @@ class LeagueRunCfg:
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < low:
                 raise WorkbenchError(f"LeagueRunCfg.{name} must be an integer >= {low}, got {v!r}")
+        g = self.grow_worlds
+        if isinstance(g, bool) or not isinstance(g, int) or not (g == 0 or self.problem.worlds < g <= 32):
+            raise WorkbenchError(
+                f"LeagueRunCfg.grow_worlds must be 0 (off) or an integer in {self.problem.worlds + 1}..32 (more than "
+                f"problem.worlds = {self.problem.worlds}), got {g!r}"
+            )
+        r = self.restart_after
+        if isinstance(r, bool) or not isinstance(r, int) or not (0 <= r <= MAX_RESTART_AFTER):
+            raise WorkbenchError(
+                f"LeagueRunCfg.restart_after must be an integer within 0..{MAX_RESTART_AFTER} generations (0: off), "
+                f"got {r!r}"
+            )
         for name in ("elitist", "stop_at_success"):
             if not isinstance(getattr(self, name), bool):
                 raise WorkbenchError(f"LeagueRunCfg.{name} must be true or false, got {getattr(self, name)!r}")
@@ -93,13 +120,14 @@ class LeagueRunCfg:
 @dataclass(frozen=True)
 class Generation:
     """One generation's record: ``evals`` so far, its best and mean cost (rad^2), the share of its candidates
-    whose nominal replay stood, wall time since the start (s)."""
+    whose nominal replay stood, wall time since the start (s), the share of its worlds the best so far stands in."""
 
     evals: int
     best: float
     mean: float
     stood: float
     wall_s: float
+    best_stood: float = 0.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -118,6 +146,8 @@ class LeagueResult:
             (margin included), or None.
         first_nominal_success: ``{"evals", "wall_s"}`` of the first candidate passing criteria 1-3 nominally, or None.
         ended_at_success: the run ended at its first success (``stop_at_success``).
+        grown_at: ``{"evals", "wall_s"}`` when the run's worlds grew to ``cfg.grow_worlds``, or None.
+        restarted_at: ``{"evals", "wall_s"}`` of each restart from the capture (``cfg.restart_after``).
         history: per generation.
         folder: the run folder, or None.
         meta: what ``result.json`` holds.
@@ -133,6 +163,8 @@ class LeagueResult:
     first_success: dict[str, float] | None
     first_nominal_success: dict[str, float] | None
     ended_at_success: bool
+    grown_at: dict[str, float] | None
+    restarted_at: tuple[dict[str, float], ...]
     history: tuple[Generation, ...]
     folder: Path | None
     meta: dict[str, Any]
@@ -181,6 +213,8 @@ def run_league(
             "seed": cfg.seed,
             "elitist": cfg.elitist,
             "stop_at_success": cfg.stop_at_success,
+            "grow_worlds": cfg.grow_worlds,
+            "restart_after": cfg.restart_after,
         },
         "criteria": criteria.as_dict(),
         "actuators": list(motion.actuators),
@@ -200,6 +234,8 @@ def run_league(
     history: list[Generation] = []
     first: dict[str, float] | None = None
     first_nominal: dict[str, float] | None = None
+    grown_at: dict[str, float] | None = None
+    restarted_at: list[dict[str, float]] = []
     ended_at_success = False
     check_s = 0.0
     evals = 0
@@ -225,6 +261,9 @@ def run_league(
             first_success=first,
             first_nominal_success=first_nominal,
             ended_at_success=ended_at_success,
+            grown_at=grown_at,
+            restarted_at=restarted_at,
+            worlds=problem.worlds.size,
             check_s=round(check_s, 3),
             history=[vars(g) for g in history],
             **extra,
@@ -234,12 +273,18 @@ def run_league(
 
     save("running")
     options = elitist_options(cfg.algorithm) if cfg.elitist else {}
-    opt = make_optimizer(cfg.algorithm, x0, cfg.sigma0, popsize=cfg.popsize, seed=cfg.seed, **options)
+
+    def optimizer(start: np.ndarray, sigma: float, seed: int) -> Any:
+        """The run's optimiser from ``start`` at ``sigma`` (the first, after the worlds grew, after a restart)."""
+        return make_optimizer(cfg.algorithm, start, sigma, popsize=cfg.popsize, seed=seed, **options)
+
+    opt = optimizer(x0, cfg.sigma0, cfg.seed)
     status = "done"
 
     def passes_whole_test(x: np.ndarray) -> bool:
-        """Judge ``x`` by the whole test (nominal replay and margin worlds); records the first success."""
-        nonlocal first, first_nominal, check_s
+        """Judge ``x`` by the whole test (nominal replay and margin worlds); records the first success, and grows the
+        run's worlds (``cfg.grow_worlds``) when ``x`` passes nominally and fails the margin."""
+        nonlocal first, first_nominal, check_s, grown_at
         c0 = time.monotonic()
         judged = judge_commands(problem, {"result": problem.commands(x[None])[0]}, criteria)["result"]
         check_s += time.monotonic() - c0
@@ -247,30 +292,53 @@ def run_league(
             first_nominal = {"evals": evals, "wall_s": round(time.monotonic() - t0, 3)}
         if judged.success and first is None:
             first = {"evals": evals, "wall_s": round(time.monotonic() - t0, 3), "margin_share": judged.margin_share}
+        elif judged.nominal_success and not judged.success and cfg.grow_worlds and grown_at is None:
+            problem.grow_worlds(cfg.grow_worlds)
+            grown_at = {"evals": evals, "wall_s": round(time.monotonic() - t0, 3)}
         return judged.success
 
     try:
         # the start (the capture, led) may pass already: then it is the result, at 0 evaluations
+        falling_for, best_stood = 0, 0.0  # generations in a row the best so far fell in every world; its share stood
         if passes_whole_test(x0):
-            best_cost = float(problem.evaluate(x0[None])[0][0])
+            start = problem.evaluate(x0[None])
+            best_cost, best_stood = float(start.cost[0]), float(start.stood[0])
             ended_at_success = cfg.stop_at_success
         while evals < cfg.evals and not opt.stop() and not ended_at_success:
             X = opt.ask()
-            cost, nominal = problem.evaluate(X)
+            cost, nominal, stood = problem.evaluate(X)
             opt.tell(X, cost)
             evals += X.shape[0]
             i = int(np.argmin(cost))
             improved = bool(cost[i] < best_cost)
             if improved:
-                best_x, best_cost = np.array(X[i]), float(cost[i])
+                best_x, best_cost, best_stood = np.array(X[i]), float(cost[i]), float(stood[i])
             passed = passes_nominal(nominal, still_joint, criteria)
             wall = time.monotonic() - t0
             if first_nominal is None and passed.any():
                 first_nominal = {"evals": evals, "wall_s": round(wall, 3)}
             if first is None and improved and passed[i]:
+                was = grown_at
                 passes_whole_test(best_x)  # the new best passes 1-3 nominally: the margin's worlds too
+                if grown_at is not was:  # it failed the margin and the worlds grew: the best judged in all of them
+                    again = problem.evaluate(best_x[None])
+                    best_cost, best_stood = float(again.cost[0]), float(again.stood[0])
+                    step = opt.step_size
+                    opt = optimizer(best_x, step if math.isfinite(step) and step > 0 else cfg.sigma0, cfg.seed + 1)
+            falling_for = 0 if best_stood > 0 else falling_for + 1
+            if cfg.restart_after and falling_for >= cfg.restart_after and evals < cfg.evals:
+                # the best so far has fallen in every world for restart_after generations: the search starts again
+                # from the capture with another seed (the best so far is kept)
+                restarted_at.append({"evals": evals, "wall_s": round(wall, 3)})
+                falling_for = 0
+                opt = optimizer(x0, cfg.sigma0, cfg.seed + 1000 * len(restarted_at))
             g = Generation(
-                evals, float(cost.min()), float(np.mean(cost)), float(np.mean(~nominal.fallen)), round(wall, 3)
+                evals,
+                float(cost.min()),
+                float(np.mean(cost)),
+                float(np.mean(~nominal.fallen)),
+                round(wall, 3),
+                best_stood,
             )
             history.append(g)
             save("running")
@@ -298,6 +366,8 @@ def run_league(
         first_success=first,
         first_nominal_success=first_nominal,
         ended_at_success=ended_at_success,
+        grown_at=grown_at,
+        restarted_at=tuple(restarted_at),
         history=tuple(history),
         folder=folder,
         meta=dict(meta),

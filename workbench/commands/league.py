@@ -1,7 +1,7 @@
 """``nao-workbench league``: motions for the league's Booster T1 / K1, stabilised here and proven on RCSSServerMJ.
 
 * ``league optimize CAPTURE --robot booster-t1|booster-k1 [--start S --end S] [--evals N --seed K --worlds K
-  --full-budget --name NAME --store DIR --out DIR --force] [--json]``: map the capture to the robot (:func:`mapping.booster.map_to_booster`), stabilise it
+  --grow-worlds K --restart-after G --full-budget --name NAME --store DIR --out DIR --force] [--json]``: map the capture to the robot (:func:`mapping.booster.map_to_booster`), stabilise it
   (:func:`optim.league.run.run_league`), write the run folder (by default in the run store's ``league/``, where
   ``runs`` and ``report`` find it); exit 0 on success, 1 if the result fails the test;
 * ``league verify RESULT_DIR [--json]``: play the result on the real server, beside our replay
@@ -54,6 +54,20 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     o.add_argument("--evals", type=int, default=3000, metavar="N", help="budget in evaluations (default 3000)")
     o.add_argument("--seed", type=int, default=1, metavar="K", help="seed of the search and its worlds (default 1)")
     o.add_argument("--worlds", type=int, default=8, metavar="K", help="replays per candidate: nominal + K-1 perturbed")
+    o.add_argument(
+        "--grow-worlds",
+        type=int,
+        default=LeagueRunCfg.grow_worlds,
+        metavar="K",
+        help="worlds per candidate once a best passes nominally and fails the margin (default %(default)s; 0: off)",
+    )
+    o.add_argument(
+        "--restart-after",
+        type=int,
+        default=LeagueRunCfg.restart_after,
+        metavar="G",
+        help="restart from the capture after G generations whose best falls in every world (default %(default)s; 0: off)",
+    )
     o.add_argument("--popsize", type=int, default=50, help="candidates per generation (default 50)")
     o.add_argument("--sigma0", type=float, default=0.06, help="initial step size, rad (default 0.06)")
     o.add_argument("--algo", default="cmaes", choices=OPTIMIZER_NAMES, help="optimiser (default cmaes)")
@@ -111,6 +125,8 @@ def _optimize(args: argparse.Namespace) -> int:
         sigma0=args.sigma0,
         seed=args.seed,
         stop_at_success=not args.full_budget,
+        grow_worlds=args.grow_worlds,
+        restart_after=args.restart_after,
     )
     name = args.name or path.stem
     out = args.out or league_dir(args.store or default_store_dir()) / default_run_name(
@@ -134,7 +150,12 @@ def _optimize(args: argparse.Namespace) -> int:
         first = result.first_success
         when = "none" if first is None else f"after {first['evals']} evals, {first['wall_s']:.0f} s"
         ended = " (ended there)" if result.ended_at_success else ""
-        print(f"{out}: {motion.robot}, {result.evals} evals in {result.wall_s:.0f} s; first success: {when}{ended}")
+        grew = "" if result.grown_at is None else f"; worlds grew to {args.grow_worlds} at {result.grown_at['evals']}"
+        again = "".join(f"; restarted at {r['evals']}" for r in result.restarted_at)
+        print(
+            f"{out}: {motion.robot}, {result.evals} evals in {result.wall_s:.0f} s; first success: {when}{ended}"
+            f"{grew}{again}"
+        )
         print(_row("result", meta["verdict"]))
         for name, v in meta["baselines"].items():
             print(_row(name, v))
