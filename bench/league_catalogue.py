@@ -5,8 +5,8 @@ For each robot (``booster-t1``, ``booster-k1``) and each entry of ``examples/cat
 runs on the Nao (no flight, spin or walk), the capture is mapped to the robot (:func:`mapping.booster.map_to_booster`)
 and stabilised as ``nao-workbench league optimize FILE --robot R --start S --end E --seed K`` does
 (:func:`optim.league.run.run_league`: sigmoid 8, elitist CMA-ES, population 50, sigma0 0.06, 3000 evaluations x 8
-worlds, 16 once a best passes nominally and fails the margin, a restart after 15 generations whose best falls in every
-world, ending at the first result that passes the whole success test, margin included). The baselines (stand-still,
+worlds, 16 once a best passes nominally and fails the margin, ending at the first result that passes the whole success
+test, margin included). The baselines (stand-still,
 hold-frame-0, the fit, the captured motion) are judged by the same test, once per robot and motion. With
 ``--verify`` every result is played on the real RCSSServerMJ (:func:`optim.league.verify.verify_result`): stands or
 falls there, and the gap to our replay.

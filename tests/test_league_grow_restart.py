@@ -104,4 +104,5 @@ def test_bad_growth_and_restart_settings_name_the_field():
         LeagueRunCfg(grow_worlds=8)
     with pytest.raises(WorkbenchError, match="restart_after must be an integer within 0..1000"):
         LeagueRunCfg(restart_after=-1)
-    assert LeagueRunCfg().grow_worlds == 16 and LeagueRunCfg().restart_after == 15  # as ours on the Nao
+    # the worlds grow as ours' on the Nao; restarts are off: the Boosters' best falls everywhere for longer
+    assert LeagueRunCfg().grow_worlds == 16 and LeagueRunCfg().restart_after == 0

@@ -14,9 +14,9 @@ replay passes 1-3 is recorded beside it (``first_nominal_success``). CMA-ES is e
 every candidate is judged in the same worlds, so the best so far stays in the population.
 
 **Worlds that grow, and restarts**, as ``ours`` on the Nao: when a best passes 1-3 nominally and fails the margin, the
-run judges every candidate in ``grow_worlds`` (16) worlds from then on (``grown_at``); when the best so far has fallen in
-every world for ``restart_after`` (15) generations in a row, the search starts again from the capture with another seed
-(``restarted_at``), the best so far kept.
+run judges every candidate in ``grow_worlds`` (16) worlds from then on (``grown_at``); with ``restart_after`` G (off by
+default, see :class:`LeagueRunCfg`), when the best so far has fallen in every world for G generations in a row, the
+search starts again from the capture with another seed (``restarted_at``), the best so far kept.
 """
 
 from __future__ import annotations
@@ -72,9 +72,11 @@ class LeagueRunCfg:
             nominal replay and fails the margin (it stands in the run's worlds and not in others): ``grow_worlds`` -
             ``problem.worlds`` more are drawn, the best is judged again in all of them and the search goes on from it
             at the step size reached, as ``ours`` does on the Nao (``RunConfig.grow_worlds``; once per run).
-        restart_after: 0, or the generations in a row the search may go on while its best so far falls in every one
-            of its worlds; then it starts again from the capture at ``sigma0`` with seed ``seed + 1000 k`` (the best so
-            far is kept), as ``ours`` does on the Nao (``RunConfig.restart_after``).
+        restart_after: 0 (the default), or the generations in a row the search may go on while its best so far falls
+            in every one of its worlds; then it starts again from the capture at ``sigma0`` with seed ``seed + 1000 k``
+            (the best so far is kept), as ``ours`` does on the Nao (``RunConfig.restart_after``, 15 there). Off on the
+            Boosters: their best so far falls everywhere for 30 generations and more before it stands (the K1's leg
+            lift and squat-and-scoop, which pass), and with 15 the K1's leg lift failed where it passed without.
     """
 
     problem: LeagueProblemCfg = field(default_factory=LeagueProblemCfg)
@@ -86,7 +88,7 @@ class LeagueRunCfg:
     elitist: bool = True
     stop_at_success: bool = True
     grow_worlds: int = 16
-    restart_after: int = 15
+    restart_after: int = 0
 
     def __post_init__(self) -> None:
         if self.algorithm not in OPTIMIZER_NAMES:

@@ -66,7 +66,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         type=int,
         default=LeagueRunCfg.restart_after,
         metavar="G",
-        help="restart from the capture after G generations whose best falls in every world (default %(default)s; 0: off)",
+        help="restart from the capture after G generations whose best falls in every world (default %(default)s: off)",
     )
     o.add_argument("--popsize", type=int, default=50, help="candidates per generation (default 50)")
     o.add_argument("--sigma0", type=float, default=0.06, help="initial step size, rad (default 0.06)")
