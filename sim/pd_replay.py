@@ -412,6 +412,21 @@ class PDTrace:
         # None only for the optional fields (every part has the sensors), which mypy cannot see per key
         return PDTrace(parts[0].time, **{f: cat(f) for f in _TRACE_FIELDS})  # type: ignore[arg-type]
 
+    def qpos(self, m: mujoco.MjModel) -> np.ndarray:
+        """(B, T, nq) the robot's state per cycle as ``m`` holds it, for drawing: the free joint from ``torso_pos`` and
+        ``torso_quat`` (their site sits at the torso body's origin, the free body, in both Boosters) and every actuated
+        joint from its sensor; the model's ``qpos0`` elsewhere."""
+        layout = _layout(m)
+        root = int(m.jnt_qposadr[0])
+        if m.jnt_type[0] != mujoco.mjtJoint.mjJNT_FREE or int(m.jnt_bodyid[0]) != m.body("torso").id:
+            raise ModelError("the model's first joint is not the torso's free joint: its states cannot be rebuilt")
+        B, T = self.torso_pos.shape[:2]
+        q = np.broadcast_to(m.qpos0, (B, T, m.nq)).copy()
+        q[..., root : root + 3] = self.torso_pos
+        q[..., root + 3 : root + 7] = self.torso_quat
+        q[..., layout.qpos_adr] = self.joint_angles
+        return q
+
     def rows(self, idx: np.ndarray | slice) -> PDTrace:
         """The simulations ``idx`` (B' of them)."""
 

@@ -29,6 +29,7 @@ from nao_workbench.sim.rollout import ReplayEngine
 from nao_workbench.workbench.display import Display
 from nao_workbench.workbench.first_load import FirstLoad, FirstLoadRun
 from nao_workbench.workbench.page_keys import keep_keys_off_the_camera
+from nao_workbench.workbench.panels.league import LeaguePanel
 from nao_workbench.workbench.panels.motion import MotionPanel
 from nao_workbench.workbench.panels.optimize import OptimizePanel
 from nao_workbench.workbench.panels.results import ResultsPanel
@@ -77,6 +78,7 @@ class App:
     motion: MotionPanel
     optimize: OptimizePanel
     results: ResultsPanel
+    league: LeaguePanel
     video: VideoView
     view: ViewPanel
     about: AboutText
@@ -241,9 +243,11 @@ def build_app(
         optimize = OptimizePanel(server, state, store, engine, display)
     with tabs.add_tab("Results", viser.Icon.TABLE):
         results = ResultsPanel(server, state, store, display)
+        league = LeaguePanel(server, state, store, display)
     viewport = ViewportSizes(server)  # top level, below the tabs: hidden by its page script, always in the page
     with tabs.add_tab("View", viser.Icon.CAMERA):
         view = ViewPanel(server, state, player, scene, display, viewport)
+    display.reframe = lambda: view.frame(view.preset)  # after the scene changes robot (a league run and back)
     app = App(
         server=server,
         store=store,
@@ -258,6 +262,7 @@ def build_app(
         motion=motion,
         optimize=optimize,
         results=results,
+        league=league,
         video=video,
         view=view,
         about=about,

@@ -8,16 +8,21 @@ they learn of its changes through :class:`~nao_workbench.workbench.state.Workben
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 
 from nao_workbench.mapping.source import SourceSpec
+from nao_workbench.optim.experiments.league_table import FINISHED
+from nao_workbench.optim.league.listing import LeagueRunRecord
 from nao_workbench.optim.store import RunStore
 from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.sim.joints import LEG_JOINTS
 from nao_workbench.sim.motion import Motion
+from nao_workbench.sim.pd_replay import PDReplayEngine
+from nao_workbench.workbench.league_view import league_track, read_league_verdict
 from nao_workbench.workbench.player import Player
 from nao_workbench.workbench.state import WorkbenchState
 from nao_workbench.workbench.track import Track
@@ -46,6 +51,12 @@ class Display:
         self.result_track: Track | None = None
         self._run_tracks: dict[str, Track] = {}
         self._on_motion: dict[str, bool] = {}  # run id -> its source is the current motion (read once per motion)
+        self.league_track: Track | None = None  # the league run last shown (Show: league run)
+        self._league_engines: dict[str, PDReplayEngine] = {}
+        self._league_shown = False  # the scene draws a league robot, not the workspace's Nao
+        self._league_robot = ""  # the robot of league_track
+        self.reframe: Callable[[], None] = lambda: None
+        """Frames the view on what is shown; called after the scene changed robot (the app: the View tab's framing)."""
 
     def _set_motion(self, motion: Motion, spec: SourceSpec | None) -> None:
         self.workspace.set_motion(motion, spec)
@@ -80,6 +91,10 @@ class Display:
 
     def compare_with(self, which: str) -> None:
         """Put ``which`` (:meth:`compare_choices`) beside the shown replay, on the same timeline; ``"none"`` removes it."""
+        if self._league_shown and which != COMPARE_NONE:
+            raise WorkbenchError(
+                "a league run is shown (another robot): show a Nao replay (Show: captured) to compare beside it"
+            )
         if which == COMPARE_NONE:
             self.player.scene.set_compare(None)
             self.state.set_compare(None)
@@ -119,8 +134,35 @@ class Display:
         return track
 
     def _put(self, track: Track, shown: str, *, keep_time: bool = True) -> None:
+        if self._league_shown and shown != "league run":  # back to the Nao after a league run
+            self._league_shown = False
+            self.player.scene.set_model(self.workspace.engine.model)
+            self.player.set_track(track, keep_time=False)
+            self.state.set_shown(shown)  # type: ignore[arg-type]
+            self.reframe()
+            return
         self.player.set_track(track, keep_time=keep_time)
         self.state.set_shown(shown)  # type: ignore[arg-type]
+
+    def show_league(self, folder: str | Path) -> LeagueRunRecord:
+        """Show the league run in ``folder``: its Booster, drawn with its meshes, replaying the result in our physics
+        (:func:`workbench.league_view.league_track`); Show's "captured" (or any Nao replay) brings the Nao back."""
+        rec, text = read_league_verdict(folder)
+        if rec.status not in FINISHED:
+            raise WorkbenchError(f"league run {rec.id} has no judged result yet (status {rec.status})")
+        engine = self._league_engines.get(rec.robot)
+        if engine is None:
+            engine = self._league_engines[rec.robot] = PDReplayEngine(rec.robot)
+        track = league_track(folder, engine)
+        self.player.scene.set_compare(None)
+        self.state.set_compare(None)
+        self.player.scene.set_model(engine.model)
+        self._league_shown = True
+        self.league_track, self._league_robot = track, rec.robot
+        self._put(track, "league run", keep_time=False)
+        self.reframe()  # another robot, another size
+        self.state.post(f"league run **{rec.id}**: {text}")
+        return rec
 
     def set_robot(self, robot: str) -> None:
         """Replay and draw robot profile ``robot`` (the run settings' Robot): the scene draws its model, and the
@@ -160,6 +202,13 @@ class Display:
                 ),
                 which,
             )
+        elif which == "league run":
+            if self.league_track is None:
+                raise WorkbenchError("no league run shown yet: pick one under Results, League runs")
+            self.player.scene.set_model(self._league_engines[self._league_robot].model)
+            self._league_shown = True
+            self._put(self.league_track, which, keep_time=False)
+            self.reframe()
         elif which == "result":
             if self.result_track is None:
                 raise WorkbenchError(

@@ -231,6 +231,15 @@ class _BatchedBodySet:
         return [h for h, _ in self.groups]
 
 
+def _is_nao(m: mujoco.MjModel) -> bool:
+    """Whether ``m`` is a Nao model (its foot geoms), not a league robot's."""
+    try:
+        m.geom("l_foot_geom")
+    except KeyError:
+        return False
+    return True
+
+
 class Scene:
     """The robot, ghost, skeleton and ground, and the per-frame update (``draw``: see :data:`DRAW_MODES`)."""
 
@@ -303,8 +312,9 @@ class Scene:
         self.ghost = body_set(self.server, self.model, "/ghost", opacity=0.28, color=(120, 200, 255))
 
     def _stand(self) -> None:
-        """The robot and ghost standing in the zero pose (before a track is shown)."""
-        q0 = qpos_for_pose(np.zeros(22), self.model)
+        """The robot and ghost standing in the zero pose (before a track is shown; a model that is not a Nao's: its
+        MJCF's own start pose)."""
+        q0 = qpos_for_pose(np.zeros(22), self.model) if _is_nao(self.model) else self.model.qpos0.copy()
         bp, bq, gp, gq = link_poses(self.model, q0[None], drawn_bodies(self.model), drawn_geoms(self.model))
         p, q = (gp, gq) if self.draw == "batched" else (bp, bq)
         with self.server.atomic():
@@ -357,6 +367,10 @@ class Scene:
         with self._lock:
             self.track = track
             self.frame_index = -1
+            if track is not None:  # a track without a skeleton or ghost (a league run's) hides the last one's
+                has_skeleton = track.skeleton_segments is not None
+                self.bones.visible = self.joints.visible = has_skeleton
+                self.ghost_root.visible = self._ghost_on and track.ghost_pos is not None
         if track is not None:
             self.show(0)
 

@@ -34,7 +34,7 @@ TOPICS: tuple[str, ...] = get_args(Topic)
 
 log = logging.getLogger("nao-workbench")
 
-ShowName = Literal["captured", "initial fit", "result"]
+ShowName = Literal["captured", "initial fit", "result", "league run"]
 SHOW_NAMES: tuple[str, ...] = get_args(ShowName)
 """What the player shows: the captured motion replayed, the least-squares model, an optimised result."""
 

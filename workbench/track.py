@@ -157,6 +157,13 @@ def _point_ids(m: mujoco.MjModel) -> list[tuple[str, int]]:
     return ids
 
 
+def _quat_matrix(q: np.ndarray) -> np.ndarray:
+    """(3, 3) rotation matrix of a w, x, y, z quaternion."""
+    out = np.empty(9)
+    mujoco.mju_quat2Mat(out, np.asarray(q, dtype=float))
+    return out.reshape(3, 3)
+
+
 def robot_points(m: mujoco.MjModel, qpos: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The robot's own 15 OpenNI points for each qpos row (F, nq): (F, 15, 3) m, world frame, then the
     torso body's position (F, 3) and rotation matrix (F, 3, 3) (columns: its forward, left, up axes)."""
@@ -273,6 +280,7 @@ class Track:
         fallen: the robot fell; fall_time: when (s from the motion start; negative: during the settle) or NaN.
         fps: frame rate (50).
         settle_time: the replay's settle before the motion (frame 0 commanded from the zero pose), s.
+        motion_frames: the motion's own frames (a league run's track; None: the current motion's).
 
     The ghost stands at the robot's torso position and heading (soles on the ground), and the skeleton
     rides on the robot (:func:`aligned_skeleton`), so the three are compared where the robot is.
@@ -296,6 +304,9 @@ class Track:
     torso_pos: np.ndarray
     fps: float = 50.0
     settle_time: float = 0.5
+    motion_frames: int | None = None
+    """Frames of the motion itself after the settle (None: the current motion's, a Nao track); a league run's track
+    sets it (its robot is not the workbench's Nao)."""
 
     @property
     def fate(self) -> str:
@@ -325,14 +336,20 @@ class Track:
         model: mujoco.MjModel | None = None,
         fps: float = 50.0,
         settle_time: float = 0.5,
+        motion_frames: int | None = None,
     ) -> "Track":
-        """Precompute a track from one replay's qpos (F, nq), its targets (T, 22) and skeleton (T, 15, 3)."""
+        """Precompute a track from one replay's qpos (F, nq), its targets (T, 22) and skeleton (T, 15, 3); without
+        either, ``model`` may be any robot's (the first body carries the torso)."""
         m = model or load_model()
         bodies, geoms = drawn_bodies(m), drawn_geoms(m)
         F = qpos.shape[0]
         f32 = np.float32
         rp, rq, rgp, rgq = link_poses(m, qpos, bodies, geoms)
-        pts, tpos, trot = robot_points(m, qpos)
+        if targets is None and skeleton is None:  # nothing to align: any robot (a league robot has no Nao points)
+            tp, tq = body_poses(m, qpos, np.array([1]))
+            tpos, trot = tp[:, 0], np.stack([_quat_matrix(qq) for qq in tq[:, 0]])
+        else:
+            pts, tpos, trot = robot_points(m, qpos)
         gp = gq = ggp = ggq = None
         if targets is not None:
             t = np.asarray(targets, dtype=float)
@@ -368,4 +385,5 @@ class Track:
             torso_pos=tpos,
             fps=fps,
             settle_time=float(settle_time),
+            motion_frames=motion_frames,
         )

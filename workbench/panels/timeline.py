@@ -149,7 +149,8 @@ class TimelinePanel:
                 options=self.show_options(),
                 initial_value=state.shown,
                 hint="captured: the mapped angles replayed in physics; initial fit: the "
-                "least-squares basis model; result: the selected optimised run",
+                "least-squares basis model; result: the selected optimised run; league run: the Booster run "
+                "picked under Results, League runs",
             )
             self.play_pause = gui.add_button(
                 PLAY_LABEL, icon=viser.Icon.PLAYER_PLAY, color="green", hint="play or pause the replay (Space)"
@@ -257,7 +258,8 @@ class TimelinePanel:
         """What Show offers: the captured replay and the initial fit, and "result" once there is one to show
         (a run replayed or a best so far shown, on this motion)."""
         has = self.display.result_track is not None or self.state.shown == "result"
-        return tuple(o for o in SHOW_OPTIONS if o != "result" or has)
+        league = self.display.league_track is not None or self.state.shown == "league run"
+        return tuple(o for o in SHOW_OPTIONS if (o != "result" or has) and (o != "league run" or league))
 
     def _on_shown(self) -> None:
         self._update_show_options()
@@ -290,11 +292,14 @@ class TimelinePanel:
             return
         m = self.state.motion
         motion_frames = m.num_frames if m is not None and m.num_frames <= tr.num_frames else tr.num_frames
-        ph = self.phases = Phases(tr, motion_frames, self.settle)
+        own = tr.motion_frames is not None  # a league run's track: its own motion and settle, not the Nao's
+        if own:
+            motion_frames = min(int(tr.motion_frames or 0), tr.num_frames)
+        ph = self.phases = Phases(tr, motion_frames, tr.settle_time if own else self.settle)
         self.time.step = 1.0 / tr.fps
         self.time.max = max(ph.end, 1.0 / tr.fps)
         set_slider_marks(self.time, ph.marks())  # viser sets marks only at creation
-        cp = self.capture_phases()
+        cp = None if own else self.capture_phases()
         self.capture.content = (
             ""
             if cp is None
