@@ -207,10 +207,11 @@ def _run_alive(pid: int | None, host: str | None, start: str | None) -> bool:
         return True  # another machine's run: it cannot be judged from here
     if start is not None and os.path.isdir("/proc"):
         return process_start(pid) == start
-    return _pid_alive(pid)
+    return pid_alive(pid)
 
 
-def _pid_alive(pid: int | None) -> bool:
+def pid_alive(pid: int | None) -> bool:
+    """Whether process ``pid`` of this host lives (None or 0: no)."""
     if not pid:
         return False
     try:

@@ -7,14 +7,14 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from league_support import slow_squat
 
 import nao_workbench.optim.league.run as league_run
-from nao_workbench.mapping.booster import BoosterMotion
 from nao_workbench.optim.league.problem import LeagueProblem, LeagueProblemCfg
 from nao_workbench.optim.league.run import LeagueRunCfg, run_league
 from nao_workbench.optim.league.verdict import DEFAULT_CRITERIA
 from nao_workbench.sim.errors import WorkbenchError
-from nao_workbench.sim.pd_replay import PDReplayEngine, booster
+from nao_workbench.sim.pd_replay import PDReplayEngine
 
 
 @pytest.fixture(scope="module")
@@ -22,17 +22,6 @@ def t1() -> PDReplayEngine:
     engine = PDReplayEngine("booster-t1", nthread=2)
     yield engine
     engine.close()
-
-
-def _squat(engine: PDReplayEngine, hip_pitch: float = -0.35, frames: int = 60) -> BoosterMotion:
-    """Both knees bent 0.7 rad and back, the hips pitched ``hip_pitch``: -0.35 rad the T1 keeps, -1.35 it falls off."""
-    layout = engine.layout
-    q = np.repeat(np.asarray(booster("booster-t1").stand_pose, dtype=float)[None], frames, axis=0)
-    s = 0.5 - 0.5 * np.cos(np.linspace(0.0, 2.0 * np.pi, frames))
-    for side in "lr":
-        for digit, amount in (("1", hip_pitch), ("4", 0.7), ("5", -0.35)):
-            q[:, layout.actuators.index(side + "le" + digit)] += amount * s
-    return BoosterMotion("booster-t1", q, layout.actuators, layout.joints, 50.0, np.zeros((frames, 2)), {}, {})
 
 
 CRITERIA = replace(DEFAULT_CRITERIA, margin_replays=10)  # the mechanics, not the margin's size, are tested here
@@ -51,7 +40,7 @@ def _record_optimizers(monkeypatch) -> list[tuple[np.ndarray, float, int]]:
 
 
 def test_the_worlds_grow_once_when_a_best_fails_the_margin(t1, monkeypatch):
-    motion = _squat(t1)
+    motion = slow_squat("booster-t1")
     cfg = LeagueRunCfg(problem=LeagueProblemCfg(worlds=2), evals=12, popsize=4, seed=1, sigma0=0.005, grow_worlds=5)
     real, calls = league_run.judge_commands, []
 
@@ -81,7 +70,9 @@ def test_the_worlds_grow_once_when_a_best_fails_the_margin(t1, monkeypatch):
 
 def test_the_search_restarts_when_its_best_falls_in_every_world(t1, monkeypatch):
     made = _record_optimizers(monkeypatch)
-    falling = _squat(t1, hip_pitch=-1.35)  # the T1 falls forward off it, in every world, whatever sigma 0.06 finds
+    falling = slow_squat(
+        "booster-t1", hip_pitch=-1.35
+    )  # the T1 falls forward off it, in every world, whatever sigma 0.06 finds
     cfg = LeagueRunCfg(problem=LeagueProblemCfg(worlds=2), evals=12, popsize=4, seed=3, restart_after=1)
     res = run_league(falling, cfg, engine=t1, criteria=CRITERIA)
     assert all(g.best_stood == 0.0 for g in res.history)
@@ -95,7 +86,9 @@ def test_the_search_restarts_when_its_best_falls_in_every_world(t1, monkeypatch)
     ]
     # a best that stands somewhere never restarts
     made.clear()
-    keeps = run_league(_squat(t1), replace(cfg, stop_at_success=False, sigma0=0.005), engine=t1, criteria=CRITERIA)
+    keeps = run_league(
+        slow_squat("booster-t1"), replace(cfg, stop_at_success=False, sigma0=0.005), engine=t1, criteria=CRITERIA
+    )
     assert keeps.restarted_at == () and all(g.best_stood > 0 for g in keeps.history) and len(made) == 1
 
 

@@ -14,10 +14,10 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from league_support import slow_squat
 
 import nao_workbench.optim.league.run as league_run
 from nao_workbench.export.league import agent_trajectory, league_motion, read_league_motion
-from nao_workbench.mapping.booster import BoosterMotion
 from nao_workbench.optim.league.episode import LeagueEpisodeCfg, episode_commands, episode_window
 from nao_workbench.optim.league.problem import LeagueProblemCfg
 from nao_workbench.optim.league.result import RESULT_JSON, read_result
@@ -38,20 +38,8 @@ def t1() -> PDReplayEngine:
     engine.close()
 
 
-def _slow_squat(robot: str, frames: int = 60) -> BoosterMotion:
-    """Both knees bent 0.7 rad from the stand pose and back (hips and ankles -0.35 rad), torso upright: a motion the
-    Booster replays open loop and keeps (its captured start passes the whole test)."""
-    layout = PDReplayEngine(robot, nthread=1).layout
-    q = np.repeat(np.asarray(booster(robot).stand_pose, dtype=float)[None], frames, axis=0)
-    s = 0.5 - 0.5 * np.cos(np.linspace(0.0, 2.0 * np.pi, frames))
-    for side in "lr":
-        for digit, amount in (("1", -0.35), ("4", 0.7), ("5", -0.35)):
-            q[:, layout.actuators.index(side + "le" + digit)] += amount * s
-    return BoosterMotion(robot, q, layout.actuators, layout.joints, 50.0, np.zeros((frames, 2)), {}, {})
-
-
 def test_a_run_ends_at_its_first_success_or_spends_its_budget(t1, tmp_path, monkeypatch):
-    motion = _slow_squat("booster-t1")
+    motion = slow_squat("booster-t1")
     cfg = LeagueRunCfg(problem=LeagueProblemCfg(worlds=2), evals=8, popsize=4, seed=1)
     # the captured squat passes as it is: the start is the result, at 0 evaluations, as on the Nao
     res = run_league(motion, cfg, engine=t1, out=tmp_path / "start")
@@ -96,7 +84,7 @@ def test_a_captured_lean_is_judged_and_charged(t1):
     from nao_workbench.optim.league.verdict import baseline_commands, judge_commands
     from nao_workbench.sim.range_fitness import RangeCharge
 
-    squat = _slow_squat("booster-t1", frames=40)
+    squat = slow_squat("booster-t1", frames=40)
     leaning = replace(squat, torso=np.column_stack([np.zeros(40), np.linspace(0.0, 0.3, 40)]))  # pitch to 17 deg
     problem = LeagueProblem(leaning, LeagueProblemCfg(worlds=1), engine=t1)
     assert problem.features.lean_peak == pytest.approx(0.3)

@@ -15,31 +15,19 @@ import socket
 import subprocess
 import sys
 
-import numpy as np
 import pytest
+from league_support import slow_squat
 
-from nao_workbench.mapping.booster import BoosterMotion
 from nao_workbench.optim.experiments.grid import GridSpecError, parse_grid
 from nao_workbench.optim.experiments.league_grid import expand_league_grid
 from nao_workbench.optim.league.listing import default_run_name, league_dir, list_league_runs, read_league_run
 from nao_workbench.optim.league.problem import LeagueProblemCfg
 from nao_workbench.optim.league.result import RESULT_JSON
 from nao_workbench.optim.league.run import LeagueRunCfg, run_league
-from nao_workbench.sim.pd_replay import PDReplayEngine, booster
+from nao_workbench.sim.pd_replay import PDReplayEngine
 from nao_workbench.workbench.cli import main
 
 LEG_LIFT = ("cmu/CMU_13_29.bvh", 22.9, 24.75)
-
-
-def _slow_squat(robot: str, frames: int = 60) -> BoosterMotion:
-    """Both knees bent 0.7 rad and back from the stand pose: a motion the Booster keeps as captured."""
-    layout = PDReplayEngine(robot, nthread=1).layout
-    q = np.repeat(np.asarray(booster(robot).stand_pose, dtype=float)[None], frames, axis=0)
-    s = 0.5 - 0.5 * np.cos(np.linspace(0.0, 2.0 * np.pi, frames))
-    for side in "lr":
-        for digit, amount in (("1", -0.35), ("4", 0.7), ("5", -0.35)):
-            q[:, layout.actuators.index(side + "le" + digit)] += amount * s
-    return BoosterMotion(robot, q, layout.actuators, layout.joints, 50.0, np.zeros((frames, 2)), {}, {})
 
 
 @pytest.fixture(scope="module")
@@ -49,7 +37,7 @@ def squat_store(tmp_path_factory):
     engine = PDReplayEngine("booster-t1", nthread=2)
     cfg = LeagueRunCfg(problem=LeagueProblemCfg(worlds=2), evals=8, popsize=4, seed=3)
     folder = league_dir(root) / default_run_name("slow squat", "booster-t1", 3)
-    result = run_league(_slow_squat("booster-t1"), cfg, out=folder, engine=engine, name="slow squat")
+    result = run_league(slow_squat("booster-t1"), cfg, out=folder, engine=engine, name="slow squat")
     engine.close()
     return root, folder, result
 
@@ -115,7 +103,7 @@ def test_a_damaged_or_orphaned_run_is_named_and_hides_nothing(squat_store, tmp_p
         "orphan": "interrupted",
         "alive": "running",
     }
-    assert len(problems) == 1 and "broken" in problems[0] and "unreadable" in problems[0]
+    assert len(problems) == 1 and "broken" in problems[0] and "cannot read it" in problems[0]
 
 
 def test_run_names_are_safe_and_a_finished_run_is_kept(mocap_dir, squat_store, capsys):

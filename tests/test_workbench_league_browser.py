@@ -14,14 +14,14 @@ pytestmark = pytest.mark.browser
 playwright_sync = pytest.importorskip("playwright.sync_api")
 
 from browser_support import CHROMIUM, browser_session, choose, screenshot, tab, wait_until  # noqa: E402
+from league_support import slow_squat  # noqa: E402
 
-from nao_workbench.mapping.booster import BoosterMotion  # noqa: E402
 from nao_workbench.optim.league.listing import league_dir  # noqa: E402
 from nao_workbench.optim.league.problem import LeagueProblemCfg  # noqa: E402
 from nao_workbench.optim.league.run import LeagueRunCfg, run_league  # noqa: E402
 from nao_workbench.optim.league.verdict import DEFAULT_CRITERIA  # noqa: E402
 from nao_workbench.sim.errors import WorkbenchError  # noqa: E402
-from nao_workbench.sim.pd_replay import PDReplayEngine, booster  # noqa: E402
+from nao_workbench.sim.pd_replay import PDReplayEngine  # noqa: E402
 from nao_workbench.workbench.track import drawn_geoms  # noqa: E402
 
 if CHROMIUM is None:
@@ -30,24 +30,15 @@ if CHROMIUM is None:
 RUN = "squat-booster-k1-s1"
 
 
-def _squat(engine: PDReplayEngine, frames: int = 60) -> BoosterMotion:
-    """Both knees bent 0.7 rad and back from the K1's stand pose: a motion it keeps as captured."""
-    layout = engine.layout
-    q = np.repeat(np.asarray(booster("booster-k1").stand_pose, dtype=float)[None], frames, axis=0)
-    s = 0.5 - 0.5 * np.cos(np.linspace(0.0, 2.0 * np.pi, frames))
-    for side in "lr":
-        for digit, amount in (("1", -0.35), ("4", 0.7), ("5", -0.35)):
-            q[:, layout.actuators.index(side + "le" + digit)] += amount * s
-    return BoosterMotion("booster-k1", q, layout.actuators, layout.joints, 50.0, np.zeros((frames, 2)), {}, {})
-
-
 @pytest.fixture(scope="module")
 def env(tmp_path_factory):
     store = tmp_path_factory.mktemp("store")
     engine = PDReplayEngine("booster-k1", nthread=2)
     cfg = LeagueRunCfg(problem=LeagueProblemCfg(worlds=2), evals=8, popsize=4, seed=1)
     criteria = replace(DEFAULT_CRITERIA, margin_replays=10)  # the panel, not the margin's size, is tested here
-    run_league(_squat(engine), cfg, out=league_dir(store) / RUN, engine=engine, name="squat", criteria=criteria)
+    run_league(
+        slow_squat("booster-k1"), cfg, out=league_dir(store) / RUN, engine=engine, name="squat", criteria=criteria
+    )
     engine.close()
     with browser_session(store) as env:
         env["k1"] = PDReplayEngine("booster-k1", nthread=1).model

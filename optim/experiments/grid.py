@@ -78,6 +78,7 @@ __all__ = [
     "parse_grid",
     "expand_grid",
     "load_motions",
+    "file_digest",
 ]
 
 
@@ -516,7 +517,8 @@ def load_grid(path: str | Path) -> GridSpec:
     return parse_grid(doc, file=p.name, base_dir=p.parent.resolve())
 
 
-def _file_digest(path: Path) -> str:
+def file_digest(path: Path) -> str:
+    """sha256 (hex) of a file's bytes: what a grid key knows of a motion or joint-map file."""
     h = hashlib.sha256()
     with open(path, "rb") as f:
         for chunk in iter(lambda: f.read(1 << 20), b""):
@@ -559,7 +561,7 @@ def load_motions(
                 "(a longer segment or smaller num_params)",
             )
             continue
-        out.append((e, m.with_angles(m.angles, name=e.name), _file_digest(e.path)))
+        out.append((e, m.with_angles(m.angles, name=e.name), file_digest(e.path)))
     err.raise_any()
     return out
 
@@ -578,7 +580,7 @@ def grid_key(entry: MotionEntry, digest: str, config: RunConfig, robust: RobustS
         cfg.pop("stop_at_success", None)
     motion: dict = {"sha256": digest, "name": entry.name, "start": entry.start, "end": entry.end}
     if entry.joint_map is not None:  # added with joint maps: keys of runs without one stay as they were
-        motion["joint_map_sha256"] = _file_digest(entry.joint_map)
+        motion["joint_map_sha256"] = file_digest(entry.joint_map)
     doc = {"motion": motion, "config": cfg, "robust": None if robust is None else robust.to_dict()}
     return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()[:24]
 

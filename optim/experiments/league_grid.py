@@ -25,7 +25,7 @@ from nao_workbench.mapping.booster import BoosterMotion, map_to_booster
 from nao_workbench.mapping.retarget import load_segment
 from nao_workbench.mapping.rigs import read_joint_map
 from nao_workbench.mapping.source import is_motion_file
-from nao_workbench.optim.experiments.grid import GridSpec, GridSpecError, MotionEntry
+from nao_workbench.optim.experiments.grid import GridSpec, GridSpecError, MotionEntry, file_digest
 from nao_workbench.optim.experiments.grid_runner import GridProgress, GridSummary
 from nao_workbench.optim.league.listing import league_dir, read_league_run, safe_name
 from nao_workbench.optim.league.problem import LeagueProblemCfg
@@ -63,14 +63,6 @@ class LeagueTask:
         return league_dir(store_root) / safe_name(self.grid) / self.folder_name
 
 
-def _digest(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for chunk in iter(lambda: f.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()
-
-
 def _key(entry: MotionEntry, digest: str, robot: str, cfg: LeagueRunCfg) -> str:
     doc = {
         "motion": {"sha256": digest, "name": entry.name, "start": entry.start, "end": entry.end},
@@ -84,7 +76,7 @@ def _key(entry: MotionEntry, digest: str, robot: str, cfg: LeagueRunCfg) -> str:
         "seed": cfg.seed,
     }
     if entry.joint_map is not None:
-        doc["joint_map_sha256"] = _digest(entry.joint_map)
+        doc["joint_map_sha256"] = file_digest(entry.joint_map)
     return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()[:24]
 
 
@@ -110,7 +102,7 @@ def expand_league_grid(spec: GridSpec) -> list[LeagueTask]:
             except WorkbenchError as e:
                 errors.append(f"{where}: {e}")
                 continue
-            digest = _digest(entry.path)
+            digest = file_digest(entry.path)
             for basis, n in spec.models:
                 for algo in spec.algorithms:
                     for seed in spec.seeds:

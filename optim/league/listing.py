@@ -17,7 +17,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from nao_workbench.optim.league.result import RESULT_FORMAT, RESULT_JSON, VERIFY_JSON
+from nao_workbench.optim.league.result import RESULT_JSON, VERIFY_JSON, read_meta
+from nao_workbench.optim.store import pid_alive
+from nao_workbench.sim.errors import WorkbenchError
 
 __all__ = [
     "LEAGUE_DIR",
@@ -130,13 +132,7 @@ def _alive(meta: dict[str, Any]) -> bool:
     pid, host = meta.get("pid"), meta.get("host")
     if not isinstance(pid, int) or host != socket.gethostname():
         return True
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
+    return pid_alive(pid)
 
 
 def _number(v: Any) -> float | None:
@@ -147,13 +143,9 @@ def read_league_run(folder: str | os.PathLike[str]) -> LeagueRunRecord:
     """The record of one run folder; a folder without a readable league ``result.json`` is a ``ValueError`` saying why."""
     path = Path(folder)
     try:
-        meta = json.loads((path / RESULT_JSON).read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ValueError(f"{path}: no {RESULT_JSON}") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
-        raise ValueError(f"{path / RESULT_JSON}: unreadable ({e})") from None
-    if not isinstance(meta, dict) or meta.get("format") != RESULT_FORMAT:
-        raise ValueError(f"{path / RESULT_JSON}: not a league result (format {RESULT_FORMAT!r})")
+        meta = read_meta(path)
+    except WorkbenchError as e:
+        raise ValueError(str(e)) from None
     try:
         return _record(path, meta)
     except (TypeError, ValueError, AttributeError) as e:

@@ -34,6 +34,7 @@ __all__ = [
     "VERIFY_JSON",
     "write_result",
     "write_json",
+    "read_meta",
     "read_result",
     "problem_cfg_from_dict",
     "problem_cfg_dict",
@@ -68,8 +69,9 @@ def write_result(folder: str | os.PathLike[str], meta: dict[str, Any], arrays: d
     write_json(out / RESULT_JSON, {"format": RESULT_FORMAT, "version": RESULT_VERSION, **meta})
 
 
-def read_result(folder: str | os.PathLike[str]) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
-    """A run folder's metadata and arrays; a missing or foreign folder is a :class:`WorkbenchError` saying which."""
+def read_meta(folder: str | os.PathLike[str]) -> dict[str, Any]:
+    """A run folder's ``result.json`` (the arrays not read); a missing, unreadable or foreign one is a
+    :class:`WorkbenchError` saying which."""
     path = Path(folder)
     if not path.is_dir():
         raise WorkbenchError(f"{path}: no such result folder (a folder written by 'nao-workbench league optimize')")
@@ -81,6 +83,13 @@ def read_result(folder: str | os.PathLike[str]) -> tuple[dict[str, Any], dict[st
         raise WorkbenchError(f"{path / RESULT_JSON}: cannot read it: {e}") from None
     if not isinstance(meta, dict) or meta.get("format") != RESULT_FORMAT:
         raise WorkbenchError(f"{path / RESULT_JSON}: not a league result (format must be {RESULT_FORMAT!r})")
+    return meta
+
+
+def read_result(folder: str | os.PathLike[str]) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """A run folder's metadata and arrays; a missing or foreign folder is a :class:`WorkbenchError` saying which."""
+    path = Path(folder)
+    meta = read_meta(path)
     if meta.get("version") != RESULT_VERSION:
         raise WorkbenchError(
             f"{path / RESULT_JSON}: version {meta.get('version')!r}; this reader reads {RESULT_VERSION}"
