@@ -86,8 +86,9 @@ def _yes(v: bool | None) -> str:
 
 
 def _print_league(runs: list[LeagueRunRecord]) -> None:
+    w = max(len("league run"), *(len(r.id) for r in runs))
     print(
-        f"{'league run':34s} {'status':11s} {'robot':10s} {'motion':18s} {'seed':>4s} {'evals':>6s} {'joint':>7s} "
+        f"{'league run':{w}s} {'status':11s} {'robot':10s} {'motion':18s} {'seed':>4s} {'evals':>6s} {'joint':>7s} "
         f"{'stands':6s} {'margin':>6s} {'success':7s} server"
     )
     for r in runs:
@@ -95,7 +96,7 @@ def _print_league(runs: list[LeagueRunRecord]) -> None:
         margin = "-" if r.margin is None else f"{r.margin:.0%}"
         server = "-" if r.server_stands is None else ("stands" if r.server_stands else "falls")
         print(
-            f"{r.id[:34]:34s} {r.status:11s} {r.robot:10s} {r.motion_name[:18]:18s} {r.seed:4d} {r.evals:6d} "
+            f"{r.id:{w}s} {r.status:11s} {r.robot:10s} {r.motion_name[:18]:18s} {r.seed:4d} {r.evals:6d} "
             f"{joint:>7s} {_yes(r.stands):6s} {margin:>6s} {_yes(r.success):7s} {server}"
         )
     print()
