@@ -67,7 +67,7 @@ def test_a_league_run_is_listed_and_reported_by_robot(squat_store, tmp_path, cap
     cells = [c.strip() for c in line.strip("|").split("|")]
     assert cells[1:3] == ["1", "1/1"] and cells[6] == "0 / " + f"{result.first_success['wall_s']:.0f}"
     assert cells[7] == ", ".join(sorted(passing)) and cells[8] == "-"  # the baselines beside it; not played
-    assert "booster-t1: 1 of 1 runs pass, on 1 of 1 motions." in md
+    assert cells[-1] == "sigmoid 8, cmaes" and "booster-t1: 1 of 1 runs pass, on 1 of 1 motions." in md
     js = json.loads((report / "summary.json").read_text())
     assert js["rows"] == [] and js["league"][0]["successes"] == 1 and js["league"][0]["seeds"] == [3]
     assert (report / "league.csv").read_text().splitlines()[0].startswith("robot,motion,runs,successes,margin")

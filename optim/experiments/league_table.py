@@ -1,7 +1,7 @@
 """The report's league section: league runs (:mod:`optim.league.listing`) grouped by robot and motion, beside their
 baselines and the real server's verdict.
 
-One :class:`LeagueRow` per (robot, motion) of finished league runs: how many runs and how many pass the whole success
+One :class:`LeagueRow` per (robot, motion, basis and N and optimiser) of finished league runs: how many runs and how many pass the whole success
 test (margin included), the mean margin, the median joint error, the median evaluations and wall time to the first
 success, the baselines that pass the same test in any run, and of the runs played on the real RCSSServerMJ (``league
 verify``) how many stand there, how many agree with our replay and the largest gap. :func:`league_markdown` gives the
@@ -43,6 +43,8 @@ class LeagueRow:
     gap_height_mm: float | None
     gap_joint_rad: float | None
     seeds: tuple[int, ...]
+    model: str = "sigmoid 8"
+    """The basis and N of the group's runs, and their optimiser (``league optimize``'s: sigmoid 8, cmaes)."""
 
 
 LEAGUE_COLUMNS = tuple(LeagueRow.__dataclass_fields__)
@@ -58,13 +60,13 @@ def _median(v: list[float]) -> float | None:
 
 
 def league_rows(records: Sequence[LeagueRunRecord], *, robot: str | None = None) -> list[LeagueRow]:
-    """The groups of ``records`` that have a judged result (``robot``: only that robot's), by robot then motion."""
-    groups: dict[tuple[str, str], list[LeagueRunRecord]] = {}
+    """The groups of ``records`` that have a judged result (``robot``: only that robot's), by robot, motion, model."""
+    groups: dict[tuple[str, str, str], list[LeagueRunRecord]] = {}
     for r in records:
         if r.status in FINISHED and r.success is not None and (robot is None or r.robot == robot):
-            groups.setdefault((r.robot, r.motion_name), []).append(r)
+            groups.setdefault((r.robot, r.motion_name, f"{r.model}, {r.algorithm}"), []).append(r)
     rows = []
-    for (rb, motion), runs in sorted(groups.items()):
+    for (rb, motion, model), runs in sorted(groups.items()):
         ok = [r for r in runs if r.success]
         checked = [r for r in runs if r.server_stands is not None]
         upright = [r for r in checked if r.server_stands and r.stands]  # after a fall the two replays part ways
@@ -90,6 +92,7 @@ def league_rows(records: Sequence[LeagueRunRecord], *, robot: str | None = None)
                 gap_height_mm=max(heights) if heights else None,
                 gap_joint_rad=max(joints) if joints else None,
                 seeds=tuple(sorted(r.seed for r in runs)),
+                model=model,
             )
         )
     return rows
@@ -117,8 +120,8 @@ def league_markdown(rows: Sequence[LeagueRow], problems: Sequence[str] = ()) -> 
             f"### {robot}",
             "",
             "| motion | runs | success | margin | joint | torso | to success: evals / s | baselines passing |"
-            " server: stands / agree (played) | gap: mm / rad |",
-            "|---|---|---|---|---|---|---|---|---|---|",
+            " server: stands / agree (played) | gap: mm / rad | model |",
+            "|---|---|---|---|---|---|---|---|---|---|---|",
         ]
         for r in (r for r in rows if r.robot == robot):
             to = (
@@ -132,13 +135,13 @@ def league_markdown(rows: Sequence[LeagueRow], problems: Sequence[str] = ()) -> 
                 f"| {r.motion} | {r.runs} | {r.successes}/{r.runs} | {'-' if r.margin is None else f'{100 * r.margin:.0f}%'}"
                 f" | {'-' if r.joint_err is None else f'{r.joint_err:.4f}'}"
                 f" | {'-' if r.torso_err is None else f'{r.torso_err:.4f}'} | {to}"
-                f" | {', '.join(r.baselines_passing) or 'none'} | {server} | {gap} |"
+                f" | {', '.join(r.baselines_passing) or 'none'} | {server} | {gap} | {r.model} |"
             )
         total = [r for r in rows if r.robot == robot]
         lines += [
             "",
             f"{robot}: {sum(r.successes for r in total)} of {sum(r.runs for r in total)} runs pass, on "
-            f"{sum(r.successes > 0 for r in total)} of {len(total)} motions.",
+            f"{len({r.motion for r in total if r.successes})} of {len({r.motion for r in total})} motions.",
             "",
         ]
     if problems:

@@ -64,6 +64,7 @@ class LeagueRunRecord:
         robot: ``booster-t1`` or ``booster-k1``.
         seed: the search's seed.
         algorithm: the optimiser.
+        model: the searched traces' basis and N, e.g. ``"sigmoid 8"``.
         status: ``running``, ``judging``, ``done``, ``interrupted`` (or ``running`` from a process that is gone).
         evals: evaluations spent.
         wall_s: wall time, s.
@@ -87,6 +88,7 @@ class LeagueRunRecord:
     robot: str
     seed: int
     algorithm: str
+    model: str
     status: str
     evals: int
     wall_s: float
@@ -179,6 +181,7 @@ def _record(path: Path, meta: dict[str, Any]) -> LeagueRunRecord:
         robot=str(meta.get("robot", "?")),
         seed=int(cfg.get("seed", 0)),
         algorithm=str(cfg.get("algorithm", "?")),
+        model=f"{_table(cfg, 'problem').get('basis', '?')} {_table(cfg, 'problem').get('num_params', '?')}",
         status=status,
         evals=int(meta.get("evals", 0)),
         wall_s=float(meta.get("wall_s", 0.0)),

@@ -12,7 +12,7 @@ from pathlib import Path
 from nao_workbench.optim.experiments.grid import expand_grid, load_grid
 from nao_workbench.optim.experiments.grid_runner import GridProgress, GridSummary, format_progress, run_grid
 from nao_workbench.optim.experiments.league_grid import LeagueTask, expand_league_grid, run_league_grid
-from nao_workbench.optim.league.listing import league_dir
+from nao_workbench.optim.league.listing import league_dir, safe_name
 from nao_workbench.optim.store import RunStore
 from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.workbench.commands._args import add_store_argument, any_robot_argument
@@ -141,7 +141,9 @@ def run(args: argparse.Namespace) -> int:
         print(json.dumps(out))
     else:
         for what, s in summaries:
-            where = f"store {store.root}" if not what else f"folders under {league_dir(store.root) / spec.name}"
+            where = (
+                f"store {store.root}" if not what else f"folders under {league_dir(store.root) / safe_name(spec.name)}"
+            )
             print(
                 f"grid {spec.name}{what}: {s.total} runs, {s.skipped} already done, {s.ran - len(s.failed)} run now, "
                 f"{len(s.failed)} failed; {s.evaluations} evals in {s.wall_s:.1f} s ({s.evals_per_s:.1f} evals/s, "
