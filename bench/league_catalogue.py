@@ -100,6 +100,7 @@ def bench(
                     out=folder,
                     engine=engines[robot],
                     source=segment,
+                    name=name,
                 )
                 v = res.verdict.as_dict() if res.verdict is not None else {}
                 row = {

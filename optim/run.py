@@ -44,6 +44,10 @@ __all__ = [
     "RunConfigError",
     "MAX_BUDGET",
     "MAX_ROBUST_REPLAYS",
+    "MAX_RESTART_AFTER",
+    "restart_seed",
+    "continued_step",
+    "TestOutcome",
     "assessment_success",
     "optimizer_options",
     "robust_perturbations",
@@ -65,6 +69,16 @@ MAX_ROBUST_REPLAYS = 64
 """Most replays per candidate a run takes."""
 MAX_RESTART_AFTER = 1000
 """Most generations ``RunConfig.restart_after`` takes."""
+
+
+def restart_seed(seed: int, restarts: int) -> int:
+    """The optimiser's seed after ``restarts`` restarts from the start (``RunConfig.restart_after``)."""
+    return seed + 1000 * restarts
+
+
+def continued_step(step: float, sigma0: float) -> float:
+    """The step size a search goes on from once its worlds grew: the one it reached, else ``sigma0``."""
+    return step if math.isfinite(step) and step > 0 else sigma0
 
 
 def robust_perturbations(
@@ -729,8 +743,7 @@ class OptimizationRun:
                     best_stands_somewhere = _stands_somewhere(again.terms, 0)
                     with self._lock:
                         self._best = (best_f, best_x.copy(), gen)
-                    step = opt.step_size
-                    opt = optimizer(best_x, step if math.isfinite(step) and step > 0 else cfg.sigma0, cfg.seed + 1)
+                    opt = optimizer(best_x, continued_step(opt.step_size, cfg.sigma0), cfg.seed + 1)
                     check = cfg.stop_at_success
             if evals >= self.budget or self._budget_spent(sim_time):
                 break  # (a grown run's evaluations cost more simulated time than the budget's count assumed)
@@ -773,7 +786,7 @@ class OptimizationRun:
                 # from the start with another seed (the best so far is kept)
                 self.restarted_at.append((evals, time.perf_counter() - t0))
                 falling_for = 0
-                opt = optimizer(x0, cfg.sigma0, cfg.seed + 1000 * len(self.restarted_at))
+                opt = optimizer(x0, cfg.sigma0, restart_seed(cfg.seed, len(self.restarted_at)))
         best_motion = prob.motion_for(
             best_x,
             name=self.motion.name,

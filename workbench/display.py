@@ -15,7 +15,6 @@ from pathlib import Path
 import numpy as np
 
 from nao_workbench.mapping.source import SourceSpec
-from nao_workbench.optim.experiments.league_table import FINISHED
 from nao_workbench.optim.league.listing import LeagueRunRecord
 from nao_workbench.optim.store import RunStore
 from nao_workbench.sim.errors import WorkbenchError
@@ -148,7 +147,7 @@ class Display:
         """Show the league run in ``folder``: its Booster, drawn with its meshes, replaying the result in our physics
         (:func:`workbench.league_view.league_track`); Show's "captured" (or any Nao replay) brings the Nao back."""
         rec, text = read_league_verdict(folder)
-        if rec.status not in FINISHED:
+        if not rec.judged:
             raise WorkbenchError(f"league run {rec.id} has no judged result yet (status {rec.status})")
         engine = self._league_engines.get(rec.robot)
         if engine is None:

@@ -5,8 +5,9 @@ meshes, and its verdict in words.
 motion, the hold and the 2 s fall check, exactly what ``league verify`` plays on the server) once, nominally, on the
 robot's :class:`sim.pd_replay.PDReplayEngine`, and turns it into a :class:`workbench.track.Track` of the robot's own
 model, from the motion's first frame on as a Nao track (one frame per 20 ms cycle; the ramp and settle before it are
-the track's settle time; the hold and the fall check after the motion). Per frame, the torso (roll, pitch) and leg joint errors against the capture, rad^2, over the motion and
-the hold; 0 elsewhere. :func:`league_verdict_text` says what the run kept and what the real server said.
+the track's settle time; the hold and the fall check after the motion). Per frame, the errors the verdict scores
+(:func:`optim.league.problem.frame_errors`, rad^2) over the motion and the hold; 0 in the fall check.
+:func:`league_verdict_text` says what the run kept and what the real server said.
 """
 
 from __future__ import annotations
@@ -16,11 +17,11 @@ from pathlib import Path
 
 import numpy as np
 
+from nao_workbench.optim.league.episode import episode_window
 from nao_workbench.optim.league.listing import LeagueRunRecord, read_league_run
-from nao_workbench.optim.league.problem import LEG_PREFIXES
-from nao_workbench.optim.league.result import read_result
+from nao_workbench.optim.league.problem import frame_errors, motion_features, score_replays
+from nao_workbench.optim.league.result import problem_cfg_from_dict, read_result, result_motion
 from nao_workbench.sim.errors import WorkbenchError
-from nao_workbench.sim.orientation import rpy_from_quat
 from nao_workbench.sim.pd_replay import AGENT_CYCLE, PDReplayEngine
 from nao_workbench.workbench.track import Track
 
@@ -35,38 +36,28 @@ def league_track(folder: str | os.PathLike[str], engine: PDReplayEngine) -> Trac
     meta, arrays = read_result(folder)
     if meta["robot"] != engine.robot.name:
         raise WorkbenchError(f"{folder}: a {meta['robot']} run, not a {engine.robot.name} one")
-    episode = np.asarray(arrays["episode"], dtype=float)
-    trace = engine.replay(episode[None])
-    qpos = trace.qpos(engine.model)[0]
-    window = meta["window"]
-    start, frames = int(window["motion_start"]), int(window["frames"])
-    scored_end = int(window["scored_end"])
-    captured, torso = np.asarray(arrays["captured"], dtype=float), np.asarray(arrays["torso"], dtype=float)
-    cycles = qpos.shape[0]
-    idx = np.clip(np.arange(cycles) - start, 0, frames - 1)  # the capture's frame of each cycle (the hold: its last)
-    scored = (np.arange(cycles) >= start) & (np.arange(cycles) < scored_end)
-    actuators = list(meta["actuators"])
-    legs = [i for i, a in enumerate(actuators) if a.startswith(LEG_PREFIXES)]
-    joint = np.mean((trace.joint_angles[0][:, legs] - captured[idx][:, legs]) ** 2, axis=1)
-    rp = rpy_from_quat(trace.torso_quat[0])[:, :2]
-    torso_err = np.mean((rp - torso[idx]) ** 2, axis=1)
-    fallen = bool(trace.fallen[0]) if trace.fallen is not None else False
-    cycle = int(trace.fall_cycle[0]) if trace.fall_cycle is not None else -1
-    fall_time = (cycle - start + 1) * AGENT_CYCLE if fallen else float("nan")
-    shown = slice(start, cycles)  # as a Nao track: from the motion's first frame (the ramp and settle before it)
+    motion = result_motion(meta, arrays)
+    window = episode_window(problem_cfg_from_dict(meta["cfg"]["problem"]).episode, motion.robot, motion.num_frames)
+    features = motion_features(motion)
+    trace = engine.replay(np.asarray(arrays["episode"], dtype=float)[None])
+    joint, torso = frame_errors(trace, motion, window, features)
+    scores = score_replays(trace, motion, window, features, stopped=False)
+    shown = slice(window.motion_start, None)  # as a Nao track: from the motion's first frame (ramp and settle before)
+    errors = np.zeros((2, trace.torso_pos.shape[1] - window.motion_start))  # 0 after the hold: the fall check
+    errors[:, : window.scored_frames] = joint[0], torso[0]
     return Track.build(
         f"{LEAGUE_LABEL}{Path(folder).name}",
-        qpos[shown],
+        trace.qpos(engine.model)[0, shown],
         targets=None,
         skeleton=None,
-        torso_error=np.where(scored, torso_err, 0.0)[shown],
-        joint_error=np.where(scored, joint, 0.0)[shown],
-        fallen=fallen,
-        fall_time=fall_time,
+        torso_error=errors[1],
+        joint_error=errors[0],
+        fallen=bool(scores.fallen[0]),
+        fall_time=float(scores.fall_time[0]),
         model=engine.model,
         fps=1.0 / AGENT_CYCLE,
-        settle_time=start * AGENT_CYCLE,
-        motion_frames=frames,
+        settle_time=window.motion_start * AGENT_CYCLE,
+        motion_frames=window.frames,
     )
 
 

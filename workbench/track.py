@@ -346,8 +346,11 @@ class Track:
         f32 = np.float32
         rp, rq, rgp, rgq = link_poses(m, qpos, bodies, geoms)
         if targets is None and skeleton is None:  # nothing to align: any robot (a league robot has no Nao points)
-            tp, tq = body_poses(m, qpos, np.array([1]))
-            tpos, trot = tp[:, 0], np.stack([_quat_matrix(qq) for qq in tq[:, 0]])
+            root = np.flatnonzero(bodies == 1)  # the first body carries the torso; drawn, its poses are there already
+            tp, tq = (
+                (rp[:, root[0]], rq[:, root[0]]) if root.size else (a[:, 0] for a in body_poses(m, qpos, np.array([1])))
+            )
+            tpos, trot = tp, np.stack([_quat_matrix(q) for q in tq])
         else:
             pts, tpos, trot = robot_points(m, qpos)
         gp = gq = ggp = ggq = None

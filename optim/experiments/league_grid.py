@@ -144,23 +144,27 @@ def run_league_grid(
     engines: dict[str, PDReplayEngine] = {}
     failed: list[tuple[str, str, str]] = []
     ran = done = evaluations = 0
-    for t in todo:
-        ran += 1
-        folder = t.folder(store_root)
-        segment = {"path": str(t.entry.path), "start": t.entry.start, "end": t.entry.end}
-        try:
-            engine = engines.get(t.robot) or engines.setdefault(t.robot, PDReplayEngine(t.robot))
-            result = run_league(t.motion, t.cfg, out=folder, engine=engine, source=segment, name=t.motion_label)
-        except WorkbenchError as e:
-            failed.append((t.key, folder.name, str(e)))
-        else:
-            evaluations += result.evals
-            if result.meta.get("status") == "interrupted":
-                failed.append((t.key, folder.name, "interrupted (Ctrl-C); run the grid again to redo it"))
-                break
-            done += 1
-        if progress is not None:
-            progress(GridProgress(len(tasks), skipped, done, len(failed), evaluations, time.monotonic() - t0))
+    try:
+        for t in todo:
+            ran += 1
+            folder = t.folder(store_root)
+            segment = {"path": str(t.entry.path), "start": t.entry.start, "end": t.entry.end}
+            try:
+                engine = engines.get(t.robot) or engines.setdefault(t.robot, PDReplayEngine(t.robot))
+                result = run_league(t.motion, t.cfg, out=folder, engine=engine, source=segment, name=t.motion_label)
+            except WorkbenchError as e:
+                failed.append((t.key, folder.name, str(e)))
+            else:
+                evaluations += result.evals
+                if result.meta.get("status") == "interrupted":
+                    failed.append((t.key, folder.name, "interrupted (Ctrl-C); run the grid again to redo it"))
+                    break
+                done += 1
+            if progress is not None:
+                progress(GridProgress(len(tasks), skipped, done, len(failed), evaluations, time.monotonic() - t0))
+    finally:
+        for engine in engines.values():  # the replay threads end with the grid
+            engine.close()
     return GridSummary(
         total=len(tasks),
         skipped=skipped,

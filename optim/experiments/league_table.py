@@ -16,10 +16,7 @@ from dataclasses import dataclass
 
 from nao_workbench.optim.league.listing import LeagueRunRecord
 
-__all__ = ["LeagueRow", "LEAGUE_COLUMNS", "league_rows", "league_markdown", "FINISHED"]
-
-FINISHED = ("done", "interrupted")
-"""Statuses of league runs with a judged result (an interrupted run judges its best so far)."""
+__all__ = ["LeagueRow", "LEAGUE_COLUMNS", "league_rows", "league_markdown"]
 
 
 @dataclass(frozen=True)
@@ -63,7 +60,7 @@ def league_rows(records: Sequence[LeagueRunRecord], *, robot: str | None = None)
     """The groups of ``records`` that have a judged result (``robot``: only that robot's), by robot, motion, model."""
     groups: dict[tuple[str, str, str], list[LeagueRunRecord]] = {}
     for r in records:
-        if r.status in FINISHED and r.success is not None and (robot is None or r.robot == robot):
+        if r.judged and (robot is None or r.robot == robot):
             groups.setdefault((r.robot, r.motion_name, f"{r.model}, {r.algorithm}"), []).append(r)
     rows = []
     for (rb, motion, model), runs in sorted(groups.items()):

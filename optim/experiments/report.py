@@ -521,11 +521,11 @@ def _write_csv(path: Path, columns: Sequence[str], rows: Iterable[Any]) -> None:
 
 
 def write_report(
-    store: RunStore, out_dir: str | Path, *, robot: str | None = None, league: Sequence[str | Path] | None = None
+    store: RunStore, out_dir: str | Path, *, robot: str | None = None, league: Sequence[str | Path] = ()
 ) -> ReportFiles:
     """Write ``summary.md``, ``table.csv``, ``summary.json`` and the curve figures into ``out_dir``
     (``robot``: only the runs stabilised on that robot profile; default all, grouped by robot). League runs
-    (Booster T1 / K1) found under ``league`` (default: the store's ``league/`` folder) get their own section and
+    (Booster T1 / K1) of the store's ``league/`` folder, and of the folders ``league``, get their own section and
     ``league.csv``."""
     out = Path(out_dir)
     try:
@@ -533,7 +533,7 @@ def write_report(
     except OSError as e:
         raise WorkbenchError(f"{out}: cannot create the report folder: {e.strerror or e}") from None
     rows = [r for r in table_rows(store) if robot is None or r.robot == robot]
-    records, problems = list_league_runs(*(league if league is not None else [league_dir(store.root)]))
+    records, problems = list_league_runs(league_dir(store.root), *league)
     lrows = league_rows(records, robot=robot)
     if not rows and not lrows:
         on = "" if robot is None else f" on robot {robot}"

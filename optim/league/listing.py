@@ -107,6 +107,11 @@ class LeagueRunRecord:
     gap_joint_rad: float | None
 
     @property
+    def judged(self) -> bool:
+        """The run has a judged result: it ended (done, or interrupted: its best so far judged) and was judged."""
+        return self.status in ("done", "interrupted") and self.success is not None
+
+    @property
     def id(self) -> str:
         """The folder's name: a league run's id in listings."""
         return self.folder.name
@@ -166,13 +171,13 @@ def _record(path: Path, meta: dict[str, Any]) -> LeagueRunRecord:
     status = str(meta.get("status", "unknown"))
     if status in ("running", "judging") and not _alive(meta):
         status = "interrupted"
-    server: dict[str, Any] = {}
-    try:
+    try:  # the server's verdict, once league verify has played the run
         server = json.loads((path / VERIFY_JSON).read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError):
         server = {}
-    on_server = _table(server, "on_server") if isinstance(server, dict) else {}
-    gap = _table(_table(server, "gap"), "episode") if isinstance(server, dict) else {}
+    server = server if isinstance(server, dict) else {}
+    on_server, gap = _table(server, "on_server"), _table(_table(server, "gap"), "episode")
+    problem = _table(cfg, "problem")
     height = _number(gap.get("height_max_m"))
     first_evals = first.get("evals")
     return LeagueRunRecord(
@@ -181,7 +186,7 @@ def _record(path: Path, meta: dict[str, Any]) -> LeagueRunRecord:
         robot=str(meta.get("robot", "?")),
         seed=int(cfg.get("seed", 0)),
         algorithm=str(cfg.get("algorithm", "?")),
-        model=f"{_table(cfg, 'problem').get('basis', '?')} {_table(cfg, 'problem').get('num_params', '?')}",
+        model=f"{problem.get('basis', '?')} {problem.get('num_params', '?')}",
         status=status,
         evals=int(meta.get("evals", 0)),
         wall_s=float(meta.get("wall_s", 0.0)),
@@ -195,9 +200,7 @@ def _record(path: Path, meta: dict[str, Any]) -> LeagueRunRecord:
         first_success_s=_number(first.get("wall_s")),
         baselines_passing=tuple(k for k, v in baselines.items() if isinstance(v, dict) and v.get("success") is True),
         server_stands=on_server.get("stands") if isinstance(on_server.get("stands"), bool) else None,
-        server_agrees=server.get("agree")
-        if isinstance(server, dict) and isinstance(server.get("agree"), bool)
-        else None,
+        server_agrees=server.get("agree") if isinstance(server.get("agree"), bool) else None,
         gap_height_mm=None if height is None else height * 1000.0,
         gap_joint_rad=_number(gap.get("joint_max_rad")),
     )

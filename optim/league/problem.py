@@ -61,6 +61,7 @@ __all__ = [
     "motion_features",
     "ReplayScores",
     "LeagueEvaluation",
+    "frame_errors",
     "score_replays",
     "LeagueProblem",
 ]
@@ -201,6 +202,21 @@ class ReplayScores:
         return ReplayScores(*(getattr(self, f.name)[rows] for f in fields(self)))
 
 
+def frame_errors(
+    trace: PDTrace, motion: BoosterMotion, window: EpisodeWindow, features: MotionFeatures
+) -> tuple[np.ndarray, np.ndarray]:
+    """(B, F) joint error (the 12 leg joints) and torso error (roll, pitch) of each scored cycle (motion + hold, the
+    hold against the capture's last frame), rad^2, as the replays are (a fall not charged)."""
+    w = window.scored
+    F = window.scored_frames
+    legs = list(features.leg_columns)
+    ref = hold_extend(motion.angles, F)[:, legs]
+    je = np.mean((trace.joint_angles[:, w][:, :, legs] - ref[None]) ** 2, axis=2)
+    rp = rpy_from_quat(trace.torso_quat[:, w])[..., :2]
+    te = np.mean((rp - hold_extend(motion.torso, F)[None]) ** 2, axis=2)
+    return je, te
+
+
 def score_replays(
     trace: PDTrace,
     motion: BoosterMotion,
@@ -219,11 +235,7 @@ def score_replays(
     """
     w = window.scored
     F = window.scored_frames
-    legs = list(features.leg_columns)
-    ref = hold_extend(motion.angles, F)[:, legs]
-    je_frames = np.mean((trace.joint_angles[:, w][:, :, legs] - ref[None]) ** 2, axis=2)
-    rp = rpy_from_quat(trace.torso_quat[:, w])[..., :2]
-    te_frames = np.mean((rp - hold_extend(motion.torso, F)[None]) ** 2, axis=2)
+    je_frames, te_frames = frame_errors(trace, motion, window, features)
     fallen = np.asarray(trace.fallen) if trace.fallen is not None else np.zeros(trace.torso_pos.shape[0], bool)
     cycle = np.asarray(trace.fall_cycle) if trace.fall_cycle is not None else np.full(fallen.shape, -1)
     first = np.where(fallen, np.clip(cycle - window.motion_start, 0, F), F)

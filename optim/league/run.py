@@ -46,7 +46,7 @@ from nao_workbench.optim.league.verdict import (
 )
 from nao_workbench.optim.optimizers.base import OPTIMIZER_NAMES
 from nao_workbench.optim.optimizers.registry import elitist_options, make_optimizer
-from nao_workbench.optim.run import MAX_RESTART_AFTER
+from nao_workbench.optim.run import MAX_RESTART_AFTER, TestOutcome, continued_step, restart_seed
 from nao_workbench.optim.success import SuccessCriteria
 from nao_workbench.sim.errors import WorkbenchError
 from nao_workbench.sim.pd_replay import PDReplayEngine
@@ -186,7 +186,7 @@ def run_league(
     """Stabilise ``motion`` (the module docstring); ``out``: the run folder (created; files replaced atomically).
 
     ``source``: JSON facts about where the motion came from (file, segment), stored with the run; ``name``: the
-    motion's name in listings and reports (default: the folder's, or the source file's, name). A Ctrl-C
+    motion's name in listings and reports (default: the source file's stem). A Ctrl-C
     stops the search (the generation in flight is dropped) and the best so far is judged and written.
     """
     t0 = time.monotonic()
@@ -200,7 +200,7 @@ def run_league(
     still_joint = float(score_replays(still, motion, problem.window, problem.features).joint[0])
     meta: dict[str, Any] = {
         "status": "running",
-        "motion_name": name or (folder.name if folder is not None else Path(motion.source).stem),
+        "motion_name": name or Path(motion.source).stem,
         "pid": os.getpid(),
         "host": socket.gethostname(),
         "robot": motion.robot,
@@ -283,29 +283,38 @@ def run_league(
     opt = optimizer(x0, cfg.sigma0, cfg.seed)
     status = "done"
 
-    def passes_whole_test(x: np.ndarray) -> bool:
-        """Judge ``x`` by the whole test (nominal replay and margin worlds); records the first success, and grows the
-        run's worlds (``cfg.grow_worlds``) when ``x`` passes nominally and fails the margin."""
-        nonlocal first, first_nominal, check_s, grown_at
+    def whole_test(x: np.ndarray) -> TestOutcome:
+        """Judge ``x`` by the whole test (nominal replay and margin worlds); records the first success."""
+        nonlocal first, first_nominal, check_s
         c0 = time.monotonic()
         judged = judge_commands(problem, {"result": problem.commands(x[None])[0]}, criteria)["result"]
         check_s += time.monotonic() - c0
+        now = {"evals": evals, "wall_s": round(time.monotonic() - t0, 3)}
         if judged.nominal_success and first_nominal is None:
-            first_nominal = {"evals": evals, "wall_s": round(time.monotonic() - t0, 3)}
+            first_nominal = now
         if judged.success and first is None:
-            first = {"evals": evals, "wall_s": round(time.monotonic() - t0, 3), "margin_share": judged.margin_share}
-        elif judged.nominal_success and not judged.success and cfg.grow_worlds and grown_at is None:
-            problem.grow_worlds(cfg.grow_worlds)
-            grown_at = {"evals": evals, "wall_s": round(time.monotonic() - t0, 3)}
-        return judged.success
+            first = {**now, "margin_share": judged.margin_share}
+        return "passes" if judged.success else "fails the margin" if judged.nominal_success else "fails"
+
+    def grow_worlds() -> bool:
+        """Judge every candidate in ``cfg.grow_worlds`` worlds from now on (once per run); whether they grew."""
+        nonlocal grown_at
+        if not cfg.grow_worlds or grown_at is not None:
+            return False
+        problem.grow_worlds(cfg.grow_worlds)
+        grown_at = {"evals": evals, "wall_s": round(time.monotonic() - t0, 3)}
+        return True
 
     try:
         # the start (the capture, led) may pass already: then it is the result, at 0 evaluations
         falling_for, best_stood = 0, 0.0  # generations in a row the best so far fell in every world; its share stood
-        if passes_whole_test(x0):
+        outcome = whole_test(x0)
+        if outcome == "passes":
             start = problem.evaluate(x0[None])
             best_cost, best_stood = float(start.cost[0]), float(start.stood[0])
             ended_at_success = cfg.stop_at_success
+        elif outcome == "fails the margin":
+            grow_worlds()  # the search has not begun: it starts in all the worlds
         while evals < cfg.evals and not opt.stop() and not ended_at_success:
             X = opt.ask()
             cost, nominal, stood = problem.evaluate(X)
@@ -319,21 +328,19 @@ def run_league(
             wall = time.monotonic() - t0
             if first_nominal is None and passed.any():
                 first_nominal = {"evals": evals, "wall_s": round(wall, 3)}
-            if first is None and improved and passed[i]:
-                was = grown_at
-                passes_whole_test(best_x)  # the new best passes 1-3 nominally: the margin's worlds too
-                if grown_at is not was:  # it failed the margin and the worlds grew: the best judged in all of them
-                    again = problem.evaluate(best_x[None])
-                    best_cost, best_stood = float(again.cost[0]), float(again.stood[0])
-                    step = opt.step_size
-                    opt = optimizer(best_x, step if math.isfinite(step) and step > 0 else cfg.sigma0, cfg.seed + 1)
+            # a new best that passes 1-3 nominally is judged in the margin's worlds too; where it fails them, the
+            # run's worlds grow, the best is judged again in all of them and the search goes on from it
+            if first is None and improved and passed[i] and whole_test(best_x) == "fails the margin" and grow_worlds():
+                again = problem.evaluate(best_x[None])
+                best_cost, best_stood = float(again.cost[0]), float(again.stood[0])
+                opt = optimizer(best_x, continued_step(opt.step_size, cfg.sigma0), cfg.seed + 1)
             falling_for = 0 if best_stood > 0 else falling_for + 1
             if cfg.restart_after and falling_for >= cfg.restart_after and evals < cfg.evals:
                 # the best so far has fallen in every world for restart_after generations: the search starts again
                 # from the capture with another seed (the best so far is kept)
                 restarted_at.append({"evals": evals, "wall_s": round(wall, 3)})
                 falling_for = 0
-                opt = optimizer(x0, cfg.sigma0, cfg.seed + 1000 * len(restarted_at))
+                opt = optimizer(x0, cfg.sigma0, restart_seed(cfg.seed, len(restarted_at)))
             g = Generation(
                 evals,
                 float(cost.min()),

@@ -6,8 +6,15 @@ from __future__ import annotations
 import argparse
 
 from nao_workbench.mapping.source import SourceSpec
-from nao_workbench.optim.request import STORE_HELP, add_request_arguments, add_source_arguments, request_from_args
+from nao_workbench.optim.request import (
+    STORE_HELP,
+    add_request_arguments,
+    add_source_arguments,
+    request_from_args,
+    robot_argument,
+)
 from nao_workbench.optim.settings import RUN_SETTINGS
+from nao_workbench.sim.pd_replay import BOOSTER_NAMES
 
 __all__ = [
     "add_request_arguments",
@@ -34,9 +41,6 @@ def add_robot_argument(p: argparse.ArgumentParser, what: str) -> None:
 def any_robot_argument(text: str) -> str:
     """A ``--robot`` value that may also be a league robot: a Nao profile (``NAME[:VARIANT]``) or ``booster-t1`` /
     ``booster-k1``; argparse's error lists both kinds."""
-    from nao_workbench.optim.request import robot_argument
-    from nao_workbench.sim.pd_replay import BOOSTER_NAMES
-
     if text in BOOSTER_NAMES:
         return text
     try:

@@ -112,6 +112,14 @@ def _optimize(args: argparse.Namespace) -> int:
         raise WorkbenchError(f"{path}: no such file")
     if is_motion_file(path):
         raise WorkbenchError(f"{path}: a Nao motion file; 'league optimize' maps a capture file (BVH, CAD-60, CSV/NPZ)")
+    name = args.name or path.stem
+    out = args.out or league_dir(args.store or default_store_dir()) / default_run_name(
+        name, args.robot, args.seed, args.start, args.end
+    )
+    if not args.force and (out / RESULT_JSON).exists():  # before the capture is read and mapped
+        raise WorkbenchError(
+            f"{out}: holds a league run already; give another --out or --name, or --force to replace it"
+        )
     joint_map = read_joint_map(args.joint_map) if args.joint_map else None
     skeleton, calibration = load_segment(
         path, start=args.start, end=args.end, units=args.units, smooth_hz=args.smooth_hz, joint_map=joint_map
@@ -128,14 +136,6 @@ def _optimize(args: argparse.Namespace) -> int:
         grow_worlds=args.grow_worlds,
         restart_after=args.restart_after,
     )
-    name = args.name or path.stem
-    out = args.out or league_dir(args.store or default_store_dir()) / default_run_name(
-        name, args.robot, args.seed, args.start, args.end
-    )
-    if not args.force and (out / RESULT_JSON).exists():
-        raise WorkbenchError(
-            f"{out}: holds a league run already; give another --out or --name, or --force to replace it"
-        )
 
     def progress(g: Generation) -> None:
         if not args.json:

@@ -6,7 +6,6 @@ import argparse
 from pathlib import Path
 
 from nao_workbench.optim.experiments.report import write_report
-from nao_workbench.optim.league.listing import league_dir
 from nao_workbench.optim.store import RunStore
 from nao_workbench.sim.pd_replay import BOOSTER_NAMES
 from nao_workbench.workbench.commands._args import add_store_argument, any_robot_argument
@@ -41,7 +40,7 @@ def add_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> ar
 
 def run(args: argparse.Namespace) -> int:
     store = RunStore(args.store)
-    files = write_report(store, args.output, robot=args.robot, league=[league_dir(store.root), *(args.league or [])])
+    files = write_report(store, args.output, robot=args.robot, league=args.league or ())
     league = "" if files.league is None else f" and {files.league.name}"
     print(
         f"report: {files.summary} ({len(files.figures) // 2} learning-curve figures, table {files.table.name}{league})"
